@@ -1,0 +1,162 @@
+//! The scenes that ship with the simulator (the six experiments of the paper's Section 4), and
+//! how a `--scene` argument is resolved: a path to a TOML file, or a name of a file in `scenes/`.
+
+use crate::scene::{SceneError, SceneFile};
+use std::path::{Path, PathBuf};
+
+/// Built into the binary so that names resolve from any working directory.
+pub const BUILTIN: &[(&str, &str)] = &[
+    ("circle-case1", include_str!("../scenes/circle-case1.toml")),
+    ("circle-case2", include_str!("../scenes/circle-case2.toml")),
+    ("dumbbell", include_str!("../scenes/dumbbell.toml")),
+    ("channel", include_str!("../scenes/channel.toml")),
+    ("channel-bump", include_str!("../scenes/channel-bump.toml")),
+    (
+        "channel-horseshoe",
+        include_str!("../scenes/channel-horseshoe.toml"),
+    ),
+];
+
+/// Short names users already type.
+pub const ALIASES: &[(&str, &str)] =
+    &[("horseshoe", "channel-horseshoe"), ("bump", "channel-bump")];
+
+/// The folder searched for scene files by name, before the built-in scenes.
+pub const SCENE_DIR: &str = "scenes";
+
+#[derive(Debug, thiserror::Error)]
+pub enum CatalogError {
+    #[error("no scene file at {0}")]
+    NoSuchFile(String),
+    #[error("no scene named {name:?}; available: {available}")]
+    UnknownName { name: String, available: String },
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
+
+/// One entry of `--list-scenes`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Listing {
+    pub name: String,
+    pub description: String,
+    pub source: String,
+}
+
+fn canonical_name(name: &str) -> &str {
+    ALIASES
+        .iter()
+        .find(|(alias, _)| *alias == name)
+        .map_or(name, |(_, target)| target)
+}
+
+fn looks_like_path(arg: &str) -> bool {
+    arg.contains('/') || arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml")
+}
+
+/// Resolves `--scene`: an existing file, else `scenes/<name>.toml`, else a built-in scene.
+pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
+    let as_path = Path::new(arg);
+    if as_path.is_file() {
+        return Ok(SceneFile::read(as_path)?);
+    }
+    if looks_like_path(arg) {
+        return Err(CatalogError::NoSuchFile(arg.to_string()));
+    }
+    let name = canonical_name(arg);
+    let local: PathBuf = Path::new(SCENE_DIR).join(format!("{name}.toml"));
+    if local.is_file() {
+        return Ok(SceneFile::read(&local)?);
+    }
+    match BUILTIN.iter().find(|(builtin, _)| *builtin == name) {
+        Some((builtin, text)) => {
+            let mut file = SceneFile::parse(text, &format!("built-in scene {builtin}"))?;
+            file.name.get_or_insert_with(|| builtin.to_string());
+            Ok(file)
+        }
+        None => Err(CatalogError::UnknownName {
+            name: arg.to_string(),
+            available: list()
+                .iter()
+                .map(|l| l.name.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
+}
+
+/// Built-in scenes, plus any other `scenes/*.toml` in the working directory.
+pub fn list() -> Vec<Listing> {
+    let mut listings: Vec<Listing> = BUILTIN
+        .iter()
+        .map(|(name, text)| Listing {
+            name: name.to_string(),
+            description: SceneFile::parse(text, name)
+                .map(|f| f.description)
+                .unwrap_or_else(|e| format!("(invalid: {e})")),
+            source: "built in".to_string(),
+        })
+        .collect();
+    if let Ok(entries) = std::fs::read_dir(SCENE_DIR) {
+        let mut extra: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        extra.sort();
+        for path in extra {
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if listings.iter().any(|l| l.name == name) {
+                continue;
+            }
+            let description = SceneFile::read(&path)
+                .map(|f| f.description)
+                .unwrap_or_else(|e| format!("(invalid: {e})"));
+            listings.push(Listing {
+                name,
+                description,
+                source: path.display().to_string(),
+            });
+        }
+    }
+    listings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Overrides;
+
+    #[test]
+    fn every_builtin_scene_validates_and_places_its_particles() {
+        for (name, _) in BUILTIN {
+            let file = load(name).unwrap();
+            let scene = file
+                .into_scene(&Overrides::default())
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let points = scene.initial_positions().unwrap();
+            assert_eq!(points.len(), scene.run.n, "{name}");
+            for p in &points {
+                assert!(scene.domain.signed_distance(*p) < 0.0, "{name}: {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn alias_and_unknown_names() {
+        assert_eq!(
+            load("horseshoe").unwrap().name.as_deref(),
+            Some("channel-horseshoe")
+        );
+        let err = load("horsehoe").unwrap_err().to_string();
+        assert!(
+            err.contains("channel-horseshoe") && err.contains("horsehoe"),
+            "{err}"
+        );
+        assert!(matches!(
+            load("nowhere/x.toml"),
+            Err(CatalogError::NoSuchFile(_))
+        ));
+    }
+}

@@ -1,0 +1,293 @@
+//! Forces F_i = −∇_i E and the energy of the paper's eq. (E),
+//!
+//!   E(X) = 1/(n(n−1)) Σ_{i<j} V(x_i − x_j) + w Σ_i W(x_i),   V(x) = 1/|x|,  W(x) = −f·x,
+//!
+//! so that F_i = 1/(n(n−1)) Σ_{j≠i} (x_i − x_j)/|x_i − x_j|³ + w f. The pair sum is all-pairs
+//! over structure-of-arrays positions, parallel over blocks of targets with rayon; each target's
+//! sum is accumulated in a fixed order, so results do not depend on the number of threads.
+
+use crate::Vec2;
+use rayon::prelude::*;
+
+/// Particle positions, structure of arrays.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Positions {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+}
+
+impl Positions {
+    pub fn new(points: &[Vec2]) -> Positions {
+        Positions {
+            x: points.iter().map(|p| p.x).collect(),
+            y: points.iter().map(|p| p.y).collect(),
+        }
+    }
+
+    pub fn zeros(n: usize) -> Positions {
+        Positions {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub fn get(&self, i: usize) -> Vec2 {
+        Vec2::new(self.x[i], self.y[i])
+    }
+
+    pub fn set(&mut self, i: usize, p: Vec2) {
+        self.x[i] = p.x;
+        self.y[i] = p.y;
+    }
+
+    pub fn iter(&self) -> impl Iterator<Item = Vec2> + '_ {
+        self.x.iter().zip(&self.y).map(|(&x, &y)| Vec2::new(x, y))
+    }
+}
+
+/// The linear external potential W(x) = −f·x, i.e. a constant drive f on every particle, with
+/// the weight w that multiplies Σ W in the energy (1 applies the full drive to each particle; the
+/// paper's eq. (E) literally has w = 1/n).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    pub force: Vec2,
+    pub weight: f64,
+}
+
+impl Drive {
+    pub fn potential(&self, p: Vec2) -> f64 {
+        -self.force.dot(&p)
+    }
+}
+
+/// The energy functional: the paper's interaction plus an optional drive.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Energy {
+    pub drive: Option<Drive>,
+}
+
+/// Targets per parallel work item: large enough to amortise scheduling, small enough to balance.
+const BLOCK: usize = 64;
+/// Independent accumulators per target so the inner loop vectorises without reassociating sums.
+const LANES: usize = 8;
+
+/// Sums over j ≠ i of (x_i − x_j)/|x_i − x_j|³ and of 1/|x_i − x_j| for one target.
+#[inline]
+fn pair_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> (f64, f64, f64) {
+    let mut ax = [0.0; LANES];
+    let mut ay = [0.0; LANES];
+    let mut phi = [0.0; LANES];
+    let body = |xj: f64, yj: f64, ax: &mut f64, ay: &mut f64, phi: &mut f64| {
+        let dx = xi - xj;
+        let dy = yi - yj;
+        let r2 = dx * dx + dy * dy;
+        // r2 = 0 only for the target itself: distinct particles never coincide in a state of
+        // finite energy, and the run stops before they do.
+        let inv_r = if r2 > 0.0 { 1.0 / r2.sqrt() } else { 0.0 };
+        let inv_r3 = inv_r * inv_r * inv_r;
+        *ax += dx * inv_r3;
+        *ay += dy * inv_r3;
+        *phi += inv_r;
+    };
+    let mut xs = x.chunks_exact(LANES);
+    let mut ys = y.chunks_exact(LANES);
+    for (xc, yc) in (&mut xs).zip(&mut ys) {
+        for l in 0..LANES {
+            body(xc[l], yc[l], &mut ax[l], &mut ay[l], &mut phi[l]);
+        }
+    }
+    for (&xj, &yj) in xs.remainder().iter().zip(ys.remainder()) {
+        body(xj, yj, &mut ax[0], &mut ay[0], &mut phi[0]);
+    }
+    (ax.iter().sum(), ay.iter().sum(), phi.iter().sum())
+}
+
+impl Energy {
+    /// 1/(n(n−1)), the pair prefactor of eq. (E); zero for a lone particle, which has no pairs.
+    pub fn pair_prefactor(n: usize) -> f64 {
+        if n < 2 {
+            0.0
+        } else {
+            1.0 / (n as f64 * (n as f64 - 1.0))
+        }
+    }
+
+    /// Writes F = −∇E into `force` and returns E(X) when `with_energy` (fused: the energy costs
+    /// one extra add per pair).
+    pub fn evaluate(
+        &self,
+        pos: &Positions,
+        force: &mut Positions,
+        with_energy: bool,
+    ) -> Option<f64> {
+        let n = pos.len();
+        let scale = Self::pair_prefactor(n);
+        let mut potential = vec![0.0; if with_energy { n } else { 0 }];
+        let drive = self
+            .drive
+            .map(|d| d.weight * d.force)
+            .unwrap_or_else(Vec2::zeros);
+        let (x, y) = (&pos.x[..], &pos.y[..]);
+        let fill = |block: usize, fx: &mut [f64], fy: &mut [f64], phi: Option<&mut [f64]>| {
+            let base = block * BLOCK;
+            let mut phi = phi;
+            for k in 0..fx.len() {
+                let i = base + k;
+                let (sx, sy, sphi) = pair_sums(x[i], y[i], x, y);
+                fx[k] = scale * sx + drive.x;
+                fy[k] = scale * sy + drive.y;
+                if let Some(phi) = phi.as_deref_mut() {
+                    phi[k] = sphi;
+                }
+            }
+        };
+        let blocks = force
+            .x
+            .par_chunks_mut(BLOCK)
+            .zip(force.y.par_chunks_mut(BLOCK))
+            .enumerate();
+        if with_energy {
+            blocks
+                .zip(potential.par_chunks_mut(BLOCK))
+                .for_each(|((b, (fx, fy)), phi)| fill(b, fx, fy, Some(phi)));
+        } else {
+            blocks.for_each(|(b, (fx, fy))| fill(b, fx, fy, None));
+        }
+        with_energy.then(|| {
+            // Σ_i Σ_{j≠i} counts each pair twice.
+            let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * scale;
+            let external = self
+                .drive
+                .map(|d| d.weight * pos.iter().map(|p| d.potential(p)).sum::<f64>())
+                .unwrap_or(0.0);
+            pairs + external
+        })
+    }
+
+    /// E(X) alone.
+    pub fn energy(&self, pos: &Positions) -> f64 {
+        let mut scratch = Positions::zeros(pos.len());
+        self.evaluate(pos, &mut scratch, true)
+            .expect("energy requested")
+    }
+}
+
+/// Straightforward double loop over i < j, kept as the reference the fast kernel is checked
+/// against.
+pub fn reference_energy_and_forces(energy: &Energy, pos: &Positions) -> (f64, Vec<Vec2>) {
+    let n = pos.len();
+    let scale = Energy::pair_prefactor(n);
+    let mut forces = vec![Vec2::zeros(); n];
+    let mut e = 0.0;
+    for i in 0..n {
+        for j in 0..i {
+            let d = pos.get(i) - pos.get(j);
+            let r = d.norm();
+            e += scale / r;
+            let f = scale * d / (r * r * r);
+            forces[i] += f;
+            forces[j] -= f;
+        }
+    }
+    if let Some(drive) = energy.drive {
+        for (i, p) in pos.iter().enumerate() {
+            e += drive.weight * drive.potential(p);
+            forces[i] += drive.weight * drive.force;
+        }
+    }
+    (e, forces)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scattered(n: usize) -> Positions {
+        // A deterministic, irregular cloud (golden-angle spiral).
+        let points: Vec<Vec2> = (0..n)
+            .map(|k| {
+                let r = ((k as f64 + 0.5) / n as f64).sqrt();
+                let a = k as f64 * 2.399_963_229_728_653;
+                Vec2::new(r * a.cos(), r * a.sin())
+            })
+            .collect();
+        Positions::new(&points)
+    }
+
+    #[test]
+    fn three_particles_by_hand() {
+        // Right triangle with legs 3 and 4 (scaled by 0.1): distances 0.3, 0.4, 0.5.
+        let pos = Positions::new(&[
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.3, 0.0),
+            Vec2::new(0.0, 0.4),
+        ]);
+        let energy = Energy::default();
+        let mut f = Positions::zeros(3);
+        let e = energy.evaluate(&pos, &mut f, true).unwrap();
+        let expected = (1.0 / 0.3 + 1.0 / 0.4 + 1.0 / 0.5) / 6.0;
+        assert!((e - expected).abs() < 1e-14);
+        // Particle 0 is pushed away from 1 along −x with 1/0.3² and from 2 along −y with 1/0.4².
+        let f0 = f.get(0);
+        assert!((f0.x + 1.0 / 0.09 / 6.0).abs() < 1e-12);
+        assert!((f0.y + 1.0 / 0.16 / 6.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn forces_are_minus_the_gradient_of_the_energy() {
+        let energy = Energy {
+            drive: Some(Drive {
+                force: Vec2::new(0.002, -0.001),
+                weight: 1.0,
+            }),
+        };
+        let pos = scattered(40);
+        let mut f = Positions::zeros(40);
+        energy.evaluate(&pos, &mut f, false);
+        let h = 1e-6;
+        for i in [0, 7, 39] {
+            for axis in 0..2 {
+                let mut plus = pos.clone();
+                let mut minus = pos.clone();
+                let mut e = Vec2::zeros();
+                e[axis] = h;
+                plus.set(i, pos.get(i) + e);
+                minus.set(i, pos.get(i) - e);
+                let derivative = (energy.energy(&plus) - energy.energy(&minus)) / (2.0 * h);
+                let fi = f.get(i)[axis];
+                assert!(
+                    (fi + derivative).abs() < 1e-6 * fi.abs().max(1e-3),
+                    "particle {i} axis {axis}: F = {fi}, -dE = {}",
+                    -derivative
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn fast_kernel_matches_the_reference() {
+        let energy = Energy {
+            drive: Some(Drive {
+                force: Vec2::new(0.002, 0.0),
+                weight: 1.0 / 203.0,
+            }),
+        };
+        let pos = scattered(203);
+        let mut f = Positions::zeros(203);
+        let e = energy.evaluate(&pos, &mut f, true).unwrap();
+        let (e_ref, f_ref) = reference_energy_and_forces(&energy, &pos);
+        assert!((e - e_ref).abs() < 1e-13 * e_ref.abs());
+        let scale = f_ref.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        for (i, fr) in f_ref.iter().enumerate() {
+            assert!((f.get(i) - fr).norm() < 1e-12 * scale, "particle {i}");
+        }
+    }
+}

@@ -1,0 +1,19 @@
+//! Particles confined by impenetrable walls: the projected gradient flow of Kimura, van Meurs
+//! and Yang, "Particle dynamics subject to impenetrable boundaries".
+//!
+//! The physics (geometry, forces, integrator, initial data, scenes) never touches Rerun; a run
+//! reports to an [`observer::Observer`], and [`recording`] turns those reports into a Rerun
+//! recording.
+
+pub mod geometry;
+
+/// Points and vectors of the plane.
+pub type Vec2 = nalgebra::Vector2<f64>;
+pub mod catalog;
+pub mod forces;
+pub mod initial;
+pub mod integrator;
+pub mod observer;
+pub mod recording;
+pub mod scene;
+pub mod simulation;

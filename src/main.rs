@@ -1,0 +1,271 @@
+//! `confine`: simulate a scene of particles confined by impenetrable walls and record it for the
+//! Rerun viewer.
+
+use anyhow::{bail, Context, Result};
+use clap::{Parser, Subcommand};
+use confine::catalog;
+use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use confine::recording::{self, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL};
+use confine::scene::Overrides;
+use confine::simulation;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+/// Particles confined by impenetrable walls (Kimura, van Meurs, Yang), recorded for Rerun.
+///
+/// Without a sink option the recording is saved to `<scene>.rrd` in the working directory.
+#[derive(Debug, Parser)]
+#[command(name = "confine", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+
+    /// Scene: a name from `--list-scenes` (e.g. horseshoe, circle-case1) or a path to a TOML file.
+    #[arg(long, default_value = "horseshoe")]
+    scene: String,
+
+    /// List the available scenes with a one-line description each, then exit.
+    #[arg(long)]
+    list_scenes: bool,
+
+    /// Save the recording to this .rrd file (open it with `rerun FILE.rrd`).
+    #[arg(long, value_name = "FILE.rrd")]
+    save: Option<PathBuf>,
+
+    /// Stream live to a Rerun viewer or server, possibly on another machine.
+    #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL)]
+    connect: Option<String>,
+
+    /// Start a local Rerun viewer and stream to it (needs `rerun` on PATH).
+    #[arg(long)]
+    spawn: bool,
+
+    /// Let viewers connect to the simulator: `rerun --connect rerun+http://HOST:PORT/proxy`.
+    /// Binds to 127.0.0.1 unless an address is given. Keeps serving after the run until Ctrl-C.
+    #[arg(long, value_name = "[ADDR:]PORT", num_args = 0..=1, default_missing_value = "9876")]
+    serve: Option<String>,
+
+    /// History kept for viewers that join a served stream late, e.g. "25%" of RAM or "2GB".
+    #[arg(long, value_name = "LIMIT", default_value = "25%")]
+    serve_memory_limit: String,
+
+    /// Number of particles (overrides the scene).
+    #[arg(long)]
+    n: Option<usize>,
+
+    /// Time step Δt (overrides the scene).
+    #[arg(long)]
+    dt: Option<f64>,
+
+    /// Final time (overrides the scene).
+    #[arg(long)]
+    t_end: Option<f64>,
+
+    /// Seed of the random initial data (overrides the scene).
+    #[arg(long)]
+    seed: Option<u64>,
+
+    /// Log positions every K steps (energy is logged every step).
+    #[arg(long, value_name = "K")]
+    log_every: Option<u64>,
+
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// List the available scenes (same as --list-scenes).
+    Scenes,
+}
+
+fn print_scenes() {
+    let listings = catalog::list();
+    let width = listings.iter().map(|l| l.name.len()).max().unwrap_or(0);
+    for listing in listings {
+        println!("{:width$}  {}", listing.name, listing.description);
+    }
+    let aliases: Vec<String> = catalog::ALIASES
+        .iter()
+        .map(|(alias, target)| format!("{alias} = {target}"))
+        .collect();
+    println!("\nshort names: {}", aliases.join(", "));
+}
+
+fn parse_serve(arg: &str) -> Result<(String, u16)> {
+    let (bind, port) = match arg.rsplit_once(':') {
+        Some((bind, port)) => (bind.trim_matches(['[', ']']).to_string(), port),
+        None => ("127.0.0.1".to_string(), arg),
+    };
+    let port = port
+        .parse::<u16>()
+        .with_context(|| format!("--serve {arg}: {port:?} is not a port number"))?;
+    Ok((bind, port))
+}
+
+/// Shows steps and simulated time on a terminal; draws nothing otherwise.
+struct Progress {
+    bar: ProgressBar,
+}
+
+impl Progress {
+    fn new(visible: bool) -> Progress {
+        let bar = ProgressBar::with_draw_target(
+            None,
+            if visible {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {msg}  eta {eta}",
+            )
+            .expect("valid progress template"),
+        );
+        Progress { bar }
+    }
+}
+
+impl Observer for Progress {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        self.bar.set_length(run.steps);
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.bar.set_position(frame.step);
+        if frame.step % 10 == 0 {
+            self.bar.set_message(format!(
+                "t = {:.1}  E = {:.6}  on wall {}",
+                frame.time, frame.energy, frame.on_boundary
+            ));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+        self.bar.finish_and_clear();
+        Ok(())
+    }
+}
+
+fn run(cli: Cli) -> Result<()> {
+    if cli.list_scenes || matches!(cli.command, Some(Command::Scenes)) {
+        print_scenes();
+        return Ok(());
+    }
+    let overrides = Overrides {
+        n: cli.n,
+        dt: cli.dt,
+        t_end: cli.t_end,
+        seed: cli.seed,
+        log_every: cli.log_every,
+    };
+    let file = catalog::load(&cli.scene).with_context(|| format!("scene {:?}", cli.scene))?;
+    let scene = file
+        .into_scene(&overrides)
+        .with_context(|| format!("scene {:?}", cli.scene))?;
+
+    let mut sinks = Vec::new();
+    if let Some(path) = &cli.save {
+        if path.extension().is_none_or(|e| e != "rrd") {
+            bail!("--save {}: recordings are .rrd files", path.display());
+        }
+        sinks.push(SinkSpec::Save(path.clone()));
+    }
+    if let Some(url) = &cli.connect {
+        sinks.push(SinkSpec::Connect(url.clone()));
+    }
+    if cli.spawn {
+        sinks.push(SinkSpec::Spawn);
+    }
+    let serving = match &cli.serve {
+        Some(arg) => {
+            let (bind, port) = parse_serve(arg)?;
+            sinks.push(SinkSpec::Serve {
+                bind: bind.clone(),
+                port,
+                memory_limit: cli.serve_memory_limit.clone(),
+            });
+            Some(format!("rerun+http://{bind}:{port}/proxy"))
+        }
+        None => None,
+    };
+    let default_file = sinks
+        .is_empty()
+        .then(|| PathBuf::from(format!("{}.rrd", scene.name)));
+    if let Some(path) = &default_file {
+        sinks.push(SinkSpec::Save(path.clone()));
+    }
+    let saved: Vec<PathBuf> = sinks
+        .iter()
+        .filter_map(|s| match s {
+            SinkSpec::Save(p) => Some(p.clone()),
+            _ => None,
+        })
+        .collect();
+
+    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene))
+        .context("opening the recording")?;
+    if let Some(url) = &serving {
+        eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
+    }
+    let mut recorder = RerunRecorder::new(rec);
+    let visible = !cli.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
+    let started = Instant::now();
+    let summary = simulation::run(&scene, (&mut recorder, &mut progress))
+        .with_context(|| format!("simulating {}", scene.name))?;
+    let wall = started.elapsed().as_secs_f64();
+
+    let written = if saved.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<String> = saved.iter().map(|p| p.display().to_string()).collect();
+        format!(
+            " Recording written to {}; open it with `rerun {}`.",
+            names.join(", "),
+            names[0]
+        )
+    };
+    println!(
+        "{}: {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        scene.name,
+        summary.steps,
+        scene.run.dt,
+        summary.time,
+        wall,
+        summary.steps as f64 / wall.max(1e-9),
+        summary.final_energy,
+        summary.initial_energy,
+        summary.on_boundary,
+        summary.n,
+        written
+    );
+    if let Some(url) = serving {
+        eprintln!("still serving at {url} for late viewers; press Ctrl-C to stop");
+        loop {
+            std::thread::park();
+        }
+    }
+    // Dropping the stream writes the file footer.
+    drop(recorder);
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

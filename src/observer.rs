@@ -1,0 +1,91 @@
+//! What a running simulation reports, and to whom. The physics knows only this trait; the Rerun
+//! recording, the progress bar and the tests are all observers, and `()` observes nothing.
+
+use crate::forces::Positions;
+use crate::scene::Scene;
+
+pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
+
+/// Fixed facts of a run, reported once before the first step.
+#[derive(Debug, Clone, Copy)]
+pub struct RunInfo<'a> {
+    pub scene: &'a Scene,
+    /// Colour class of every particle (see [`crate::scene::RED`], [`crate::scene::BLUE`]).
+    pub classes: &'a [u16],
+    pub initial: &'a Positions,
+    pub steps: u64,
+}
+
+/// The state at the start of step `step`, i.e. at time `time`.
+#[derive(Debug, Clone, Copy)]
+pub struct Frame<'a> {
+    pub step: u64,
+    pub time: f64,
+    pub energy: f64,
+    /// Particles on ∂Ω.
+    pub on_boundary: usize,
+    /// Particles projected back onto ∂Ω by the step that led here.
+    pub projected: usize,
+    /// Positions, present every `log_every` steps and at the last step.
+    pub positions: Option<&'a Positions>,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    pub steps: u64,
+    pub time: f64,
+    pub final_energy: f64,
+    pub initial_energy: f64,
+    pub on_boundary: usize,
+    pub n: usize,
+}
+
+pub trait Observer {
+    fn start(&mut self, _run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError>;
+
+    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+impl Observer for () {
+    fn frame(&mut self, _frame: &Frame<'_>) -> Result<(), ObserverError> {
+        Ok(())
+    }
+}
+
+impl<A: Observer, B: Observer> Observer for (A, B) {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        self.0.start(run)?;
+        self.1.start(run)
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.0.frame(frame)?;
+        self.1.frame(frame)
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.0.finish(summary)?;
+        self.1.finish(summary)
+    }
+}
+
+impl<O: Observer + ?Sized> Observer for &mut O {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        (**self).start(run)
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        (**self).frame(frame)
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        (**self).finish(summary)
+    }
+}

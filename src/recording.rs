@@ -1,0 +1,372 @@
+//! Rerun output: the observer that turns a run into a recording, the blueprint it opens with,
+//! and the sinks (file, live viewer, spawned viewer, served stream). This is the only module that
+//! knows about Rerun; the physics reports to it through [`Observer`].
+
+use crate::geometry::Domain;
+use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::scene::Scene;
+use crate::scene::{BLUE, RED};
+use rerun::blueprint::{
+    Blueprint, ContainerLike, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+};
+use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
+use std::path::PathBuf;
+use std::time::Duration;
+
+pub const APP_ID: &str = "confine";
+pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
+
+/// Entity paths, shared with the tests that read recordings back.
+pub mod paths {
+    /// Origin of the 2D view.
+    pub const WORLD: &str = "world";
+    /// The plane of Ω with x₂ pointing up (the 2D view itself draws y downwards, like images).
+    pub const DOMAIN: &str = "world/domain";
+    pub const BOUNDARY: &str = "world/domain/boundary";
+    pub const PARTICLES: &str = "world/domain/particles";
+    pub const ENERGY: &str = "energy";
+    pub const ON_BOUNDARY: &str = "contacts/on_boundary";
+}
+
+/// Where a recording goes.
+#[derive(Debug, Clone, PartialEq)]
+pub enum SinkSpec {
+    Save(PathBuf),
+    /// Stream to a viewer or server at this `rerun+http://HOST:PORT/proxy` URL.
+    Connect(String),
+    /// Start a local viewer and stream to it.
+    Spawn,
+    /// Let viewers connect to this process; `memory_limit` bounds what is kept for late joiners.
+    Serve {
+        bind: String,
+        port: u16,
+        memory_limit: String,
+    },
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum RecordingError {
+    #[error("{url} is not a Rerun proxy URL ({reason}); expected e.g. {DEFAULT_CONNECT_URL}")]
+    BadUrl { url: String, reason: String },
+    #[error("no Rerun viewer or server is listening at {url} ({reason}); start one with `rerun --port {port}`, or use --save FILE.rrd")]
+    NoListener {
+        url: String,
+        port: u16,
+        reason: String,
+    },
+    #[error("cannot write the recording to {path}: {reason}")]
+    File { path: String, reason: String },
+    #[error("cannot serve on {addr}: {reason}")]
+    Serve { addr: String, reason: String },
+    #[error("invalid --serve-memory-limit {limit:?}: {reason}")]
+    MemoryLimit { limit: String, reason: String },
+    #[error("cannot start a Rerun viewer: {0} (is `rerun` on PATH? It comes with `pip install rerun-sdk==0.36.3`)")]
+    Spawn(String),
+    #[error("Rerun: {0}")]
+    Rerun(#[from] rerun::RecordingStreamError),
+}
+
+/// Splits `rerun+http://HOST:PORT/proxy` into its socket address.
+fn proxy_address(url: &str) -> Result<(String, u16), RecordingError> {
+    let bad = |reason: &str| RecordingError::BadUrl {
+        url: url.to_string(),
+        reason: reason.to_string(),
+    };
+    let rest = ["rerun+http://", "rerun+https://", "rerun://", "http://"]
+        .iter()
+        .find_map(|scheme| url.strip_prefix(scheme))
+        .ok_or_else(|| bad("it must start with rerun+http://"))?;
+    let (authority, path) = rest.split_once('/').unwrap_or((rest, ""));
+    if path.trim_end_matches('/') != "proxy" {
+        return Err(bad("it must end in /proxy"));
+    }
+    let (host, port) = authority
+        .rsplit_once(':')
+        .ok_or_else(|| bad("it must name a port"))?;
+    let port = port
+        .parse::<u16>()
+        .map_err(|_| bad("the port is not a number"))?;
+    Ok((host.trim_matches(['[', ']']).to_string(), port))
+}
+
+/// Fails fast, with a clear message, when nothing accepts connections at the URL: the gRPC sink
+/// itself would keep retrying in the background and silently drop the data.
+pub fn check_listener(url: &str, timeout: Duration) -> Result<(), RecordingError> {
+    let (host, port) = proxy_address(url)?;
+    let no_listener = |reason: String| RecordingError::NoListener {
+        url: url.to_string(),
+        port,
+        reason,
+    };
+    let addrs: Vec<SocketAddr> = (host.as_str(), port)
+        .to_socket_addrs()
+        .map_err(|e| no_listener(format!("cannot resolve {host}: {e}")))?
+        .collect();
+    let mut last_error = format!("{host} has no address");
+    for addr in addrs {
+        match TcpStream::connect_timeout(&addr, timeout) {
+            Ok(_) => return Ok(()),
+            Err(e) => last_error = e.to_string(),
+        }
+    }
+    Err(no_listener(last_error))
+}
+
+fn file_sink(path: &PathBuf) -> Result<FileSink, RecordingError> {
+    let fail = |reason: String| RecordingError::File {
+        path: path.display().to_string(),
+        reason,
+    };
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        if !parent.is_dir() {
+            return Err(fail(format!(
+                "the folder {} does not exist",
+                parent.display()
+            )));
+        }
+    }
+    // Opening the file here turns permission problems into an error now, not a lost recording.
+    std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
+    FileSink::new(path).map_err(|e| fail(e.to_string()))
+}
+
+fn grpc_sink(url: &str) -> Result<GrpcSink, RecordingError> {
+    check_listener(url, Duration::from_secs(3))?;
+    let uri = url
+        .parse::<rerun::external::re_uri::ProxyUri>()
+        .map_err(|e| RecordingError::BadUrl {
+            url: url.to_string(),
+            reason: e.to_string(),
+        })?;
+    Ok(GrpcSink::new(uri))
+}
+
+/// Opens a recording stream writing to every sink in `sinks`, with the given blueprint.
+pub fn open_stream(
+    recording_name: &str,
+    sinks: &[SinkSpec],
+    blueprint: Blueprint,
+) -> Result<RecordingStream, RecordingError> {
+    let mut boxed: Vec<Box<dyn LogSink>> = Vec::with_capacity(sinks.len());
+    for sink in sinks {
+        match sink {
+            SinkSpec::Save(path) => boxed.push(Box::new(file_sink(path)?)),
+            SinkSpec::Connect(url) => boxed.push(Box::new(grpc_sink(url)?)),
+            SinkSpec::Spawn => {
+                let spawned = rerun::spawn(&rerun::SpawnOptions::default())
+                    .map_err(|e| RecordingError::Spawn(e.to_string()))?;
+                boxed.push(Box::new(grpc_sink(&format!(
+                    "rerun+http://127.0.0.1:{}/proxy",
+                    spawned.port
+                ))?));
+            }
+            SinkSpec::Serve {
+                bind,
+                port,
+                memory_limit,
+            } => {
+                let addr = format!("{bind}:{port}");
+                let serve_error = |reason: String| RecordingError::Serve {
+                    addr: addr.clone(),
+                    reason,
+                };
+                // The server binds on its own thread and would only log a failure; binding once
+                // here reports a taken port or a bad address to the user instead.
+                TcpListener::bind(&addr).map_err(|e| serve_error(e.to_string()))?;
+                let memory_limit = rerun::MemoryLimit::parse(memory_limit).map_err(|reason| {
+                    RecordingError::MemoryLimit {
+                        limit: memory_limit.clone(),
+                        reason,
+                    }
+                })?;
+                let options = rerun::ServerOptions {
+                    memory_limit,
+                    ..Default::default()
+                };
+                let server = rerun::grpc_server::GrpcServerSink::new(bind, *port, options)
+                    .map_err(|e| serve_error(e.to_string()))?;
+                boxed.push(Box::new(server));
+            }
+        }
+    }
+    let rec = RecordingStreamBuilder::new(APP_ID)
+        .recording_name(recording_name)
+        .with_blueprint(blueprint)
+        .set_sinks(boxed)?;
+    // Wall-clock time would make two runs of the same scene and seed differ.
+    rec.set_log_time_enabled(false);
+    Ok(rec)
+}
+
+/// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
+/// domains such as channels, above) the energy and the wall contacts over time.
+pub fn blueprint(scene: &Scene) -> Blueprint {
+    let domain_view = Spatial2DView::new("Domain Ω").with_origin(paths::WORLD);
+    let energy_view = TimeSeriesView::new("Energy E(X)").with_origin(paths::ENERGY);
+    let contact_view = TimeSeriesView::new("Particles on ∂Ω").with_origin("contacts");
+    let (lo, hi) = scene.domain.finite_bounding_box();
+    let (width, height) = (
+        scene.wall_x_range.1.max(hi.x) - scene.wall_x_range.0.min(lo.x),
+        hi.y - lo.y,
+    );
+    let root: ContainerLike = if !scene.domain.is_bounded() || width > 2.5 * height {
+        Vertical::new([
+            domain_view.into(),
+            Horizontal::new([energy_view.into(), contact_view.into()]).into(),
+        ])
+        .with_row_shares([3.0, 2.0])
+        .into()
+    } else {
+        Horizontal::new([
+            domain_view.into(),
+            Vertical::new([energy_view.into(), contact_view.into()]).into(),
+        ])
+        .with_column_shares([3.0, 2.0])
+        .into()
+    };
+    Blueprint::new(root).with_auto_views(false)
+}
+
+/// Observer that logs a run to a Rerun recording.
+pub struct RerunRecorder {
+    rec: RecordingStream,
+    domain: Option<Domain>,
+    drawn_x_range: (f64, f64),
+    visited_x_range: (f64, f64),
+    line_radius: f32,
+    flush_timeout: Duration,
+}
+
+const RED_RGB: [u8; 3] = [214, 39, 40];
+const BLUE_RGB: [u8; 3] = [31, 119, 180];
+const WALL_RGB: [u8; 3] = [60, 60, 60];
+
+impl RerunRecorder {
+    pub fn new(rec: RecordingStream) -> RerunRecorder {
+        RerunRecorder {
+            rec,
+            domain: None,
+            drawn_x_range: (0.0, 0.0),
+            visited_x_range: (f64::INFINITY, f64::NEG_INFINITY),
+            line_radius: 0.002,
+            flush_timeout: Duration::from_secs(20),
+        }
+    }
+
+    pub fn stream(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    fn log_boundary(&self, x_range: (f64, f64)) -> Result<(), ObserverError> {
+        let Some(domain) = &self.domain else {
+            return Ok(());
+        };
+        let strips: Vec<Vec<[f32; 2]>> = domain
+            .polylines(1e-4, x_range)
+            .into_iter()
+            .map(|line| line.iter().map(|p| [p.x as f32, p.y as f32]).collect())
+            .collect();
+        self.rec.log_static(
+            paths::BOUNDARY,
+            &rerun::LineStrips2D::new(strips)
+                .with_colors([rerun::Color::from_rgb(
+                    WALL_RGB[0],
+                    WALL_RGB[1],
+                    WALL_RGB[2],
+                )])
+                .with_radii([self.line_radius]),
+        )?;
+        Ok(())
+    }
+}
+
+impl Observer for RerunRecorder {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        let scene = run.scene;
+        let (red, blue) = scene.colours.legend();
+        let colour = |c: [u8; 3]| rerun::Rgba32::from_rgb(c[0], c[1], c[2]);
+        self.rec.log_static(
+            paths::DOMAIN,
+            &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)),
+        )?;
+        self.rec.log_static(
+            paths::WORLD,
+            &rerun::AnnotationContext::new([
+                (RED, red.as_str(), colour(RED_RGB)),
+                (BLUE, blue.as_str(), colour(BLUE_RGB)),
+            ]),
+        )?;
+        // Walls are drawn thinner than particles so that a particle on the wall stays visible.
+        self.line_radius = (0.35 * scene.point_radius) as f32;
+        self.domain = Some(scene.domain.clone());
+        self.drawn_x_range = scene.wall_x_range;
+        self.log_boundary(self.drawn_x_range)?;
+        // Colour classes and radius never change: logged once, the per-step data is positions.
+        self.rec.log_static(
+            paths::PARTICLES,
+            &rerun::Points2D::update_fields()
+                .with_class_ids(
+                    run.classes
+                        .iter()
+                        .map(|&c| rerun::components::ClassId::from(c)),
+                )
+                .with_radii([scene.point_radius as f32]),
+        )?;
+        self.rec.log_static(
+            paths::ENERGY,
+            &rerun::SeriesLines::new()
+                .with_names(["E(X)"])
+                .with_colors([rerun::Color::from_rgb(20, 20, 20)]),
+        )?;
+        self.rec.log_static(
+            paths::ON_BOUNDARY,
+            &rerun::SeriesLines::new().with_names(["on ∂Ω"]),
+        )?;
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.rec.set_time_sequence("step", frame.step as i64);
+        self.rec.set_duration_secs("sim_time", frame.time);
+        self.rec
+            .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
+        self.rec.log(
+            paths::ON_BOUNDARY,
+            &rerun::Scalars::single(frame.on_boundary as f64),
+        )?;
+        if let Some(pos) = frame.positions {
+            for &x in &pos.x {
+                self.visited_x_range.0 = self.visited_x_range.0.min(x);
+                self.visited_x_range.1 = self.visited_x_range.1.max(x);
+            }
+            self.rec.log(
+                paths::PARTICLES,
+                &rerun::Points2D::update_fields().with_positions(
+                    pos.x
+                        .iter()
+                        .zip(&pos.y)
+                        .map(|(&x, &y)| [x as f32, y as f32]),
+                ),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+        let needs_longer_walls = self.domain.as_ref().is_some_and(|d| !d.is_bounded())
+            && (self.visited_x_range.0 < self.drawn_x_range.0
+                || self.visited_x_range.1 > self.drawn_x_range.1);
+        if needs_longer_walls {
+            let margin = 0.5;
+            self.drawn_x_range = (
+                self.drawn_x_range.0.min(self.visited_x_range.0 - margin),
+                self.drawn_x_range.1.max(self.visited_x_range.1 + margin),
+            );
+            self.log_boundary(self.drawn_x_range)?;
+        }
+        self.rec.flush_with_timeout(self.flush_timeout)?;
+        Ok(())
+    }
+}

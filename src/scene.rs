@@ -1,0 +1,768 @@
+//! Scene files: TOML describing the domain from primitives, the drive, the initial data and the
+//! run parameters. Parsing gives the raw [`SceneFile`]; [`SceneFile::into_scene`] validates it in
+//! one step into a [`Scene`] the simulation can trust.
+
+use crate::forces::{Drive, Energy};
+use crate::geometry::{self, Closure, Contour, Domain, Edge, GeometryError, PathSpec, Role};
+use crate::initial::{self, PlacementError, Region};
+use crate::Vec2;
+use serde::Deserialize;
+use std::path::Path;
+
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read scene file {path}: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("scene file {path} is not valid: {message}")]
+    Parse { path: String, message: String },
+    #[error("{0}")]
+    Geometry(#[from] GeometryError),
+    #[error("{0}")]
+    Placement(#[from] PlacementError),
+    #[error("invalid value for {field}: {reason}")]
+    Invalid { field: String, reason: String },
+}
+
+fn invalid(field: impl Into<String>, reason: impl Into<String>) -> SceneError {
+    SceneError::Invalid {
+        field: field.into(),
+        reason: reason.into(),
+    }
+}
+
+fn vec2(p: [f64; 2]) -> Vec2 {
+    Vec2::new(p[0], p[1])
+}
+
+// ---------------------------------------------------------------------------------------------
+// The file format.
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Short name; defaults to the file name without extension.
+    pub name: Option<String>,
+    /// One line for `--list-scenes`.
+    pub description: String,
+    pub run: RunSpec,
+    pub boundary: Vec<BoundarySpec>,
+    pub drive: Option<DriveSpec>,
+    pub initial: InitialSpec,
+    pub colour: ColourSpec,
+    #[serde(default)]
+    pub view: ViewSpec,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    pub n: usize,
+    pub dt: f64,
+    pub t_end: f64,
+    #[serde(default)]
+    pub seed: u64,
+    #[serde(default = "default_log_every")]
+    pub log_every: u64,
+}
+
+fn default_log_every() -> u64 {
+    10
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RoleSpec {
+    #[default]
+    Outer,
+    Hole,
+    Wall,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SideSpec {
+    #[default]
+    Left,
+    Right,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndsSpec {
+    #[default]
+    Closed,
+    Infinite,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum BoundarySpec {
+    /// A circle; `role` says whether Ω is inside (outer) or outside (hole).
+    Circle {
+        center: [f64; 2],
+        radius: f64,
+        #[serde(default)]
+        role: RoleSpec,
+    },
+    /// A closed polygon whose corners are rounded with radius `fillet`.
+    Polygon {
+        vertices: Vec<[f64; 2]>,
+        fillet: f64,
+        #[serde(default)]
+        role: RoleSpec,
+    },
+    /// A path of straight and circular edges with filleted corners, closed or running off to
+    /// infinity at both ends (a wall, with Ω on its `interior` side).
+    Path {
+        start: [f64; 2],
+        edges: Vec<EdgeSpec>,
+        fillet: Option<f64>,
+        #[serde(default)]
+        ends: EndsSpec,
+        #[serde(default)]
+        role: RoleSpec,
+        interior: Option<SideSpec>,
+    },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeSpec {
+    pub line_to: Option<[f64; 2]>,
+    pub arc_to: Option<[f64; 2]>,
+    pub center: Option<[f64; 2]>,
+    pub ccw: Option<bool>,
+    /// Fillet radius at the corner where this edge ends.
+    pub fillet: Option<f64>,
+}
+
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Normalisation {
+    /// −∇W acts on every particle in full; the energy is … + Σ_i W(x_i).
+    #[default]
+    PerParticle,
+    /// Eq. (E) literally: … + (1/n) Σ_i W(x_i), so each particle feels −∇W/n.
+    Paper,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// −∇W, the constant force of the linear potential W(x) = −force·x.
+    pub force: [f64; 2],
+    #[serde(default)]
+    pub normalisation: Normalisation,
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RegionSpec {
+    Disk { center: [f64; 2], radius: f64 },
+    Rectangle { min: [f64; 2], max: [f64; 2] },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum InitialSpec {
+    /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart.
+    Uniform {
+        region: RegionSpec,
+        separation: f64,
+        max_attempts: Option<u64>,
+    },
+    /// A regular square grid filling the rectangle.
+    Grid { min: [f64; 2], max: [f64; 2] },
+}
+
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ColourSpec {
+    /// Red when |x° − center| < radius, blue otherwise.
+    Disk { center: [f64; 2], radius: f64 },
+    /// Red when the initial height x°₂ is above `height`, blue otherwise.
+    Above { height: f64 },
+}
+
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSpec {
+    /// Drawn radius of a particle; by default a fraction of the typical spacing.
+    pub point_radius: Option<f64>,
+    /// x range over which unbounded walls are drawn (extended to what the particles visit).
+    pub x_range: Option<[f64; 2]>,
+}
+
+// ---------------------------------------------------------------------------------------------
+// The validated scene.
+
+/// Run parameters after overrides and validation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunParams {
+    pub n: usize,
+    pub dt: f64,
+    pub t_end: f64,
+    pub seed: u64,
+    pub log_every: u64,
+}
+
+impl RunParams {
+    /// Number of steps; the last one is shortened so the run ends exactly at `t_end`.
+    pub fn steps(&self) -> u64 {
+        let whole = self.t_end / self.dt;
+        let rounded = whole.round();
+        if (whole - rounded).abs() <= 1e-9 * whole.max(1.0) {
+            rounded as u64
+        } else {
+            whole.ceil() as u64
+        }
+    }
+
+    /// Time at the start of step `k`.
+    pub fn time_of(&self, k: u64) -> f64 {
+        (k as f64 * self.dt).min(self.t_end)
+    }
+}
+
+/// Overrides of the run parameters from the command line.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    pub n: Option<usize>,
+    pub dt: Option<f64>,
+    pub t_end: Option<f64>,
+    pub seed: Option<u64>,
+    pub log_every: Option<u64>,
+}
+
+/// Class ids of the two colour groups (0 is left unused so an unset id shows as such).
+pub const RED: u16 = 1;
+pub const BLUE: u16 = 2;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ColourRule {
+    Disk { center: Vec2, radius: f64 },
+    Above { height: f64 },
+}
+
+impl ColourRule {
+    pub fn class_of(&self, initial: Vec2) -> u16 {
+        let red = match *self {
+            ColourRule::Disk { center, radius } => (initial - center).norm() < radius,
+            ColourRule::Above { height } => initial.y > height,
+        };
+        if red {
+            RED
+        } else {
+            BLUE
+        }
+    }
+
+    /// Legend text for the red and the blue group.
+    pub fn legend(&self) -> (String, String) {
+        match *self {
+            ColourRule::Disk { center, radius } => (
+                format!("red: |x° − ({}, {})| < {}", center.x, center.y, radius),
+                "blue: the others".to_string(),
+            ),
+            ColourRule::Above { height } => (
+                format!("red: started above x₂ = {height}"),
+                format!("blue: started below x₂ = {height}"),
+            ),
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Initial {
+    Uniform {
+        region: Region,
+        separation: f64,
+        max_attempts: u64,
+    },
+    Grid {
+        min: Vec2,
+        max: Vec2,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    pub name: String,
+    pub description: String,
+    pub domain: Domain,
+    pub energy: Energy,
+    pub run: RunParams,
+    pub initial: Initial,
+    pub colours: ColourRule,
+    pub point_radius: f64,
+    pub wall_x_range: (f64, f64),
+}
+
+fn finite(field: &str, value: f64) -> Result<f64, SceneError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("{value} is not a finite number")))
+    }
+}
+
+fn positive(field: &str, value: f64) -> Result<f64, SceneError> {
+    if finite(field, value)? > 0.0 {
+        Ok(value)
+    } else {
+        Err(invalid(field, format!("must be positive, got {value}")))
+    }
+}
+
+fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+    finite(field, p[0])?;
+    finite(field, p[1])?;
+    Ok(vec2(p))
+}
+
+fn closed_role(index: usize, role: RoleSpec) -> Result<Role, SceneError> {
+    match role {
+        RoleSpec::Outer => Ok(Role::Outer),
+        RoleSpec::Hole => Ok(Role::Hole),
+        RoleSpec::Wall => Err(invalid(
+            format!("boundary #{index}.role"),
+            "a closed curve is an `outer` boundary or a `hole`; `wall` is for paths with ends = \"infinite\"",
+        )),
+    }
+}
+
+fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), SceneError> {
+    let field = |name: &str| format!("boundary #{index}.{name}");
+    match spec {
+        BoundarySpec::Circle {
+            center,
+            radius,
+            role,
+        } => {
+            let center = finite_point(&field("center"), *center)?;
+            let radius = positive(&field("radius"), *radius)?;
+            Ok((Contour::circle(center, radius), closed_role(index, *role)?))
+        }
+        BoundarySpec::Polygon {
+            vertices,
+            fillet,
+            role,
+        } => {
+            if vertices.len() < 3 {
+                return Err(invalid(
+                    field("vertices"),
+                    "a polygon needs at least 3 vertices",
+                ));
+            }
+            let points = vertices
+                .iter()
+                .map(|v| finite_point(&field("vertices"), *v))
+                .collect::<Result<Vec<_>, _>>()?;
+            let path = PathSpec {
+                start: points[0],
+                edges: points[1..]
+                    .iter()
+                    .map(|&to| (Edge::Line { to }, None))
+                    .collect(),
+                fillet: Some(positive(&field("fillet"), *fillet)?),
+                closure: Closure::Closed,
+            };
+            Ok((
+                geometry::build_path(index, &path)?,
+                closed_role(index, *role)?,
+            ))
+        }
+        BoundarySpec::Path {
+            start,
+            edges,
+            fillet,
+            ends,
+            role,
+            interior,
+        } => {
+            let mut path_edges = Vec::with_capacity(edges.len());
+            for (k, edge) in edges.iter().enumerate() {
+                let edge_field = |name: &str| format!("boundary #{index}.edges[{}].{name}", k + 1);
+                let corner = edge
+                    .fillet
+                    .map(|r| positive(&edge_field("fillet"), r))
+                    .transpose()?;
+                let parsed = match (edge.line_to, edge.arc_to) {
+                    (Some(to), None) => {
+                        if edge.center.is_some() || edge.ccw.is_some() {
+                            return Err(invalid(
+                                edge_field("line_to"),
+                                "a straight edge takes no `center` or `ccw`",
+                            ));
+                        }
+                        Edge::Line {
+                            to: finite_point(&edge_field("line_to"), to)?,
+                        }
+                    }
+                    (None, Some(to)) => {
+                        let (Some(center), Some(ccw)) = (edge.center, edge.ccw) else {
+                            return Err(invalid(
+                                edge_field("arc_to"),
+                                "an arc edge needs `center` and `ccw` (true: counter-clockwise)",
+                            ));
+                        };
+                        Edge::Arc {
+                            to: finite_point(&edge_field("arc_to"), to)?,
+                            center: finite_point(&edge_field("center"), center)?,
+                            ccw,
+                        }
+                    }
+                    _ => {
+                        return Err(invalid(
+                            format!("boundary #{index}.edges[{}]", k + 1),
+                            "give exactly one of `line_to` or `arc_to`",
+                        ))
+                    }
+                };
+                path_edges.push((parsed, corner));
+            }
+            let fillet = fillet.map(|r| positive(&field("fillet"), r)).transpose()?;
+            let closure = match ends {
+                EndsSpec::Closed => Closure::Closed,
+                EndsSpec::Infinite => Closure::InfiniteEnds,
+            };
+            let role = match (closure, role, interior) {
+                (Closure::Closed, role, None) => closed_role(index, *role)?,
+                (Closure::InfiniteEnds, RoleSpec::Wall, Some(SideSpec::Left)) => Role::WallLeft,
+                (Closure::InfiniteEnds, RoleSpec::Wall, Some(SideSpec::Right)) => Role::WallRight,
+                (Closure::InfiniteEnds, _, _) => {
+                    return Err(invalid(
+                        field("role"),
+                        "a path with ends = \"infinite\" is a wall: set role = \"wall\" and interior = \"left\" or \"right\" (the side of Ω when walking along the path)",
+                    ))
+                }
+                (Closure::Closed, _, Some(_)) => {
+                    return Err(invalid(
+                        field("interior"),
+                        "`interior` is only for walls (ends = \"infinite\"); a closed path uses role = \"outer\" or \"hole\"",
+                    ))
+                }
+            };
+            let path = PathSpec {
+                start: finite_point(&field("start"), *start)?,
+                edges: path_edges,
+                fillet,
+                closure,
+            };
+            Ok((geometry::build_path(index, &path)?, role))
+        }
+    }
+}
+
+impl SceneFile {
+    pub fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: origin.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let mut file = SceneFile::parse(&text, &path.display().to_string())?;
+        if file.name.is_none() {
+            file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        }
+        Ok(file)
+    }
+
+    /// Applies the overrides and validates everything.
+    pub fn into_scene(self, overrides: &Overrides) -> Result<Scene, SceneError> {
+        let run = RunParams {
+            n: overrides.n.unwrap_or(self.run.n),
+            dt: overrides.dt.unwrap_or(self.run.dt),
+            t_end: overrides.t_end.unwrap_or(self.run.t_end),
+            seed: overrides.seed.unwrap_or(self.run.seed),
+            log_every: overrides.log_every.unwrap_or(self.run.log_every),
+        };
+        if run.n < 2 {
+            return Err(invalid(
+                "n",
+                format!(
+                    "need at least 2 particles for an interaction energy, got {}",
+                    run.n
+                ),
+            ));
+        }
+        positive("dt", run.dt)?;
+        positive("t_end", run.t_end)?;
+        if run.dt > run.t_end {
+            return Err(invalid(
+                "dt",
+                format!(
+                    "the time step {} is longer than the whole run t_end = {}",
+                    run.dt, run.t_end
+                ),
+            ));
+        }
+        if run.log_every == 0 {
+            return Err(invalid(
+                "log_every",
+                "must be at least 1 (log positions every K steps)",
+            ));
+        }
+        if self.boundary.is_empty() {
+            return Err(GeometryError::NoBoundary.into());
+        }
+        let curves = self
+            .boundary
+            .iter()
+            .enumerate()
+            .map(|(k, spec)| boundary_curve(k + 1, spec))
+            .collect::<Result<Vec<_>, _>>()?;
+        let domain = Domain::new(curves)?;
+
+        let energy = Energy {
+            drive: self
+                .drive
+                .map(|d| -> Result<Drive, SceneError> {
+                    Ok(Drive {
+                        force: finite_point("drive.force", d.force)?,
+                        weight: match d.normalisation {
+                            Normalisation::PerParticle => 1.0,
+                            Normalisation::Paper => 1.0 / run.n as f64,
+                        },
+                    })
+                })
+                .transpose()?,
+        };
+
+        let initial = match self.initial {
+            InitialSpec::Uniform {
+                region,
+                separation,
+                max_attempts,
+            } => {
+                let region = match region {
+                    RegionSpec::Disk { center, radius } => Region::Disk {
+                        center: finite_point("initial.region.center", center)?,
+                        radius: positive("initial.region.radius", radius)?,
+                    },
+                    RegionSpec::Rectangle { min, max } => {
+                        let (min, max) = (
+                            finite_point("initial.region.min", min)?,
+                            finite_point("initial.region.max", max)?,
+                        );
+                        if min.x >= max.x || min.y >= max.y {
+                            return Err(invalid(
+                                "initial.region",
+                                "min must lie below and left of max",
+                            ));
+                        }
+                        Region::Rectangle { min, max }
+                    }
+                };
+                Initial::Uniform {
+                    region,
+                    separation: positive("initial.separation", separation)?,
+                    max_attempts: max_attempts.unwrap_or(2000 * run.n as u64),
+                }
+            }
+            InitialSpec::Grid { min, max } => {
+                let (min, max) = (
+                    finite_point("initial.min", min)?,
+                    finite_point("initial.max", max)?,
+                );
+                if min.x >= max.x || min.y >= max.y {
+                    return Err(invalid("initial", "min must lie below and left of max"));
+                }
+                Initial::Grid { min, max }
+            }
+        };
+
+        let colours = match self.colour {
+            ColourSpec::Disk { center, radius } => ColourRule::Disk {
+                center: finite_point("colour.center", center)?,
+                radius: positive("colour.radius", radius)?,
+            },
+            ColourSpec::Above { height } => ColourRule::Above {
+                height: finite("colour.height", height)?,
+            },
+        };
+
+        let initial_area = match initial {
+            Initial::Uniform { region, .. } => region.area(),
+            Initial::Grid { min, max } => (max.x - min.x) * (max.y - min.y),
+        };
+        let spacing = domain
+            .area()
+            .map_or(initial_area, |a| a.min(initial_area))
+            .max(0.0)
+            / run.n as f64;
+        let point_radius = match self.view.point_radius {
+            Some(r) => positive("view.point_radius", r)?,
+            None => 0.3 * spacing.sqrt(),
+        };
+        let (lo, hi) = domain.finite_bounding_box();
+        let wall_x_range = match self.view.x_range {
+            Some([a, b]) if finite("view.x_range", a)? < finite("view.x_range", b)? => (a, b),
+            Some(_) => {
+                return Err(invalid(
+                    "view.x_range",
+                    "must be [low, high] with low < high",
+                ))
+            }
+            None => (lo.x, hi.x),
+        };
+
+        Ok(Scene {
+            name: self.name.unwrap_or_else(|| "scene".to_string()),
+            description: self.description,
+            domain,
+            energy,
+            run,
+            initial,
+            colours,
+            point_radius,
+            wall_x_range,
+        })
+    }
+}
+
+impl Scene {
+    /// The initial positions, reproducible from the run's seed.
+    pub fn initial_positions(&self) -> Result<Vec<Vec2>, SceneError> {
+        let points = match self.initial {
+            Initial::Uniform {
+                region,
+                separation,
+                max_attempts,
+            } => initial::uniform_separated(
+                &self.domain,
+                region,
+                self.run.n,
+                separation,
+                self.run.seed,
+                max_attempts,
+            )?,
+            Initial::Grid { min, max } => initial::square_grid(&self.domain, min, max, self.run.n)?,
+        };
+        Ok(points)
+    }
+
+    pub fn classes(&self, initial: &[Vec2]) -> Vec<u16> {
+        initial.iter().map(|&p| self.colours.class_of(p)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DISK: &str = r#"
+description = "unit disk"
+[run]
+n = 50
+dt = 0.5
+t_end = 10.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[initial]
+kind = "uniform"
+region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
+separation = 0.05
+[colour]
+rule = "disk"
+center = [0.0, 0.0]
+radius = 0.5
+"#;
+
+    #[test]
+    fn minimal_scene_validates() {
+        let scene = SceneFile::parse(DISK, "test")
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap();
+        assert_eq!(scene.run.steps(), 20);
+        assert_eq!(scene.initial_positions().unwrap().len(), 50);
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_with_their_line() {
+        let text = DISK.replace("dt = 0.5", "dt = 0.5\nseperation = 3");
+        let err = SceneFile::parse(&text, "test").unwrap_err().to_string();
+        assert!(err.contains("seperation"), "{err}");
+        assert!(err.contains("line 6"), "{err}");
+    }
+
+    #[test]
+    fn impossible_run_parameters_are_rejected() {
+        let file = SceneFile::parse(DISK, "test").unwrap();
+        for (overrides, field) in [
+            (
+                Overrides {
+                    n: Some(1),
+                    ..Default::default()
+                },
+                "n",
+            ),
+            (
+                Overrides {
+                    dt: Some(0.0),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    dt: Some(f64::NAN),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    dt: Some(20.0),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    t_end: Some(-1.0),
+                    ..Default::default()
+                },
+                "t_end",
+            ),
+            (
+                Overrides {
+                    log_every: Some(0),
+                    ..Default::default()
+                },
+                "log_every",
+            ),
+        ] {
+            let err = file.clone().into_scene(&overrides).unwrap_err();
+            assert!(
+                matches!(&err, SceneError::Invalid { field: f, .. } if f == field),
+                "{overrides:?}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn uneven_horizon_shortens_the_last_step() {
+        let run = RunParams {
+            n: 2,
+            dt: 0.3,
+            t_end: 1.0,
+            seed: 0,
+            log_every: 1,
+        };
+        assert_eq!(run.steps(), 4);
+        assert_eq!(run.time_of(4), 1.0);
+    }
+}

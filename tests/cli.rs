@@ -1,0 +1,265 @@
+use crate::common::*;
+use confine::catalog;
+use confine::recording::paths;
+use confine::scene::{Overrides, Scene};
+
+/// Short versions of the paper's scenes: few particles, few steps, positions every 4 steps.
+const SHORT: [&str; 8] = [
+    "--n",
+    "120",
+    "--t-end",
+    "10",
+    "--log-every",
+    "4",
+    "--quiet",
+    "--seed",
+];
+
+fn short_scene(name: &str, seed: u64) -> Scene {
+    catalog::load(name)
+        .unwrap()
+        .into_scene(&Overrides {
+            n: Some(120),
+            t_end: Some(10.0),
+            log_every: Some(4),
+            seed: Some(seed),
+            ..Default::default()
+        })
+        .unwrap()
+}
+
+fn entity<'a>(recording: &'a serde_json::Value, path: &str) -> &'a serde_json::Value {
+    &recording["entities"][format!("/{path}")]
+}
+
+/// Checks one short recording against the scene it was made from.
+fn check_recording(recording: &serde_json::Value, scene: &Scene) {
+    let steps = scene.run.steps();
+    let n = scene.run.n;
+    // Energy and contacts: one value per step, steps 0..=steps.
+    for path in [paths::ENERGY, paths::ON_BOUNDARY] {
+        let values = series(recording, &format!("/{path}"));
+        let logged: Vec<u64> = values.iter().map(|(s, _)| *s).collect();
+        assert_eq!(
+            logged,
+            (0..=steps).collect::<Vec<_>>(),
+            "{}: {path}",
+            scene.name
+        );
+    }
+    // The energy at step 0 is E(X°) of the scene's own initial data.
+    let initial = confine::forces::Positions::new(&scene.initial_positions().unwrap());
+    let e0 = scene.energy.energy(&initial);
+    let logged_e0 = series(recording, &format!("/{}", paths::ENERGY))[0].1;
+    assert!(
+        (logged_e0 - e0).abs() <= 1e-12 * e0.abs(),
+        "{logged_e0} vs {e0}"
+    );
+
+    // Particles: every K steps and at the end, all n, every one in Ω (to f32 precision).
+    let frames = frames(recording);
+    let expected: Vec<u64> = (0..=steps)
+        .filter(|s| s % scene.run.log_every == 0 || *s == steps)
+        .collect();
+    assert_eq!(frames.iter().map(|f| f.0).collect::<Vec<_>>(), expected);
+    for (step, points) in &frames {
+        assert_eq!(points.len(), n, "{}: step {step}", scene.name);
+        for p in points {
+            let sd = scene.domain.signed_distance(confine::Vec2::new(p[0], p[1]));
+            assert!(
+                sd <= 1e-6,
+                "{}: step {step}: {p:?} is {sd} outside Ω",
+                scene.name
+            );
+        }
+    }
+    // Static: class ids for all n (red or blue), one radius, the y-up transform, the walls.
+    let particles = &recording["static"][format!("/{}", paths::PARTICLES)];
+    let classes = particles["Points2D:class_ids"].as_array().unwrap();
+    assert_eq!(classes.len(), n);
+    assert!(classes.iter().all(|c| c == 1 || c == 2));
+    assert!(classes.iter().any(|c| c == 1) && classes.iter().any(|c| c == 2));
+    assert_eq!(entity(recording, paths::BOUNDARY)["temporal_rows"], 0);
+    let strips = recording["static"][format!("/{}", paths::BOUNDARY)]["LineStrips2D:strips"]
+        .as_array()
+        .unwrap();
+    assert_eq!(
+        strips.len(),
+        scene.domain.contours().len(),
+        "{}",
+        scene.name
+    );
+    for strip in strips {
+        for p in strip.as_array().unwrap() {
+            let q = confine::Vec2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            assert!(
+                scene.domain.signed_distance(q).abs() < 1e-6,
+                "wall point {q} is off ∂Ω"
+            );
+        }
+    }
+    let scale = &recording["static"][format!("/{}", paths::DOMAIN)]["Transform3D:scale"];
+    assert_eq!(scale[0], serde_json::json!([1.0, -1.0, 1.0]));
+    let legend =
+        recording["static"][format!("/{}", paths::WORLD)]["AnnotationContext:context"].to_string();
+    assert!(
+        legend.contains("red") && legend.contains("blue"),
+        "{legend}"
+    );
+}
+
+#[test]
+fn every_scene_runs_by_name_and_its_recording_verifies_and_reads_back() {
+    let dir = scratch("scenes-by-name");
+    for (name, _) in catalog::BUILTIN {
+        let file = dir.join(format!("{name}.rrd"));
+        let mut args = SHORT.to_vec();
+        args.extend(["7", "--scene", name, "--save", file.to_str().unwrap()]);
+        let out = confine_ok(&args, &dir);
+        assert!(
+            out.contains("steps") && out.contains(file.to_str().unwrap()),
+            "{out}"
+        );
+        assert_verifies(&file);
+        check_recording(&read_recording(&file), &short_scene(name, 7));
+    }
+}
+
+#[test]
+fn scene_by_path_and_by_name_give_the_same_recording_data() {
+    let dir = scratch("scene-by-path");
+    let by_path = dir.join("path.rrd");
+    let by_name = dir.join("name.rrd");
+    let scene_file = repo().join("scenes/dumbbell.toml");
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "3",
+        "--scene",
+        scene_file.to_str().unwrap(),
+        "--save",
+        by_path.to_str().unwrap(),
+    ]);
+    confine_ok(&args, &dir);
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "3",
+        "--scene",
+        "dumbbell",
+        "--save",
+        by_name.to_str().unwrap(),
+    ]);
+    confine_ok(&args, &dir);
+    assert_verifies(&by_path);
+    let (a, b) = (read_recording(&by_path), read_recording(&by_name));
+    check_recording(&a, &short_scene("dumbbell", 3));
+    // Deterministic: same scene and seed, bit-identical data (no wall-clock timeline either).
+    assert_eq!(a["frames"], b["frames"]);
+    assert_eq!(a["series"], b["series"]);
+    assert_eq!(a["timelines"], serde_json::json!(["sim_time", "step"]));
+}
+
+#[test]
+fn different_seeds_give_different_initial_data() {
+    let dir = scratch("seeds");
+    let mut recordings = Vec::new();
+    for seed in ["1", "2"] {
+        let file = dir.join(format!("{seed}.rrd"));
+        confine_ok(
+            &[
+                "--scene",
+                "circle-case2",
+                "--n",
+                "50",
+                "--t-end",
+                "1",
+                "--seed",
+                seed,
+                "--quiet",
+                "--save",
+                file.to_str().unwrap(),
+            ],
+            &dir,
+        );
+        recordings.push(read_recording(&file));
+    }
+    assert_ne!(recordings[0]["frames"][0], recordings[1]["frames"][0]);
+}
+
+#[test]
+fn without_a_sink_the_recording_goes_to_the_scene_name() {
+    let dir = scratch("default-sink");
+    let out = confine_ok(
+        &["--scene", "channel", "--n", "60", "--t-end", "2", "--quiet"],
+        &dir,
+    );
+    let file = dir.join("channel.rrd");
+    assert!(file.is_file(), "{out}");
+    assert!(out.contains("rerun channel.rrd"), "{out}");
+    assert_verifies(&file);
+}
+
+#[test]
+fn list_scenes_names_every_scene_with_its_description() {
+    let dir = scratch("list");
+    for args in [&["--list-scenes"][..], &["scenes"][..]] {
+        let out = confine_ok(args, &dir);
+        for (name, text) in catalog::BUILTIN {
+            let file = confine::scene::SceneFile::parse(text, name).unwrap();
+            assert!(
+                out.contains(name) && out.contains(&file.description),
+                "{out}"
+            );
+        }
+        assert!(out.contains("horseshoe = channel-horseshoe"), "{out}");
+    }
+}
+
+#[test]
+fn bad_input_fails_with_one_clear_message() {
+    let dir = scratch("bad-input");
+    let broken = dir.join("broken.toml");
+    std::fs::write(&broken, "description = \"x\"\n[run]\nn = \"many\"\n").unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["--scene".into(), "horsehoe".into()],
+            "available: circle-case1",
+        ),
+        (
+            vec![
+                "--scene".into(),
+                "circle-case1".into(),
+                "--n".into(),
+                "1".into(),
+            ],
+            "at least 2 particles",
+        ),
+        (
+            vec!["--scene".into(), "circle-case1".into(), "--dt=0".into()],
+            "dt",
+        ),
+        (
+            vec!["--scene".into(), broken.display().to_string()],
+            "line 3",
+        ),
+        (
+            vec![
+                "--scene".into(),
+                "circle-case1".into(),
+                "--save".into(),
+                "/nonexistent/dir/x.rrd".into(),
+            ],
+            "does not exist",
+        ),
+    ];
+    for (args, expected) in cases {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let output = confine(&args, &dir);
+        let message = text(&output);
+        assert!(!output.status.success(), "{args:?} succeeded");
+        assert!(
+            message.contains("error:") && message.contains(expected),
+            "{args:?}: {message}"
+        );
+        assert!(!message.contains("panicked"), "{message}");
+    }
+}

@@ -1,0 +1,131 @@
+//! Helpers shared by the integration tests: running the binary, finding the Rerun 0.36.3 command
+//! line tool (installed into `.venv` by `scripts/test`) and reading recordings back with Rerun's
+//! own reader.
+
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn venv_bin(tool: &str) -> PathBuf {
+    let venv = std::env::var_os("CONFINE_RERUN_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| repo().join(".venv"));
+    let path = venv.join("bin").join(tool);
+    assert!(
+        path.is_file(),
+        "{} is missing: run `scripts/test`, which installs rerun-sdk==0.36.3 into .venv \
+         (or point CONFINE_RERUN_VENV at a virtualenv that has it)",
+        path.display()
+    );
+    path
+}
+
+/// The `rerun` command line tool of rerun-sdk 0.36.3.
+pub fn rerun_cli() -> PathBuf {
+    venv_bin("rerun")
+}
+
+pub fn python() -> PathBuf {
+    venv_bin("python")
+}
+
+/// A fresh, empty folder for one test.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir()
+        .join("confine-tests")
+        .join(format!("{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+pub fn confine(args: &[&str], cwd: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_confine"))
+        .args(args)
+        .current_dir(cwd)
+        .output()
+        .expect("the confine binary runs")
+}
+
+pub fn text(output: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
+
+/// Runs the binary and insists that it succeeded.
+pub fn confine_ok(args: &[&str], cwd: &Path) -> String {
+    let output = confine(args, cwd);
+    assert!(
+        output.status.success(),
+        "confine {args:?} failed:\n{}",
+        text(&output)
+    );
+    text(&output)
+}
+
+/// `rerun rrd verify FILE`: the file loads and is well formed.
+pub fn assert_verifies(path: &Path) {
+    let output = Command::new(rerun_cli())
+        .args(["rrd", "verify"])
+        .arg(path)
+        .output()
+        .expect("rerun runs");
+    assert!(
+        output.status.success(),
+        "rerun rrd verify {} failed:\n{}",
+        path.display(),
+        text(&output)
+    );
+}
+
+/// What `tests/support/read_rrd.py` found in a recording.
+pub fn read_recording(path: &Path) -> serde_json::Value {
+    let output = Command::new(python())
+        .arg(repo().join("tests/support/read_rrd.py"))
+        .arg(path)
+        .output()
+        .expect("python runs");
+    assert!(
+        output.status.success(),
+        "reading {} failed:\n{}",
+        path.display(),
+        text(&output)
+    );
+    serde_json::from_slice(&output.stdout).expect("the reader prints JSON")
+}
+
+/// Positions of every logged frame, as (step, points).
+pub fn frames(recording: &serde_json::Value) -> Vec<(u64, Vec<[f64; 2]>)> {
+    recording["frames"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|frame| {
+            let points = frame["positions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+                .collect();
+            (frame["step"].as_u64().unwrap(), points)
+        })
+        .collect()
+}
+
+/// A scalar series as (step, value).
+pub fn series(recording: &serde_json::Value, entity: &str) -> Vec<(u64, f64)> {
+    recording["series"][entity]
+        .as_array()
+        .unwrap_or_else(|| panic!("no series {entity}"))
+        .iter()
+        .map(|row| (row[0].as_u64().unwrap(), row[1].as_f64().unwrap()))
+        .collect()
+}

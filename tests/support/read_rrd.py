@@ -1,0 +1,68 @@
+"""Reads a recording back with Rerun's own reader and prints what the tests check, as JSON.
+
+Usage: python read_rrd.py FILE.rrd
+Output: for every entity, its static and temporal row counts; the energy and contact series
+(step, value); the logged particle frames (step and positions); the static class ids, radii,
+boundary strips and the y-up transform.
+"""
+
+import json
+import sys
+
+from rerun.experimental import RrdReader
+
+
+def column(batch, name):
+    return batch.column(batch.schema.get_field_index(name)).to_pylist()
+
+
+def main(path):
+    entities = {}
+    series = {}
+    frames = []
+    static = {}
+    timelines = set()
+    for chunk in RrdReader(path).stream().to_chunks():
+        entity = chunk.entity_path
+        timelines.update(chunk.timeline_names)
+        batch = chunk.to_record_batch()
+        names = batch.schema.names
+        counts = entities.setdefault(entity, {"static_rows": 0, "temporal_rows": 0})
+        if chunk.is_static:
+            counts["static_rows"] += batch.num_rows
+            for name in names:
+                if name.startswith("rerun."):
+                    continue
+                # Later static rows replace earlier ones, as in the viewer.
+                static.setdefault(entity, {})[name] = column(batch, name)[-1]
+            continue
+        counts["temporal_rows"] += batch.num_rows
+        steps = column(batch, "step") if "step" in names else [None] * batch.num_rows
+        times = column(batch, "sim_time") if "sim_time" in names else [None] * batch.num_rows
+        if "Scalars:scalars" in names:
+            values = column(batch, "Scalars:scalars")
+            entry = series.setdefault(entity, [])
+            for step, value in zip(steps, values):
+                entry.append([step, value[0] if isinstance(value, list) else value])
+        if "Points2D:positions" in names:
+            for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
+                seconds = time.total_seconds() if hasattr(time, "total_seconds") else time
+                frames.append({"step": step, "sim_time": seconds, "positions": positions})
+    for entry in series.values():
+        entry.sort(key=lambda row: row[0])
+    frames.sort(key=lambda frame: frame["step"])
+    json.dump(
+        {
+            "entities": entities,
+            "series": series,
+            "frames": frames,
+            "static": static,
+            "timelines": sorted(timelines),
+        },
+        sys.stdout,
+        default=str,
+    )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,13 @@
+//! Integration tests, one binary: each module below is a group of tests.
+
+mod common;
+
+/// Every scene of the paper runs by name and by path; recordings verify and read back with the
+/// right entities, counts and positions inside Ω.
+mod cli;
+/// Live streaming to a real Rerun listener, and a clear error when nobody listens.
+mod connect;
+/// Geometry of every scene's domain, checked as properties on random points.
+mod geometry;
+/// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
+mod physics;
