@@ -52,6 +52,11 @@ struct Cli {
     #[arg(long, value_name = "LIMIT", default_value = "25%")]
     serve_memory_limit: String,
 
+    /// Open the viewer at the newest step and follow the run (the default for --connect, --spawn
+    /// and --serve); without it a saved recording plays from the start.
+    #[arg(long)]
+    follow: bool,
+
     /// Number of particles (overrides the scene).
     #[arg(long)]
     n: Option<usize>,
@@ -211,7 +216,9 @@ fn run(cli: Cli) -> Result<()> {
         })
         .collect();
 
-    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene))
+    let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
+    let follow = cli.follow || live;
+    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
         .context("opening the recording")?;
     if let Some(url) = &serving {
         eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");

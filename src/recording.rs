@@ -6,8 +6,10 @@ use crate::geometry::Domain;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::Scene;
 use crate::scene::{BLUE, RED};
+use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, ContainerLike, Horizontal, Spatial2DView, TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView, TimePanel,
+    TimeSeriesView, Vertical,
 };
 use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{RecordingStream, RecordingStreamBuilder};
@@ -201,8 +203,10 @@ pub fn open_stream(
 }
 
 /// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
-/// domains such as channels, above) the energy and the wall contacts over time.
-pub fn blueprint(scene: &Scene) -> Blueprint {
+/// domains such as channels, above) the energy and the wall contacts over time, on the `step`
+/// timeline. With `follow` the viewer jumps to the newest step and stays there (the natural
+/// choice for a live stream); otherwise it plays the run from the start.
+pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
     let domain_view = Spatial2DView::new("Domain Ω").with_origin(paths::WORLD);
     let energy_view = TimeSeriesView::new("Energy E(X)").with_origin(paths::ENERGY);
     let contact_view = TimeSeriesView::new("Particles on ∂Ω").with_origin("contacts");
@@ -226,7 +230,18 @@ pub fn blueprint(scene: &Scene) -> Blueprint {
         .with_column_shares([3.0, 2.0])
         .into()
     };
-    Blueprint::new(root).with_auto_views(false)
+    let play = if follow {
+        PlayState::Following
+    } else {
+        PlayState::Playing
+    };
+    // The side panels start collapsed: the domain needs the width (a channel is ten times wider
+    // than high); one click brings them back.
+    Blueprint::new(root)
+        .with_auto_views(false)
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+        .with_time_panel(TimePanel::new().with_timeline("step").with_play_state(play))
 }
 
 /// Observer that logs a run to a Rerun recording.
@@ -318,7 +333,7 @@ impl Observer for RerunRecorder {
             paths::ENERGY,
             &rerun::SeriesLines::new()
                 .with_names(["E(X)"])
-                .with_colors([rerun::Color::from_rgb(20, 20, 20)]),
+                .with_colors([rerun::Color::from_rgb(255, 170, 40)]),
         )?;
         self.rec.log_static(
             paths::ON_BOUNDARY,
@@ -355,15 +370,17 @@ impl Observer for RerunRecorder {
     }
 
     fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
-        let needs_longer_walls = self.domain.as_ref().is_some_and(|d| !d.is_bounded())
-            && (self.visited_x_range.0 < self.drawn_x_range.0
-                || self.visited_x_range.1 > self.drawn_x_range.1);
-        if needs_longer_walls {
-            let margin = 0.5;
-            self.drawn_x_range = (
-                self.drawn_x_range.0.min(self.visited_x_range.0 - margin),
-                self.drawn_x_range.1.max(self.visited_x_range.1 + margin),
-            );
+        // Unbounded walls were drawn over the scene's estimate of where the particles would go;
+        // now that the run is over, draw them exactly over the visited range and the wall's
+        // features (static data: the viewer shows the last version at every time).
+        if let Some(domain) = self.domain.as_ref().filter(|d| !d.is_bounded()) {
+            let (mut lo, mut hi) = self.visited_x_range;
+            if let Some((a, b)) = domain.curved_x_range() {
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
+            let margin = 0.05 * (hi - lo).max(1.0);
+            self.drawn_x_range = (lo - margin, hi + margin);
             self.log_boundary(self.drawn_x_range)?;
         }
         self.rec.flush_with_timeout(self.flush_timeout)?;

@@ -219,6 +219,24 @@ impl Domain {
         (lo, hi)
     }
 
+    /// x extent of the curved parts of the boundary (arcs and fillets): where an unbounded wall
+    /// has features worth drawing. `None` for straight walls only.
+    pub fn curved_x_range(&self) -> Option<(f64, f64)> {
+        let mut range: Option<(f64, f64)> = None;
+        for piece in self.contours.iter().flat_map(|c| c.pieces.iter()) {
+            if piece.curvature_radius().is_none() {
+                continue;
+            }
+            let mut points = Vec::new();
+            piece.sample(1e-4, 0.0, &mut points);
+            for p in points {
+                let (lo, hi) = range.unwrap_or((p.x, p.x));
+                range = Some((lo.min(p.x), hi.max(p.x)));
+            }
+        }
+        range
+    }
+
     /// Area of Ω for bounded domains (outer areas minus holes).
     pub fn area(&self) -> Option<f64> {
         self.bounded
