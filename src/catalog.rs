@@ -144,6 +144,20 @@ mod tests {
     }
 
     #[test]
+    fn the_readme_scene_example_is_a_valid_scene() {
+        let readme = include_str!("../README.md");
+        let start = readme.find("```toml\n").expect("README has a TOML example") + 8;
+        let end = start + readme[start..].find("```").unwrap();
+        let scene = SceneFile::parse(&readme[start..end], "README")
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap();
+        assert_eq!(scene.domain.contours().len(), 2);
+        assert!(scene.energy.drive.is_some());
+        assert_eq!(scene.initial_positions().unwrap().len(), 500);
+    }
+
+    #[test]
     fn alias_and_unknown_names() {
         assert_eq!(
             load("horseshoe").unwrap().name.as_deref(),

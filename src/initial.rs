@@ -201,8 +201,7 @@ mod tests {
 
     #[test]
     fn channel_grid_is_sixty_by_fifteen_with_spacing_0_08() {
-        let domain = unit_disk();
-        let _ = domain;
+        // A disk large enough to contain the channel's initial block.
         let strip = Domain::new(vec![(
             Contour::circle(Vec2::new(0.7, 0.6), 10.0),
             Role::Outer,

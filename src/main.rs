@@ -145,7 +145,7 @@ impl Observer for Progress {
 
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
         self.bar.set_position(frame.step);
-        if frame.step % 10 == 0 {
+        if frame.step.is_multiple_of(10) {
             self.bar.set_message(format!(
                 "t = {:.1}  E = {:.6}  on wall {}",
                 frame.time, frame.energy, frame.on_boundary

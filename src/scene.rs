@@ -595,14 +595,15 @@ impl SceneFile {
             Initial::Uniform { region, .. } => region.area(),
             Initial::Grid { min, max } => (max.x - min.x) * (max.y - min.y),
         };
-        let spacing = domain
+        // Area per particle where they are densest: initially, or spread over all of Ω.
+        let area_per_particle = domain
             .area()
             .map_or(initial_area, |a| a.min(initial_area))
             .max(0.0)
             / run.n as f64;
         let point_radius = match self.view.point_radius {
             Some(r) => positive("view.point_radius", r)?,
-            None => 0.3 * spacing.sqrt(),
+            None => 0.3 * area_per_particle.sqrt(),
         };
         let (lo, hi) = domain.finite_bounding_box();
         let wall_x_range = match self.view.x_range {

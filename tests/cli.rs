@@ -126,36 +126,32 @@ fn every_scene_runs_by_name_and_its_recording_verifies_and_reads_back() {
 }
 
 #[test]
-fn scene_by_path_and_by_name_give_the_same_recording_data() {
-    let dir = scratch("scene-by-path");
-    let by_path = dir.join("path.rrd");
-    let by_name = dir.join("name.rrd");
-    let scene_file = repo().join("scenes/dumbbell.toml");
-    let mut args = SHORT.to_vec();
-    args.extend([
-        "3",
-        "--scene",
-        scene_file.to_str().unwrap(),
-        "--save",
-        by_path.to_str().unwrap(),
-    ]);
-    confine_ok(&args, &dir);
-    let mut args = SHORT.to_vec();
-    args.extend([
-        "3",
-        "--scene",
-        "dumbbell",
-        "--save",
-        by_name.to_str().unwrap(),
-    ]);
-    confine_ok(&args, &dir);
-    assert_verifies(&by_path);
-    let (a, b) = (read_recording(&by_path), read_recording(&by_name));
-    check_recording(&a, &short_scene("dumbbell", 3));
-    // Deterministic: same scene and seed, bit-identical data (no wall-clock timeline either).
-    assert_eq!(a["frames"], b["frames"]);
-    assert_eq!(a["series"], b["series"]);
-    assert_eq!(a["timelines"], serde_json::json!(["sim_time", "step"]));
+fn every_scene_runs_by_path_with_the_same_data_as_by_name() {
+    let dir = scratch("scenes-by-path");
+    for (name, _) in catalog::BUILTIN {
+        let by_path = dir.join(format!("{name}-path.rrd"));
+        let by_name = dir.join(format!("{name}-name.rrd"));
+        let scene_file = repo().join(format!("scenes/{name}.toml"));
+        let mut args = SHORT.to_vec();
+        args.extend([
+            "3",
+            "--scene",
+            scene_file.to_str().unwrap(),
+            "--save",
+            by_path.to_str().unwrap(),
+        ]);
+        confine_ok(&args, &dir);
+        let mut args = SHORT.to_vec();
+        args.extend(["3", "--scene", name, "--save", by_name.to_str().unwrap()]);
+        confine_ok(&args, &dir);
+        assert_verifies(&by_path);
+        let (a, b) = (read_recording(&by_path), read_recording(&by_name));
+        check_recording(&a, &short_scene(name, 3));
+        // Deterministic: same scene and seed, identical data, and no wall-clock timeline.
+        assert_eq!(a["frames"], b["frames"], "{name}");
+        assert_eq!(a["series"], b["series"], "{name}");
+        assert_eq!(a["timelines"], serde_json::json!(["sim_time", "step"]));
+    }
 }
 
 #[test]
