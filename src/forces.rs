@@ -6,6 +6,7 @@
 //! over structure-of-arrays positions, parallel over blocks of targets with rayon; each target's
 //! sum is accumulated in a fixed order, so results do not depend on the number of threads.
 
+use crate::kernel::Kernel;
 use crate::Vec2;
 use rayon::prelude::*;
 
@@ -74,41 +75,26 @@ pub struct Energy {
     pub drive: Option<Drive>,
 }
 
-/// Targets per parallel work item: large enough to amortise scheduling, small enough to balance.
-const BLOCK: usize = 64;
-/// Independent accumulators per target so the inner loop vectorises without reassociating sums.
-const LANES: usize = 8;
+/// Which pair kernel to use: the fastest the CPU has unless a particular one is asked for
+/// (benchmarks and tests compare them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KernelChoice {
+    #[default]
+    Best,
+    Use(Kernel),
+}
 
-/// Sums over j ≠ i of (x_i − x_j)/|x_i − x_j|³ and of 1/|x_i − x_j| for one target.
-#[inline]
-fn pair_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> (f64, f64, f64) {
-    let mut ax = [0.0; LANES];
-    let mut ay = [0.0; LANES];
-    let mut phi = [0.0; LANES];
-    let body = |xj: f64, yj: f64, ax: &mut f64, ay: &mut f64, phi: &mut f64| {
-        let dx = xi - xj;
-        let dy = yi - yj;
-        let r2 = dx * dx + dy * dy;
-        // r2 = 0 only for the target itself: distinct particles never coincide in a state of
-        // finite energy, and the run stops before they do.
-        let inv_r = if r2 > 0.0 { 1.0 / r2.sqrt() } else { 0.0 };
-        let inv_r3 = inv_r * inv_r * inv_r;
-        *ax += dx * inv_r3;
-        *ay += dy * inv_r3;
-        *phi += inv_r;
-    };
-    let mut xs = x.chunks_exact(LANES);
-    let mut ys = y.chunks_exact(LANES);
-    for (xc, yc) in (&mut xs).zip(&mut ys) {
-        for l in 0..LANES {
-            body(xc[l], yc[l], &mut ax[l], &mut ay[l], &mut phi[l]);
+impl KernelChoice {
+    pub fn kernel(self) -> Kernel {
+        match self {
+            KernelChoice::Best => Kernel::best(),
+            KernelChoice::Use(kernel) => kernel,
         }
     }
-    for (&xj, &yj) in xs.remainder().iter().zip(ys.remainder()) {
-        body(xj, yj, &mut ax[0], &mut ay[0], &mut phi[0]);
-    }
-    (ax.iter().sum(), ay.iter().sum(), phi.iter().sum())
 }
+
+/// Targets per parallel work item: large enough to amortise scheduling, small enough to balance.
+const BLOCK: usize = 64;
 
 impl Energy {
     /// 1/(n(n−1)), the pair prefactor of eq. (E); zero for a lone particle, which has no pairs.
@@ -128,6 +114,18 @@ impl Energy {
         force: &mut Positions,
         with_energy: bool,
     ) -> Option<f64> {
+        self.evaluate_with(KernelChoice::Best, pos, force, with_energy)
+    }
+
+    /// [`Energy::evaluate`] with a chosen pair kernel.
+    pub fn evaluate_with(
+        &self,
+        choice: KernelChoice,
+        pos: &Positions,
+        force: &mut Positions,
+        with_energy: bool,
+    ) -> Option<f64> {
+        let kernel = choice.kernel();
         let n = pos.len();
         let scale = Self::pair_prefactor(n);
         let mut potential = vec![0.0; if with_energy { n } else { 0 }];
@@ -141,7 +139,7 @@ impl Energy {
             let mut phi = phi;
             for k in 0..fx.len() {
                 let i = base + k;
-                let (sx, sy, sphi) = pair_sums(x[i], y[i], x, y);
+                let (sx, sy, sphi) = kernel.sums(x[i], y[i], x, y);
                 fx[k] = scale * sx + drive.x;
                 fy[k] = scale * sy + drive.y;
                 if let Some(phi) = phi.as_deref_mut() {

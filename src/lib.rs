@@ -9,10 +9,12 @@ pub mod geometry;
 
 /// Points and vectors of the plane.
 pub type Vec2 = nalgebra::Vector2<f64>;
+pub mod bench;
 pub mod catalog;
 pub mod forces;
 pub mod initial;
 pub mod integrator;
+pub mod kernel;
 pub mod observer;
 pub mod recording;
 pub mod scene;

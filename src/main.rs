@@ -86,6 +86,15 @@ struct Cli {
 enum Command {
     /// List the available scenes (same as --list-scenes).
     Scenes,
+    /// Measure the force kernels against the naive double loop and print a table.
+    Bench {
+        /// Particle counts to measure, comma separated.
+        #[arg(long, value_delimiter = ',', default_value = "3000,16384")]
+        sizes: Vec<usize>,
+        /// Seconds spent timing each kernel at each n (the best time is reported).
+        #[arg(long, default_value_t = 2.0)]
+        seconds: f64,
+    },
 }
 
 fn print_scenes() {
@@ -163,6 +172,19 @@ impl Observer for Progress {
 fn run(cli: Cli) -> Result<()> {
     if cli.list_scenes || matches!(cli.command, Some(Command::Scenes)) {
         print_scenes();
+        return Ok(());
+    }
+    if let Some(Command::Bench { sizes, seconds }) = &cli.command {
+        if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && *seconds > 0.0) {
+            bail!("bench needs sizes of at least 2 particles and a positive time budget");
+        }
+        eprintln!(
+            "timing each kernel for {seconds} s per size on {} threads...",
+            rayon::current_num_threads()
+        );
+        let rows =
+            confine::bench::direct_kernels(sizes, std::time::Duration::from_secs_f64(*seconds));
+        print!("{}", confine::bench::table(&rows));
         return Ok(());
     }
     let overrides = Overrides {

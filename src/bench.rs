@@ -1,0 +1,116 @@
+//! Throughput of the force evaluation, for `confine bench`: every pair kernel against the naive
+//! double loop, measured in the same run so that the ratios are meaningful on a noisy machine.
+
+use crate::forces::{reference_energy_and_forces, Energy, KernelChoice, Positions};
+use crate::kernel::Kernel;
+use crate::Vec2;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::time::{Duration, Instant};
+
+/// One row of the table: a kernel at one n.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    pub method: String,
+    pub n: usize,
+    /// Seconds per evaluation of all forces and the energy.
+    pub seconds: f64,
+    /// Ordered pair interactions per second, n(n−1)/seconds.
+    pub pairs_per_second: f64,
+    /// Largest force error relative to the largest force, against the naive loop.
+    pub max_relative_error: f64,
+}
+
+/// n points uniform in the unit disk.
+pub fn uniform_disk(n: usize, seed: u64) -> Positions {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let points: Vec<Vec2> = (0..n)
+        .map(|_| loop {
+            let p = Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
+            if p.norm() < 1.0 {
+                break p;
+            }
+        })
+        .collect();
+    Positions::new(&points)
+}
+
+/// Repeats `f` until `budget` has passed (at least twice) and returns the best time per call.
+fn best_time(budget: Duration, mut f: impl FnMut()) -> f64 {
+    let started = Instant::now();
+    let mut best = f64::INFINITY;
+    let mut calls = 0;
+    while calls < 2 || started.elapsed() < budget {
+        let t = Instant::now();
+        f();
+        best = best.min(t.elapsed().as_secs_f64());
+        calls += 1;
+    }
+    best
+}
+
+/// Measures every kernel this CPU has, and the naive loop, at each n.
+pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
+    let energy = Energy::default();
+    let mut rows = Vec::new();
+    for &n in sizes {
+        let pos = uniform_disk(n, 1);
+        let pairs = n as f64 * (n as f64 - 1.0);
+        let mut reference = (0.0, Vec::new());
+        let naive = best_time(budget, || {
+            reference = reference_energy_and_forces(&energy, &pos)
+        });
+        let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        rows.push(Row {
+            method: "naive double loop (1 thread)".to_string(),
+            n,
+            seconds: naive,
+            pairs_per_second: pairs / naive,
+            max_relative_error: 0.0,
+        });
+        for kernel in Kernel::available() {
+            let mut force = Positions::zeros(n);
+            let seconds = best_time(budget, || {
+                energy.evaluate_with(KernelChoice::Use(kernel), &pos, &mut force, true);
+            });
+            let error = reference
+                .1
+                .iter()
+                .enumerate()
+                .map(|(i, f)| (force.get(i) - f).norm())
+                .fold(0.0, f64::max)
+                / largest;
+            rows.push(Row {
+                method: kernel.name().to_string(),
+                n,
+                seconds,
+                pairs_per_second: pairs / seconds,
+                max_relative_error: error,
+            });
+        }
+    }
+    rows
+}
+
+/// The rows as a Markdown table, with the speed-up over the naive loop at the same n.
+pub fn table(rows: &[Row]) -> String {
+    let mut out = String::from(
+        "| method | n | time per evaluation | pair interactions/s | vs naive | max rel. force error |\n|---|---|---|---|---|---|\n",
+    );
+    for row in rows {
+        let naive = rows
+            .iter()
+            .find(|r| r.n == row.n && r.method.starts_with("naive"))
+            .map_or(f64::NAN, |r| r.seconds);
+        out.push_str(&format!(
+            "| {} | {} | {:.2} ms | {:.2} G | {:.1}× | {:.1e} |\n",
+            row.method,
+            row.n,
+            row.seconds * 1e3,
+            row.pairs_per_second / 1e9,
+            naive / row.seconds,
+            row.max_relative_error
+        ));
+    }
+    out
+}

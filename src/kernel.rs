@@ -1,0 +1,331 @@
+//! The all-pairs inner loop: for one target x_i, the sums over sources j of
+//! (x_i − x_j)/|x_i − x_j|³ and of 1/|x_i − x_j|, skipping r = 0 (the target itself).
+//!
+//! The exact loop spends its time in the f64 square root and divide. The fast kernels replace
+//! both by a reciprocal square root estimate refined with Newton steps in f64,
+//! y ← y (3 − r² y²)/2, each of which squares the relative error: AVX2's f32 `rsqrt` (2⁻¹²) and
+//! AVX-512's `rsqrt14` (2⁻¹⁴) both reach f64 round-off (about 1e-15) in two steps. The kernel
+//! is chosen at run time from the CPU's features, and the exact loop, which the compiler
+//! vectorises for any target, is the portable fallback. Every kernel sums each target in a fixed
+//! order, so results do not depend on the thread count.
+
+use std::sync::OnceLock;
+
+/// Independent accumulators per target so the loop vectorises without reassociating sums.
+const LANES: usize = 8;
+
+/// Sums (Σ dx/r³, Σ dy/r³, Σ 1/r) for one target.
+pub type Sums = (f64, f64, f64);
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// IEEE square root and divide per pair, vectorised by the compiler: the portable kernel.
+    Exact,
+    /// AVX2 `rsqrt_ps` estimate and two Newton steps in f64, four pairs at a time.
+    Avx2,
+    /// AVX-512 `rsqrt14` estimate and two Newton steps, eight pairs at a time.
+    Avx512,
+}
+
+impl Kernel {
+    /// The fastest kernel this CPU supports (detected once).
+    pub fn best() -> Kernel {
+        static BEST: OnceLock<Kernel> = OnceLock::new();
+        *BEST.get_or_init(|| {
+            let available = Kernel::available();
+            available[available.len() - 1]
+        })
+    }
+
+    /// Every kernel this CPU can run, slowest first.
+    pub fn available() -> Vec<Kernel> {
+        let mut kernels = vec![Kernel::Exact];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                kernels.push(Kernel::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                kernels.push(Kernel::Avx512);
+            }
+        }
+        kernels
+    }
+
+    fn supported(&self) -> bool {
+        static AVAILABLE: OnceLock<Vec<Kernel>> = OnceLock::new();
+        AVAILABLE.get_or_init(Kernel::available).contains(self)
+    }
+
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kernel::Exact => "exact sqrt+div",
+            Kernel::Avx2 => "AVX2 rsqrt + 2 Newton",
+            Kernel::Avx512 => "AVX-512 rsqrt14 + 2 Newton",
+        }
+    }
+
+    /// The sums for target (xi, yi) over all sources. A kernel the CPU lacks falls back to the
+    /// exact one.
+    pub fn sums(&self, xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
+        assert_eq!(x.len(), y.len());
+        if !self.supported() {
+            return exact(xi, yi, x, y);
+        }
+        match self {
+            Kernel::Exact => exact(xi, yi, x, y),
+            // SAFETY (both): `supported` checked that the CPU has the features.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { simd::avx2_sums(xi, yi, x, y) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe { simd::avx512_sums(xi, yi, x, y) },
+            #[cfg(not(target_arch = "x86_64"))]
+            Kernel::Avx2 | Kernel::Avx512 => exact(xi, yi, x, y),
+        }
+    }
+}
+
+fn exact(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
+    let mut ax = [0.0; LANES];
+    let mut ay = [0.0; LANES];
+    let mut phi = [0.0; LANES];
+    let body = |xj: f64, yj: f64, ax: &mut f64, ay: &mut f64, phi: &mut f64| {
+        let dx = xi - xj;
+        let dy = yi - yj;
+        let r2 = dx * dx + dy * dy;
+        // r2 = 0 only for the target itself: distinct particles never coincide in a state of
+        // finite energy.
+        let inv_r = if r2 > 0.0 { 1.0 / r2.sqrt() } else { 0.0 };
+        let inv_r3 = inv_r * inv_r * inv_r;
+        *ax += dx * inv_r3;
+        *ay += dy * inv_r3;
+        *phi += inv_r;
+    };
+    let mut xs = x.chunks_exact(LANES);
+    let mut ys = y.chunks_exact(LANES);
+    for (xc, yc) in (&mut xs).zip(&mut ys) {
+        for l in 0..LANES {
+            body(xc[l], yc[l], &mut ax[l], &mut ay[l], &mut phi[l]);
+        }
+    }
+    for (&xj, &yj) in xs.remainder().iter().zip(ys.remainder()) {
+        body(xj, yj, &mut ax[0], &mut ay[0], &mut phi[0]);
+    }
+    (ax.iter().sum(), ay.iter().sum(), phi.iter().sum())
+}
+
+#[cfg(target_arch = "x86_64")]
+mod simd {
+    use super::Sums;
+    use std::arch::x86_64::*;
+
+    /// # Safety
+    /// The CPU must support AVX2 and FMA.
+    #[target_feature(enable = "avx2,fma")]
+    pub unsafe fn avx2_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
+        let n = x.len();
+        let (vxi, vyi) = (_mm256_set1_pd(xi), _mm256_set1_pd(yi));
+        let (half, three_halves, zero) = (
+            _mm256_set1_pd(0.5),
+            _mm256_set1_pd(1.5),
+            _mm256_setzero_pd(),
+        );
+        let mut acc = [[zero; 3]; 2];
+        let step = |acc: &mut [__m256d; 3], xj: __m256d, yj: __m256d| {
+            let dx = _mm256_sub_pd(vxi, xj);
+            let dy = _mm256_sub_pd(vyi, yj);
+            let r2 = _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy));
+            let h = _mm256_mul_pd(half, r2);
+            let mut inv = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(r2)));
+            inv = _mm256_mul_pd(
+                inv,
+                _mm256_fnmadd_pd(h, _mm256_mul_pd(inv, inv), three_halves),
+            );
+            inv = _mm256_mul_pd(
+                inv,
+                _mm256_fnmadd_pd(h, _mm256_mul_pd(inv, inv), three_halves),
+            );
+            // r2 = 0 (the target itself) gives an infinite estimate: zero it.
+            let inv = _mm256_and_pd(inv, _mm256_cmp_pd::<_CMP_GT_OQ>(r2, zero));
+            let inv3 = _mm256_mul_pd(_mm256_mul_pd(inv, inv), inv);
+            acc[0] = _mm256_fmadd_pd(dx, inv3, acc[0]);
+            acc[1] = _mm256_fmadd_pd(dy, inv3, acc[1]);
+            acc[2] = _mm256_add_pd(acc[2], inv);
+        };
+        let blocks = n / 8;
+        for c in 0..blocks {
+            let base = 8 * c;
+            // SAFETY: base + 8 <= n, and x, y have length n.
+            let (x0, y0, x1, y1) = unsafe {
+                (
+                    _mm256_loadu_pd(x.as_ptr().add(base)),
+                    _mm256_loadu_pd(y.as_ptr().add(base)),
+                    _mm256_loadu_pd(x.as_ptr().add(base + 4)),
+                    _mm256_loadu_pd(y.as_ptr().add(base + 4)),
+                )
+            };
+            step(&mut acc[0], x0, y0);
+            step(&mut acc[1], x1, y1);
+        }
+        let horizontal = |v: __m256d| {
+            let mut lanes = [0.0; 4];
+            // SAFETY: `lanes` has room for four f64.
+            unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), v) };
+            lanes.iter().sum::<f64>()
+        };
+        let vector: Vec<f64> = (0..3)
+            .map(|i| horizontal(_mm256_add_pd(acc[0][i], acc[1][i])))
+            .collect();
+        let done = 8 * blocks;
+        let tail = super::exact(xi, yi, &x[done..], &y[done..]);
+        (vector[0] + tail.0, vector[1] + tail.1, vector[2] + tail.2)
+    }
+
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn avx512_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
+        let n = x.len();
+        let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+        let (half, three_halves, zero) = (
+            _mm512_set1_pd(0.5),
+            _mm512_set1_pd(1.5),
+            _mm512_setzero_pd(),
+        );
+        // Two sets of accumulators hide the latency of the dependent adds.
+        let mut acc = [[zero; 3]; 2];
+        let step = |acc: &mut [__m512d; 3], xj: __m512d, yj: __m512d| {
+            let dx = _mm512_sub_pd(vxi, xj);
+            let dy = _mm512_sub_pd(vyi, yj);
+            let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            let h = _mm512_mul_pd(half, r2);
+            let mut inv = _mm512_rsqrt14_pd(r2);
+            inv = _mm512_mul_pd(
+                inv,
+                _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
+            );
+            inv = _mm512_mul_pd(
+                inv,
+                _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
+            );
+            // r2 = 0 (the target itself) gives an infinite estimate: zero it.
+            let inv = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero), inv);
+            let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+            acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
+            acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
+            acc[2] = _mm512_add_pd(acc[2], inv);
+        };
+        let pairs = n / 16;
+        for c in 0..pairs {
+            let base = 16 * c;
+            // SAFETY: base + 16 <= n, and x, y have length n.
+            let (x0, y0, x1, y1) = unsafe {
+                (
+                    _mm512_loadu_pd(x.as_ptr().add(base)),
+                    _mm512_loadu_pd(y.as_ptr().add(base)),
+                    _mm512_loadu_pd(x.as_ptr().add(base + 8)),
+                    _mm512_loadu_pd(y.as_ptr().add(base + 8)),
+                )
+            };
+            step(&mut acc[0], x0, y0);
+            step(&mut acc[1], x1, y1);
+        }
+        let done = 16 * pairs;
+        let rest = n - done;
+        if rest > 0 {
+            // The last partial blocks, with the missing lanes masked off (they load nothing and
+            // are set to the target's own position, which contributes zero).
+            for (k, block) in [0usize, 8].iter().enumerate() {
+                if rest <= *block {
+                    break;
+                }
+                let count = (rest - block).min(8);
+                let mask: __mmask8 = ((1u16 << count) - 1) as __mmask8;
+                // SAFETY: the mask keeps every load within x[done + block .. done + block + count].
+                let (xj, yj) = unsafe {
+                    (
+                        _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(done + block)),
+                        _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(done + block)),
+                    )
+                };
+                step(&mut acc[k], xj, yj);
+            }
+        }
+        let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
+        (total(0), total(1), total(2))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cloud(n: usize, spread: f64) -> (Vec<f64>, Vec<f64>) {
+        (0..n)
+            .map(|k| {
+                let r = spread * ((k as f64 + 0.5) / n as f64).sqrt();
+                let a = k as f64 * 2.399_963_229_728_653;
+                (r * a.cos(), r * a.sin())
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn fast_kernels_agree_with_the_exact_one_to_1e_13() {
+        // Sizes that exercise full blocks and every remainder length; scales from clustered to wide.
+        for (n, spread) in [
+            (1, 1.0),
+            (7, 1.0),
+            (16, 1e-3),
+            (23, 1.0),
+            (1000, 1.0),
+            (1001, 50.0),
+        ] {
+            let (x, y) = cloud(n, spread);
+            for kernel in Kernel::available() {
+                for i in [0, n / 2, n - 1] {
+                    let exact = Kernel::Exact.sums(x[i], y[i], &x, &y);
+                    let fast = kernel.sums(x[i], y[i], &x, &y);
+                    // Relative to the sum of magnitudes, the scale the round-off lives on.
+                    let scale: f64 = x
+                        .iter()
+                        .zip(&y)
+                        .map(|(xj, yj)| {
+                            let r2 = (x[i] - xj).powi(2) + (y[i] - yj).powi(2);
+                            if r2 > 0.0 {
+                                1.0 / r2
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum::<f64>()
+                        .max(f64::MIN_POSITIVE);
+                    let phi_scale = exact.2.max(f64::MIN_POSITIVE);
+                    assert!(
+                        (fast.0 - exact.0).abs() <= 1e-13 * scale,
+                        "{kernel:?} n={n}"
+                    );
+                    assert!(
+                        (fast.1 - exact.1).abs() <= 1e-13 * scale,
+                        "{kernel:?} n={n}"
+                    );
+                    assert!(
+                        (fast.2 - exact.2).abs() <= 1e-13 * phi_scale,
+                        "{kernel:?} n={n}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_target_itself_contributes_nothing() {
+        for kernel in Kernel::available() {
+            assert_eq!(kernel.sums(0.3, 0.4, &[0.3], &[0.4]), (0.0, 0.0, 0.0));
+            let (ax, ay, phi) = kernel.sums(0.0, 0.0, &[0.0, 2.0], &[0.0, 0.0]);
+            assert!((ax + 0.25).abs() < 1e-15 && ay == 0.0 && (phi - 0.5).abs() < 1e-15);
+        }
+    }
+}
