@@ -1,6 +1,7 @@
 //! What a running simulation reports, and to whom. The physics knows only this trait; the Rerun
 //! recording, the progress bar and the tests are all observers, and `()` observes nothing.
 
+use crate::contact::ContactTracker;
 use crate::forces::Positions;
 use crate::scene::Scene;
 
@@ -22,12 +23,18 @@ pub struct Frame<'a> {
     pub step: u64,
     pub time: f64,
     pub energy: f64,
+    /// E now minus E one step before (`None` at step 0).
+    pub energy_change: Option<f64>,
     /// Particles on ∂Ω.
     pub on_boundary: usize,
     /// Particles projected back onto ∂Ω by the step that led here.
     pub projected: usize,
     /// Positions, present every `log_every` steps and at the last step.
     pub positions: Option<&'a Positions>,
+    /// F = −∇E at this state.
+    pub forces: &'a Positions,
+    /// Contact state of every particle, and the attach and detach events of the last step.
+    pub contacts: &'a ContactTracker,
 }
 
 /// How a run ended.

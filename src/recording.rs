@@ -2,14 +2,16 @@
 //! and the sinks (file, live viewer, spawned viewer, served stream). This is the only module that
 //! knows about Rerun; the physics reports to it through [`Observer`].
 
+use crate::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGREES};
 use crate::geometry::Domain;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::Scene;
 use crate::scene::{BLUE, RED};
+use crate::simulation::energy_rose;
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView, TimePanel,
-    TimeSeriesView, Vertical,
+    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
+    TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{RecordingStream, RecordingStreamBuilder};
@@ -28,8 +30,18 @@ pub mod paths {
     pub const DOMAIN: &str = "world/domain";
     pub const BOUNDARY: &str = "world/domain/boundary";
     pub const PARTICLES: &str = "world/domain/particles";
+    /// Halos behind the particles on ∂Ω, coloured by contact state.
+    pub const CONTACTS: &str = "world/domain/contacts";
     pub const ENERGY: &str = "energy";
     pub const ON_BOUNDARY: &str = "contacts/on_boundary";
+    pub const ATTACHED: &str = "contacts/attached";
+    pub const DETACHED: &str = "contacts/detached";
+    /// Largest F·ν among sliding particles: how hard the walls push back.
+    pub const MAX_PUSH: &str = "diagnostics/max_push";
+    /// E(step) − E(step − 1).
+    pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
+    /// Attach and detach events, energy rises: one line each.
+    pub const EVENTS: &str = "events";
 }
 
 /// Where a recording goes.
@@ -209,7 +221,8 @@ pub fn open_stream(
 pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
     let domain_view = Spatial2DView::new("Domain Ω").with_origin(paths::WORLD);
     let energy_view = TimeSeriesView::new("Energy E(X)").with_origin(paths::ENERGY);
-    let contact_view = TimeSeriesView::new("Particles on ∂Ω").with_origin("contacts");
+    let contact_view = TimeSeriesView::new("Wall contacts").with_origin("contacts");
+    let event_view = TextLogView::new("Contact events").with_origin(paths::EVENTS);
     let (lo, hi) = scene.domain.finite_bounding_box();
     let (width, height) = (
         scene.wall_x_range.1.max(hi.x) - scene.wall_x_range.0.min(lo.x),
@@ -218,14 +231,14 @@ pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
     let root: ContainerLike = if !scene.domain.is_bounded() || width > 2.5 * height {
         Vertical::new([
             domain_view.into(),
-            Horizontal::new([energy_view.into(), contact_view.into()]).into(),
+            Horizontal::new([energy_view.into(), contact_view.into(), event_view.into()]).into(),
         ])
         .with_row_shares([3.0, 2.0])
         .into()
     } else {
         Horizontal::new([
             domain_view.into(),
-            Vertical::new([energy_view.into(), contact_view.into()]).into(),
+            Vertical::new([energy_view.into(), contact_view.into(), event_view.into()]).into(),
         ])
         .with_column_shares([3.0, 2.0])
         .into()
@@ -256,7 +269,12 @@ pub struct RerunRecorder {
 
 const RED_RGB: [u8; 3] = [214, 39, 40];
 const BLUE_RGB: [u8; 3] = [31, 119, 180];
-const WALL_RGB: [u8; 3] = [60, 60, 60];
+const WALL_RGB: [u8; 3] = [150, 150, 150];
+const SLIDING_RGB: [u8; 3] = [250, 200, 30];
+const DETACHING_RGB: [u8; 3] = [60, 220, 120];
+/// Class ids of the contact halos (the particles themselves use RED and BLUE).
+const SLIDING: u16 = 3;
+const DETACHING: u16 = 4;
 
 impl RerunRecorder {
     pub fn new(rec: RecordingStream) -> RerunRecorder {
@@ -311,6 +329,16 @@ impl Observer for RerunRecorder {
             &rerun::AnnotationContext::new([
                 (RED, red.as_str(), colour(RED_RGB)),
                 (BLUE, blue.as_str(), colour(BLUE_RGB)),
+                (
+                    SLIDING,
+                    "on ∂Ω, pushed outward (F·ν > 0): sliding",
+                    colour(SLIDING_RGB),
+                ),
+                (
+                    DETACHING,
+                    "on ∂Ω, not pushed (F·ν ≤ 0): free to leave",
+                    colour(DETACHING_RGB),
+                ),
             ]),
         )?;
         // Walls are drawn thinner than particles so that a particle on the wall stays visible.
@@ -327,7 +355,16 @@ impl Observer for RerunRecorder {
                         .iter()
                         .map(|&c| rerun::components::ClassId::from(c)),
                 )
-                .with_radii([scene.point_radius as f32]),
+                .with_radii([scene.point_radius as f32])
+                .with_draw_order(31.0),
+        )?;
+        // Halos behind the particles on the wall, drawn wider than the particles themselves.
+        self.rec.log_static(
+            paths::CONTACTS,
+            &rerun::Points2D::update_fields()
+                .with_radii([1.9 * scene.point_radius as f32])
+                .with_show_labels(false)
+                .with_draw_order(30.0),
         )?;
         self.rec.log_static(
             paths::ENERGY,
@@ -335,10 +372,24 @@ impl Observer for RerunRecorder {
                 .with_names(["E(X)"])
                 .with_colors([rerun::Color::from_rgb(255, 170, 40)]),
         )?;
-        self.rec.log_static(
-            paths::ON_BOUNDARY,
-            &rerun::SeriesLines::new().with_names(["on ∂Ω"]),
-        )?;
+        for (path, name, rgb) in [
+            (paths::ON_BOUNDARY, "on ∂Ω", SLIDING_RGB),
+            (paths::ATTACHED, "attached in the step", [80, 160, 255]),
+            (paths::DETACHED, "detached in the step", DETACHING_RGB),
+            (
+                paths::MAX_PUSH,
+                "max F·ν of sliding particles",
+                [230, 230, 230],
+            ),
+            (paths::ENERGY_CHANGE, "ΔE per step", [255, 120, 80]),
+        ] {
+            self.rec.log_static(
+                path,
+                &rerun::SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([rerun::Color::from_rgb(rgb[0], rgb[1], rgb[2])]),
+            )?;
+        }
         Ok(())
     }
 
@@ -347,10 +398,69 @@ impl Observer for RerunRecorder {
         self.rec.set_duration_secs("sim_time", frame.time);
         self.rec
             .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
-        self.rec.log(
-            paths::ON_BOUNDARY,
-            &rerun::Scalars::single(frame.on_boundary as f64),
-        )?;
+        let contacts = frame.contacts;
+        for (path, value) in [
+            (paths::ON_BOUNDARY, frame.on_boundary as f64),
+            (paths::ATTACHED, contacts.attached() as f64),
+            (paths::DETACHED, contacts.detached() as f64),
+            (paths::MAX_PUSH, contacts.max_push()),
+        ] {
+            self.rec.log(path, &rerun::Scalars::single(value))?;
+        }
+        if let Some(change) = frame.energy_change {
+            self.rec
+                .log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
+            if energy_rose(frame.energy - change, frame.energy) {
+                self.rec.log(
+                    paths::EVENTS,
+                    &rerun::TextLog::new(format!(
+                        "step {}: E rose by {:.3e} (relative {:.1e}) to {:.9}; the exact flow never increases E (Prop. 3.2), so the time step is too large here",
+                        frame.step,
+                        change,
+                        change / frame.energy.abs(),
+                        frame.energy
+                    ))
+                    .with_level(rerun::TextLogLevel::WARN),
+                )?;
+            }
+        }
+        for event in contacts.events() {
+            let p = event.position;
+            let (text, level) = match event.kind {
+                EventKind::Attach => (
+                    format!(
+                        "particle {} attached to ∂Ω at ({:.5}, {:.5}), t = {}",
+                        event.particle, p.x, p.y, frame.time
+                    ),
+                    rerun::TextLogLevel::INFO,
+                ),
+                EventKind::Detach { angle_degrees } => {
+                    let warn = angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
+                    (
+                        format!(
+                            "particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",
+                            event.particle,
+                            p.x,
+                            p.y,
+                            frame.time,
+                            angle_degrees,
+                            if warn {
+                                " — not tangential (Prop. 2.5): Δt is large for the forces here"
+                            } else {
+                                ""
+                            }
+                        ),
+                        if warn {
+                            rerun::TextLogLevel::WARN
+                        } else {
+                            rerun::TextLogLevel::INFO
+                        },
+                    )
+                }
+            };
+            self.rec
+                .log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
+        }
         if let Some(pos) = frame.positions {
             for &x in &pos.x {
                 self.visited_x_range.0 = self.visited_x_range.0.min(x);
@@ -364,6 +474,31 @@ impl Observer for RerunRecorder {
                         .zip(&pos.y)
                         .map(|(&x, &y)| [x as f32, y as f32]),
                 ),
+            )?;
+            // Halos for the particles on the wall (an empty batch clears the previous ones).
+            let on_wall: Vec<(usize, ContactState)> = contacts
+                .states()
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.on_wall())
+                .map(|(i, s)| (i, *s))
+                .collect();
+            self.rec.log(
+                paths::CONTACTS,
+                &rerun::Points2D::update_fields()
+                    .with_positions(
+                        on_wall
+                            .iter()
+                            .map(|&(i, _)| [pos.x[i] as f32, pos.y[i] as f32]),
+                    )
+                    .with_class_ids(on_wall.iter().map(|&(_, s)| {
+                        rerun::components::ClassId::from(if s == ContactState::Sliding {
+                            SLIDING
+                        } else {
+                            DETACHING
+                        })
+                    }))
+                    .with_labels(on_wall.iter().map(|&(i, _)| format!("particle {i}"))),
             )?;
         }
         Ok(())

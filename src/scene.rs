@@ -176,6 +176,8 @@ pub enum InitialSpec {
     },
     /// A regular square grid filling the rectangle.
     Grid { min: [f64; 2], max: [f64; 2] },
+    /// Exactly these positions (their number must equal n).
+    Points { positions: Vec<[f64; 2]> },
 }
 
 #[derive(Debug, Clone, Deserialize)]
@@ -275,7 +277,7 @@ impl ColourRule {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Initial {
     Uniform {
         region: Region,
@@ -286,6 +288,7 @@ pub enum Initial {
         min: Vec2,
         max: Vec2,
     },
+    Points(Vec<Vec2>),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -579,6 +582,20 @@ impl SceneFile {
                 }
                 Initial::Grid { min, max }
             }
+            InitialSpec::Points { positions } => {
+                if positions.len() != run.n {
+                    return Err(invalid(
+                        "initial.positions",
+                        format!("lists {} points but n = {}", positions.len(), run.n),
+                    ));
+                }
+                Initial::Points(
+                    positions
+                        .iter()
+                        .map(|&p| finite_point("initial.positions", p))
+                        .collect::<Result<_, _>>()?,
+                )
+            }
         };
 
         let colours = match self.colour {
@@ -591,9 +608,16 @@ impl SceneFile {
             },
         };
 
-        let initial_area = match initial {
+        let initial_area = match &initial {
             Initial::Uniform { region, .. } => region.area(),
             Initial::Grid { min, max } => (max.x - min.x) * (max.y - min.y),
+            Initial::Points(points) => {
+                let (lo, hi) = points.iter().fold(
+                    (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
+                    |(lo, hi), p| (lo.inf(p), hi.sup(p)),
+                );
+                ((hi.x - lo.x) * (hi.y - lo.y)).max(f64::MIN_POSITIVE)
+            }
         };
         // Area per particle where they are densest: initially, or spread over all of Ω.
         let area_per_particle = domain
@@ -634,20 +658,26 @@ impl SceneFile {
 impl Scene {
     /// The initial positions, reproducible from the run's seed.
     pub fn initial_positions(&self) -> Result<Vec<Vec2>, SceneError> {
-        let points = match self.initial {
+        let points = match &self.initial {
             Initial::Uniform {
                 region,
                 separation,
                 max_attempts,
             } => initial::uniform_separated(
                 &self.domain,
-                region,
+                *region,
                 self.run.n,
-                separation,
+                *separation,
                 self.run.seed,
-                max_attempts,
+                *max_attempts,
             )?,
-            Initial::Grid { min, max } => initial::square_grid(&self.domain, min, max, self.run.n)?,
+            Initial::Grid { min, max } => {
+                initial::square_grid(&self.domain, *min, *max, self.run.n)?
+            }
+            Initial::Points(points) => {
+                initial::check_inside(&self.domain, points)?;
+                points.clone()
+            }
         };
         Ok(points)
     }

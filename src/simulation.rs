@@ -1,13 +1,21 @@
 //! The run loop: initial data, RK4 + projection steps, and the reports to the observer.
 
+use crate::contact::ContactTracker;
 use crate::forces::Positions;
 use crate::integrator::Rk4Projection;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::{Scene, SceneError};
 
-/// A particle counts as on ∂Ω within this distance of it. Projected particles sit on the wall to
-/// round-off (about 1e-16 for unit-sized domains); anything further in has left it.
-pub const ON_WALL_TOLERANCE: f64 = 1e-10;
+pub use crate::contact::ON_WALL_TOLERANCE;
+
+/// An energy increase larger than this fraction of |E| is more than round-off: the exact flow
+/// never increases E (paper, Prop. 3.2), so such a step is an integrator artefact.
+pub const ENERGY_RISE_TOLERANCE: f64 = 1e-12;
+
+/// Whether going from `before` to `after` is a real rise of the energy.
+pub fn energy_rose(before: f64, after: f64) -> bool {
+    after - before > ENERGY_RISE_TOLERANCE * before.abs().max(after.abs())
+}
 
 #[derive(Debug, thiserror::Error)]
 pub enum SimError {
@@ -17,13 +25,6 @@ pub enum SimError {
     Observer { step: u64, source: ObserverError },
     #[error("the energy became {energy} at step {step} (t = {time}); the time step is too large for particles this close, try a smaller dt")]
     NonFinite { step: u64, time: f64, energy: f64 },
-}
-
-/// Particles on ∂Ω.
-pub fn count_on_boundary(scene: &Scene, pos: &Positions) -> usize {
-    pos.iter()
-        .filter(|&p| scene.domain.signed_distance(p) > -ON_WALL_TOLERANCE)
-        .count()
 }
 
 /// Runs the scene to its end, reporting every step to `observer`.
@@ -43,8 +44,10 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
         .map_err(|source| SimError::Observer { step: 0, source })?;
 
     let mut stepper = Rk4Projection::new(pos.len());
+    let mut contacts = ContactTracker::new();
     let mut projected = 0;
     let mut initial_energy = f64::NAN;
+    let mut previous_energy = None;
     let mut summary = None;
     for step in 0..=steps {
         let time = scene.run.time_of(step);
@@ -55,16 +58,21 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
         if step == 0 {
             initial_energy = energy;
         }
-        let on_boundary = count_on_boundary(scene, &pos);
+        contacts.update(&scene.domain, &pos, stepper.current_force());
+        let on_boundary = contacts.on_boundary();
         let last = step == steps;
         let frame = Frame {
             step,
             time,
             energy,
+            energy_change: previous_energy.map(|before| energy - before),
             on_boundary,
             projected,
             positions: (step % scene.run.log_every == 0 || last).then_some(&pos),
+            forces: stepper.current_force(),
+            contacts: &contacts,
         };
+        previous_energy = Some(energy);
         observer
             .frame(&frame)
             .map_err(|source| SimError::Observer { step, source })?;

@@ -7,6 +7,8 @@ mod common;
 mod cli;
 /// Live streaming to a real Rerun listener, and a clear error when nobody listens.
 mod connect;
+/// Wall contact states and events against the physics; energy-rise warnings.
+mod contact;
 /// Geometry of every scene's domain, checked as properties on random points.
 mod geometry;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.

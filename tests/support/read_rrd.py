@@ -44,7 +44,7 @@ def main(path):
             entry = series.setdefault(entity, [])
             for step, value in zip(steps, values):
                 entry.append([step, value[0] if isinstance(value, list) else value])
-        if "Points2D:positions" in names:
+        if "Points2D:positions" in names and entity == "/world/domain/particles":
             for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
                 seconds = time.total_seconds() if hasattr(time, "total_seconds") else time
                 frames.append({"step": step, "sim_time": seconds, "positions": positions})

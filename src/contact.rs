@@ -1,0 +1,156 @@
+//! Wall contact of every particle, step by step: whether it is inside Ω, on ∂Ω and pushed
+//! outward (the projection P is active: it slides), or on ∂Ω and free to leave (F·ν ≤ 0), and
+//! the moments it attaches to and detaches from the wall.
+//!
+//! Proposition 2.5 of the paper: a particle leaves ∂Ω only with F·ν = 0 and velocity F, i.e.
+//! tangentially. The angle between a detaching particle's step and the wall's tangent is
+//! therefore reported with every detach event: for the discrete scheme it is O(Δt), and a large
+//! one points at a time step too large for the local geometry or forces.
+
+use crate::forces::Positions;
+use crate::geometry::Domain;
+use crate::Vec2;
+use rayon::prelude::*;
+
+/// A particle counts as on ∂Ω within this distance of it. Projected particles sit on the wall to
+/// round-off (about 1e-16 for unit-sized domains); anything further in has left it.
+pub const ON_WALL_TOLERANCE: f64 = 1e-10;
+
+/// Detach angles above this many degrees are reported as warnings.
+pub const DETACH_ANGLE_WARNING_DEGREES: f64 = 10.0;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactState {
+    /// In the open set Ω.
+    Interior,
+    /// On ∂Ω with F·ν > 0: the wall holds the particle and it slides along it.
+    Sliding,
+    /// On ∂Ω with F·ν ≤ 0: nothing holds it there, it is about to leave.
+    Detaching,
+}
+
+impl ContactState {
+    pub fn on_wall(self) -> bool {
+        self != ContactState::Interior
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    /// The particle reached ∂Ω in the step that led to this state.
+    Attach,
+    /// The particle left ∂Ω in the step that led to this state; `angle_degrees` is the angle
+    /// between its displacement in that step and the wall's tangent where it left.
+    Detach { angle_degrees: f64 },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    pub particle: usize,
+    pub kind: EventKind,
+    /// Where it reached the wall, or the wall point it left from.
+    pub position: Vec2,
+}
+
+/// Per-particle contact states and the events between consecutive states.
+#[derive(Debug, Clone, Default)]
+pub struct ContactTracker {
+    states: Vec<ContactState>,
+    /// Outward normal at each particle's wall point (meaningful for particles on the wall).
+    normals: Vec<Vec2>,
+    previous: Positions,
+    events: Vec<ContactEvent>,
+    max_push: f64,
+    initialised: bool,
+}
+
+impl ContactTracker {
+    pub fn new() -> ContactTracker {
+        ContactTracker::default()
+    }
+
+    /// Classifies every particle at positions `pos` under forces `force` and records the
+    /// attach and detach events since the previous call.
+    pub fn update(&mut self, domain: &Domain, pos: &Positions, force: &Positions) {
+        let n = pos.len();
+        let classified: Vec<(ContactState, Vec2, f64)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let b = domain.nearest(pos.get(i));
+                if b.signed_distance <= -ON_WALL_TOLERANCE {
+                    return (ContactState::Interior, b.normal, 0.0);
+                }
+                let push = force.get(i).dot(&b.normal);
+                let state = if push > 0.0 {
+                    ContactState::Sliding
+                } else {
+                    ContactState::Detaching
+                };
+                (state, b.normal, push)
+            })
+            .collect();
+        self.events.clear();
+        self.max_push = classified
+            .iter()
+            .filter(|c| c.0 == ContactState::Sliding)
+            .map(|c| c.2)
+            .fold(0.0, f64::max);
+        if self.initialised {
+            for (i, &(state, _, _)) in classified.iter().enumerate() {
+                let was = self.states[i];
+                if !was.on_wall() && state.on_wall() {
+                    self.events.push(ContactEvent {
+                        particle: i,
+                        kind: EventKind::Attach,
+                        position: pos.get(i),
+                    });
+                } else if was.on_wall() && !state.on_wall() {
+                    let from = self.previous.get(i);
+                    let step = pos.get(i) - from;
+                    let normal = self.normals[i];
+                    let along_normal = step.dot(&normal).abs();
+                    let along_wall = (step - step.dot(&normal) * normal).norm();
+                    self.events.push(ContactEvent {
+                        particle: i,
+                        kind: EventKind::Detach {
+                            angle_degrees: along_normal.atan2(along_wall).to_degrees(),
+                        },
+                        position: from,
+                    });
+                }
+            }
+        }
+        self.states = classified.iter().map(|c| c.0).collect();
+        self.normals = classified.iter().map(|c| c.1).collect();
+        self.previous.clone_from(pos);
+        self.initialised = true;
+    }
+
+    pub fn states(&self) -> &[ContactState] {
+        &self.states
+    }
+
+    pub fn events(&self) -> &[ContactEvent] {
+        &self.events
+    }
+
+    pub fn on_boundary(&self) -> usize {
+        self.states.iter().filter(|s| s.on_wall()).count()
+    }
+
+    pub fn attached(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| e.kind == EventKind::Attach)
+            .count()
+    }
+
+    pub fn detached(&self) -> usize {
+        self.events.len() - self.attached()
+    }
+
+    /// Largest F·ν among sliding particles (0 when none slides).
+    pub fn max_push(&self) -> f64 {
+        self.max_push
+    }
+}
