@@ -75,6 +75,16 @@ pub struct Energy {
     pub drive: Option<Drive>,
 }
 
+/// What one full evaluation finds besides the forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    pub energy: f64,
+    /// Distance of the closest pair (infinite for a lone particle).
+    pub closest_distance: f64,
+    /// One particle of the closest pair.
+    pub closest_particle: usize,
+}
+
 /// Which pair kernel to use: the fastest the CPU has unless a particular one is asked for
 /// (benchmarks and tests compare them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -125,25 +135,79 @@ impl Energy {
         force: &mut Positions,
         with_energy: bool,
     ) -> Option<f64> {
-        let kernel = choice.kernel();
+        if with_energy {
+            Some(self.evaluate_full(choice, pos, force).energy)
+        } else {
+            self.pass(choice.kernel(), pos, force, None);
+            None
+        }
+    }
+
+    /// Forces into `force`, and the energy and the closest pair, in one pass over the pairs.
+    pub fn evaluate_full(
+        &self,
+        choice: KernelChoice,
+        pos: &Positions,
+        force: &mut Positions,
+    ) -> Evaluation {
         let n = pos.len();
-        let scale = Self::pair_prefactor(n);
-        let mut potential = vec![0.0; if with_energy { n } else { 0 }];
+        let mut potential = vec![0.0; n];
+        let mut nearest_inverse = vec![0.0; n];
+        self.pass(
+            choice.kernel(),
+            pos,
+            force,
+            Some((&mut potential, &mut nearest_inverse)),
+        );
+        // Σ_i Σ_{j≠i} counts each pair twice.
+        let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * Self::pair_prefactor(n);
+        let external = self
+            .drive
+            .map(|d| d.weight * pos.iter().map(|p| d.potential(p)).sum::<f64>())
+            .unwrap_or(0.0);
+        let (particle, inverse) =
+            nearest_inverse
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, 0.0f64),
+                    |best, (i, v)| if v > best.1 { (i, v) } else { best },
+                );
+        Evaluation {
+            energy: pairs + external,
+            closest_distance: 1.0 / inverse,
+            closest_particle: particle,
+        }
+    }
+
+    /// One parallel pass: forces always; per-target Σ 1/r and max 1/r when asked for.
+    fn pass(
+        &self,
+        kernel: Kernel,
+        pos: &Positions,
+        force: &mut Positions,
+        per_target: Option<(&mut [f64], &mut [f64])>,
+    ) {
+        let scale = Self::pair_prefactor(pos.len());
         let drive = self
             .drive
             .map(|d| d.weight * d.force)
             .unwrap_or_else(Vec2::zeros);
         let (x, y) = (&pos.x[..], &pos.y[..]);
-        let fill = |block: usize, fx: &mut [f64], fy: &mut [f64], phi: Option<&mut [f64]>| {
+        let fill = |block: usize,
+                    fx: &mut [f64],
+                    fy: &mut [f64],
+                    mut stats: Option<(&mut [f64], &mut [f64])>| {
             let base = block * BLOCK;
-            let mut phi = phi;
             for k in 0..fx.len() {
                 let i = base + k;
-                let (sx, sy, sphi) = kernel.sums(x[i], y[i], x, y);
+                let (sx, sy, sphi, nearest) = kernel.sums(x[i], y[i], x, y);
                 fx[k] = scale * sx + drive.x;
                 fy[k] = scale * sy + drive.y;
-                if let Some(phi) = phi.as_deref_mut() {
+                if let Some((phi, near)) = stats.as_mut() {
                     phi[k] = sphi;
+                    near[k] = nearest;
                 }
             }
         };
@@ -152,22 +216,13 @@ impl Energy {
             .par_chunks_mut(BLOCK)
             .zip(force.y.par_chunks_mut(BLOCK))
             .enumerate();
-        if with_energy {
-            blocks
+        match per_target {
+            Some((potential, nearest)) => blocks
                 .zip(potential.par_chunks_mut(BLOCK))
-                .for_each(|((b, (fx, fy)), phi)| fill(b, fx, fy, Some(phi)));
-        } else {
-            blocks.for_each(|(b, (fx, fy))| fill(b, fx, fy, None));
+                .zip(nearest.par_chunks_mut(BLOCK))
+                .for_each(|(((b, (fx, fy)), phi), near)| fill(b, fx, fy, Some((phi, near)))),
+            None => blocks.for_each(|(b, (fx, fy))| fill(b, fx, fy, None)),
         }
-        with_energy.then(|| {
-            // Σ_i Σ_{j≠i} counts each pair twice.
-            let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * scale;
-            let external = self
-                .drive
-                .map(|d| d.weight * pos.iter().map(|p| d.potential(p)).sum::<f64>())
-                .unwrap_or(0.0);
-            pairs + external
-        })
     }
 
     /// E(X) alone.

@@ -2,7 +2,7 @@
 //! the wall, then every particle that ended outside Ω is moved to its nearest boundary point,
 //! i.e. projected back along the normal ν. After every step all particles lie in Ω̄.
 
-use crate::forces::{Energy, Positions};
+use crate::forces::{Energy, Evaluation, KernelChoice, Positions};
 use crate::geometry::Domain;
 use crate::Vec2;
 use rayon::prelude::*;
@@ -20,10 +20,12 @@ pub struct Rk4Projection {
 }
 
 /// What one step did at the wall.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StepReport {
     /// Particles that left Ω during the unconstrained RK4 step and were projected back.
     pub projected: usize,
+    /// Largest distance a particle moved in the step.
+    pub max_displacement: f64,
 }
 
 fn axpy_into(out: &mut Positions, base: &Positions, a: f64, k: &Positions) {
@@ -51,11 +53,9 @@ impl Rk4Projection {
 
     /// Evaluates F and E at the current positions. The first RK4 stage is exactly this force,
     /// so the energy that is logged every step costs no extra pass over the pairs.
-    pub fn prepare(&mut self, energy: &Energy, pos: &Positions) -> f64 {
+    pub fn prepare(&mut self, energy: &Energy, pos: &Positions) -> Evaluation {
         self.prepared = true;
-        energy
-            .evaluate(pos, &mut self.k1, true)
-            .expect("energy requested")
+        energy.evaluate_full(KernelChoice::Best, pos, &mut self.k1)
     }
 
     /// The force F(X) found by the last [`Rk4Projection::prepare`].
@@ -84,12 +84,13 @@ impl Rk4Projection {
         energy.evaluate(&self.stage, &mut self.k4, false);
         let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
         let w = dt / 6.0;
-        let projected = pos
+        let (projected, max_displacement) = pos
             .x
             .par_iter_mut()
             .zip(pos.y.par_iter_mut())
             .enumerate()
             .map(|(i, (x, y))| {
+                let before = Vec2::new(*x, *y);
                 let moved = Vec2::new(
                     *x + w * (k1.x[i] + 2.0 * k2.x[i] + 2.0 * k3.x[i] + k4.x[i]),
                     *y + w * (k1.y[i] + 2.0 * k2.y[i] + 2.0 * k3.y[i] + k4.y[i]),
@@ -102,10 +103,13 @@ impl Rk4Projection {
                 };
                 *x = p.x;
                 *y = p.y;
-                escaped
+                (escaped, (p - before).norm())
             })
-            .sum();
-        StepReport { projected }
+            .reduce(|| (0, 0.0), |a, b| (a.0 + b.0, a.1.max(b.1)));
+        StepReport {
+            projected,
+            max_displacement,
+        }
     }
 }
 

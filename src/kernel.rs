@@ -14,8 +14,9 @@ use std::sync::OnceLock;
 /// Independent accumulators per target so the loop vectorises without reassociating sums.
 const LANES: usize = 8;
 
-/// Sums (Σ dx/r³, Σ dy/r³, Σ 1/r) for one target.
-pub type Sums = (f64, f64, f64);
+/// (Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r) for one target; the last gives its nearest neighbour's
+/// distance at the cost of one max per pair.
+pub type Sums = (f64, f64, f64, f64);
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kernel {
@@ -91,7 +92,8 @@ fn exact(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
     let mut ax = [0.0; LANES];
     let mut ay = [0.0; LANES];
     let mut phi = [0.0; LANES];
-    let body = |xj: f64, yj: f64, ax: &mut f64, ay: &mut f64, phi: &mut f64| {
+    let mut nearest = [0.0f64; LANES];
+    let body = |xj: f64, yj: f64, ax: &mut f64, ay: &mut f64, phi: &mut f64, nearest: &mut f64| {
         let dx = xi - xj;
         let dy = yi - yj;
         let r2 = dx * dx + dy * dy;
@@ -102,18 +104,31 @@ fn exact(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
         *ax += dx * inv_r3;
         *ay += dy * inv_r3;
         *phi += inv_r;
+        *nearest = nearest.max(inv_r);
     };
     let mut xs = x.chunks_exact(LANES);
     let mut ys = y.chunks_exact(LANES);
     for (xc, yc) in (&mut xs).zip(&mut ys) {
         for l in 0..LANES {
-            body(xc[l], yc[l], &mut ax[l], &mut ay[l], &mut phi[l]);
+            body(
+                xc[l],
+                yc[l],
+                &mut ax[l],
+                &mut ay[l],
+                &mut phi[l],
+                &mut nearest[l],
+            );
         }
     }
     for (&xj, &yj) in xs.remainder().iter().zip(ys.remainder()) {
-        body(xj, yj, &mut ax[0], &mut ay[0], &mut phi[0]);
+        body(xj, yj, &mut ax[0], &mut ay[0], &mut phi[0], &mut nearest[0]);
     }
-    (ax.iter().sum(), ay.iter().sum(), phi.iter().sum())
+    (
+        ax.iter().sum(),
+        ay.iter().sum(),
+        phi.iter().sum(),
+        nearest.iter().fold(0.0, |a, &b| a.max(b)),
+    )
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -132,8 +147,8 @@ mod simd {
             _mm256_set1_pd(1.5),
             _mm256_setzero_pd(),
         );
-        let mut acc = [[zero; 3]; 2];
-        let step = |acc: &mut [__m256d; 3], xj: __m256d, yj: __m256d| {
+        let mut acc = [[zero; 4]; 2];
+        let step = |acc: &mut [__m256d; 4], xj: __m256d, yj: __m256d| {
             let dx = _mm256_sub_pd(vxi, xj);
             let dy = _mm256_sub_pd(vyi, yj);
             let r2 = _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy));
@@ -153,6 +168,7 @@ mod simd {
             acc[0] = _mm256_fmadd_pd(dx, inv3, acc[0]);
             acc[1] = _mm256_fmadd_pd(dy, inv3, acc[1]);
             acc[2] = _mm256_add_pd(acc[2], inv);
+            acc[3] = _mm256_max_pd(acc[3], inv);
         };
         let blocks = n / 8;
         for c in 0..blocks {
@@ -169,18 +185,28 @@ mod simd {
             step(&mut acc[0], x0, y0);
             step(&mut acc[1], x1, y1);
         }
-        let horizontal = |v: __m256d| {
+        let lanes = |v: __m256d| {
             let mut lanes = [0.0; 4];
             // SAFETY: `lanes` has room for four f64.
             unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), v) };
-            lanes.iter().sum::<f64>()
+            lanes
         };
-        let vector: Vec<f64> = (0..3)
-            .map(|i| horizontal(_mm256_add_pd(acc[0][i], acc[1][i])))
-            .collect();
+        let sum = |i: usize| {
+            lanes(_mm256_add_pd(acc[0][i], acc[1][i]))
+                .iter()
+                .sum::<f64>()
+        };
+        let nearest = lanes(_mm256_max_pd(acc[0][3], acc[1][3]))
+            .iter()
+            .fold(0.0f64, |a, &b| a.max(b));
         let done = 8 * blocks;
         let tail = super::exact(xi, yi, &x[done..], &y[done..]);
-        (vector[0] + tail.0, vector[1] + tail.1, vector[2] + tail.2)
+        (
+            sum(0) + tail.0,
+            sum(1) + tail.1,
+            sum(2) + tail.2,
+            nearest.max(tail.3),
+        )
     }
 
     /// # Safety
@@ -195,8 +221,8 @@ mod simd {
             _mm512_setzero_pd(),
         );
         // Two sets of accumulators hide the latency of the dependent adds.
-        let mut acc = [[zero; 3]; 2];
-        let step = |acc: &mut [__m512d; 3], xj: __m512d, yj: __m512d| {
+        let mut acc = [[zero; 4]; 2];
+        let step = |acc: &mut [__m512d; 4], xj: __m512d, yj: __m512d| {
             let dx = _mm512_sub_pd(vxi, xj);
             let dy = _mm512_sub_pd(vyi, yj);
             let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
@@ -216,6 +242,7 @@ mod simd {
             acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
             acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
             acc[2] = _mm512_add_pd(acc[2], inv);
+            acc[3] = _mm512_max_pd(acc[3], inv);
         };
         let pairs = n / 16;
         for c in 0..pairs {
@@ -254,7 +281,8 @@ mod simd {
             }
         }
         let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
-        (total(0), total(1), total(2))
+        let nearest = _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]));
+        (total(0), total(1), total(2), nearest)
     }
 }
 
@@ -323,9 +351,10 @@ mod tests {
     #[test]
     fn the_target_itself_contributes_nothing() {
         for kernel in Kernel::available() {
-            assert_eq!(kernel.sums(0.3, 0.4, &[0.3], &[0.4]), (0.0, 0.0, 0.0));
-            let (ax, ay, phi) = kernel.sums(0.0, 0.0, &[0.0, 2.0], &[0.0, 0.0]);
-            assert!((ax + 0.25).abs() < 1e-15 && ay == 0.0 && (phi - 0.5).abs() < 1e-15);
+            assert_eq!(kernel.sums(0.3, 0.4, &[0.3], &[0.4]), (0.0, 0.0, 0.0, 0.0));
+            let (ax, ay, phi, nearest) = kernel.sums(0.0, 0.0, &[0.0, 2.0, 5.0], &[0.0, 0.0, 0.0]);
+            assert!((ax + 0.25 + 0.04).abs() < 1e-15 && ay == 0.0);
+            assert!((phi - 0.7).abs() < 1e-15 && (nearest - 0.5).abs() < 1e-15);
         }
     }
 }

@@ -35,6 +35,10 @@ pub struct Frame<'a> {
     pub forces: &'a Positions,
     /// Contact state of every particle, and the attach and detach events of the last step.
     pub contacts: &'a ContactTracker,
+    /// Distance of the closest pair of particles.
+    pub closest_distance: f64,
+    /// Largest distance a particle moved in the step that led here (0 at step 0).
+    pub max_displacement: f64,
 }
 
 /// How a run ended.

@@ -38,6 +38,11 @@ pub mod paths {
     pub const DETACHED: &str = "contacts/detached";
     /// Largest F·ν among sliding particles: how hard the walls push back.
     pub const MAX_PUSH: &str = "diagnostics/max_push";
+    /// Distance of the closest pair.
+    pub const CLOSEST: &str = "diagnostics/closest_distance";
+    /// Largest displacement in the last step over the closest distance: near 1, the explicit
+    /// step no longer resolves the closest pair and a blow-up is near.
+    pub const STEP_OVER_CLOSEST: &str = "diagnostics/step_over_closest_distance";
     /// E(step) − E(step − 1).
     pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
     /// Attach and detach events, energy rises: one line each.
@@ -382,6 +387,12 @@ impl Observer for RerunRecorder {
                 [230, 230, 230],
             ),
             (paths::ENERGY_CHANGE, "ΔE per step", [255, 120, 80]),
+            (paths::CLOSEST, "closest pair distance", [200, 120, 255]),
+            (
+                paths::STEP_OVER_CLOSEST,
+                "largest step / closest distance",
+                [255, 80, 160],
+            ),
         ] {
             self.rec.log_static(
                 path,
@@ -404,6 +415,11 @@ impl Observer for RerunRecorder {
             (paths::ATTACHED, contacts.attached() as f64),
             (paths::DETACHED, contacts.detached() as f64),
             (paths::MAX_PUSH, contacts.max_push()),
+            (paths::CLOSEST, frame.closest_distance),
+            (
+                paths::STEP_OVER_CLOSEST,
+                frame.max_displacement / frame.closest_distance,
+            ),
         ] {
             self.rec.log(path, &rerun::Scalars::single(value))?;
         }

@@ -1,7 +1,7 @@
 //! The run loop: initial data, RK4 + projection steps, and the reports to the observer.
 
 use crate::contact::ContactTracker;
-use crate::forces::Positions;
+use crate::forces::{Energy, Positions};
 use crate::integrator::Rk4Projection;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::{Scene, SceneError};
@@ -23,8 +23,51 @@ pub enum SimError {
     Scene(#[from] SceneError),
     #[error("the recording failed at step {step}: {source}")]
     Observer { step: u64, source: ObserverError },
-    #[error("the energy became {energy} at step {step} (t = {time}); the time step is too large for particles this close, try a smaller dt")]
-    NonFinite { step: u64, time: f64, energy: f64 },
+    #[error("step {step} (t = {time}): {what}: particles {first} and {second} are {distance:.3e} apart (the closest pair was {previous:.3e} apart one step before). The explicit step overshoots at this range; try --dt {suggested_dt:.3e} or smaller. The recording up to here is kept.")]
+    Collapse {
+        step: u64,
+        time: f64,
+        what: String,
+        first: usize,
+        second: usize,
+        distance: f64,
+        previous: f64,
+        suggested_dt: f64,
+    },
+}
+
+/// Particles closer than this fraction of the initial closest distance stop the run: their pair
+/// force is 10¹² times what it was, which an explicit step cannot follow. (Circle case 2 at the
+/// paper's unstable Δt = 3 comes within 1e-3 of it and recovers, as in the paper.)
+pub const COLLAPSE_FRACTION: f64 = 1e-6;
+
+/// A time step that resolves a pair at distance `r`: the pair force s/r² changes by 2s/r³ per
+/// unit distance, so Δt·2s/r³ ≤ 1/2 keeps one step from overshooting; a further factor 10
+/// allows for the many neighbours that push together in a dense packing (for circle case 2,
+/// r = 0.012 gives 0.39, and the paper finds Δt = 0.5 stable and Δt = 3 not).
+fn resolving_dt(r: f64, n: usize) -> f64 {
+    r.powi(3) / (40.0 * Energy::pair_prefactor(n))
+}
+
+/// A pair of particles at exactly the same position, if any. The pair kernels skip r = 0 (the
+/// target itself), so such a pair would silently act as one particle; this O(n) check finds it.
+fn coincident_pair(pos: &Positions) -> Option<(usize, usize)> {
+    let mut seen = std::collections::HashMap::with_capacity(pos.len());
+    for i in 0..pos.len() {
+        if let Some(&j) = seen.get(&(pos.x[i].to_bits(), pos.y[i].to_bits())) {
+            return Some((j, i));
+        }
+        seen.insert((pos.x[i].to_bits(), pos.y[i].to_bits()), i);
+    }
+    None
+}
+
+fn closest_partner(pos: &Positions, i: usize) -> usize {
+    let p = pos.get(i);
+    (0..pos.len())
+        .filter(|&j| j != i)
+        .min_by(|&a, &b| (pos.get(a) - p).norm().total_cmp(&(pos.get(b) - p).norm()))
+        .unwrap_or(i)
 }
 
 /// Runs the scene to its end, reporting every step to `observer`.
@@ -48,15 +91,55 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
     let mut projected = 0;
     let mut initial_energy = f64::NAN;
     let mut previous_energy = None;
+    let mut previous_closest = f64::INFINITY;
+    let mut collapse_below = 0.0;
+    let mut max_displacement = 0.0;
     let mut summary = None;
     for step in 0..=steps {
         let time = scene.run.time_of(step);
-        let energy = stepper.prepare(&scene.energy, &pos);
-        if !energy.is_finite() {
-            return Err(SimError::NonFinite { step, time, energy });
-        }
+        let evaluation = stepper.prepare(&scene.energy, &pos);
+        let energy = evaluation.energy;
+        let closest = evaluation.closest_distance;
         if step == 0 {
             initial_energy = energy;
+            collapse_below = COLLAPSE_FRACTION * closest;
+        }
+        let coincident = coincident_pair(&pos);
+        let broken = if !energy.is_finite() || pos.x.iter().chain(&pos.y).any(|v| !v.is_finite()) {
+            Some(format!("the energy became {energy}"))
+        } else if coincident.is_some() {
+            Some("two particles landed on the same point".to_string())
+        } else if closest < collapse_below {
+            Some(format!(
+                "two particles came closer than {COLLAPSE_FRACTION} × the initial closest distance"
+            ))
+        } else {
+            None
+        };
+        if let Some(what) = broken {
+            let (first, second, distance) = match coincident {
+                Some((a, b)) => (a, b, 0.0),
+                None => {
+                    let first = evaluation.closest_particle;
+                    (first, closest_partner(&pos, first), closest)
+                }
+            };
+            // The last distance the scheme still resolved (at step 0, the current one).
+            let reference = if previous_closest.is_finite() {
+                previous_closest
+            } else {
+                closest
+            };
+            return Err(SimError::Collapse {
+                step,
+                time,
+                what,
+                first,
+                second,
+                distance,
+                previous: previous_closest,
+                suggested_dt: resolving_dt(reference, pos.len()).min(0.5 * scene.run.dt),
+            });
         }
         contacts.update(&scene.domain, &pos, stepper.current_force());
         let on_boundary = contacts.on_boundary();
@@ -71,8 +154,11 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             positions: (step % scene.run.log_every == 0 || last).then_some(&pos),
             forces: stepper.current_force(),
             contacts: &contacts,
+            closest_distance: closest,
+            max_displacement,
         };
         previous_energy = Some(energy);
+        previous_closest = closest;
         observer
             .frame(&frame)
             .map_err(|source| SimError::Observer { step, source })?;
@@ -88,9 +174,9 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             break;
         }
         let dt = scene.run.time_of(step + 1) - time;
-        projected = stepper
-            .advance(&scene.energy, &scene.domain, &mut pos, dt)
-            .projected;
+        let report = stepper.advance(&scene.energy, &scene.domain, &mut pos, dt);
+        projected = report.projected;
+        max_displacement = report.max_displacement;
     }
     let summary = summary.expect("the loop always reaches its last step");
     observer

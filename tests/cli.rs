@@ -259,3 +259,64 @@ fn bad_input_fails_with_one_clear_message() {
         assert!(!message.contains("panicked"), "{message}");
     }
 }
+
+#[test]
+fn a_blow_up_stops_with_the_step_the_particles_and_a_smaller_dt_and_keeps_the_recording() {
+    let dir = scratch("blow-up");
+    let file = dir.join("blow-up.rrd");
+    // Two particles on the x₁ axis driven hard towards (1, 0): one step of Δt = 1 throws both
+    // far outside, and both are projected onto the same wall point.
+    let scene = dir.join("collide.toml");
+    std::fs::write(
+        &scene,
+        r#"description = "two particles thrown onto one wall point"
+[run]
+n = 2
+dt = 1.0
+t_end = 5.0
+log_every = 1
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[drive]
+force = [1000.0, 0.0]
+[initial]
+kind = "points"
+positions = [[0.5, 0.0], [0.6, 0.0]]
+[colour]
+rule = "above"
+height = 0.0
+"#,
+    )
+    .unwrap();
+    let output = confine(
+        &[
+            "--scene",
+            scene.to_str().unwrap(),
+            "--quiet",
+            "--save",
+            file.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    let message = text(&output);
+    assert!(!output.status.success(), "{message}");
+    assert!(message.contains("step 1 (t = 1)"), "{message}");
+    assert!(
+        message.contains("same point") && message.contains("particles 0 and 1"),
+        "{message}"
+    );
+    let suggested: f64 = message
+        .split("try --dt ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no suggested dt in: {message}"));
+    assert!(suggested > 0.0 && suggested < 1.0, "{suggested}");
+    assert!(!message.contains("panicked"), "{message}");
+    // What was recorded up to the failure is a complete, readable file.
+    assert_verifies(&file);
+    let recording = read_recording(&file);
+    assert_eq!(frames(&recording)[0].0, 0);
+}
