@@ -149,6 +149,11 @@ impl ContactTracker {
         self.events.len() - self.attached()
     }
 
+    /// Outward normal at particle `i`'s nearest wall point.
+    pub fn normal(&self, i: usize) -> Vec2 {
+        self.normals[i]
+    }
+
     /// Largest F·ν among sliding particles (0 when none slides).
     pub fn max_push(&self) -> f64 {
         self.max_push

@@ -5,7 +5,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use confine::catalog;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
-use confine::recording::{self, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL};
+use confine::recording::{self, RecorderOptions, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL};
 use confine::scene::Overrides;
 use confine::simulation;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -76,6 +76,16 @@ struct Cli {
     /// Log positions every K steps (energy is logged every step).
     #[arg(long, value_name = "K")]
     log_every: Option<u64>,
+
+    /// Draw the force F and the projected velocity P(x, F) of particles on or near ∂Ω as arrows
+    /// (with the positions, every K steps).
+    #[arg(long)]
+    arrows: bool,
+
+    /// Follow these particles (ids, comma separated): their trajectories, distance to ∂Ω and
+    /// F·ν, every step.
+    #[arg(long, value_name = "ID,ID,...", value_delimiter = ',')]
+    track: Vec<usize>,
 
     /// No progress bar.
     #[arg(long)]
@@ -199,6 +209,12 @@ fn run(cli: Cli) -> Result<()> {
         .into_scene(&overrides)
         .with_context(|| format!("scene {:?}", cli.scene))?;
 
+    if let Some(&id) = cli.track.iter().find(|&&id| id >= scene.run.n) {
+        bail!(
+            "--track {id}: the scene has particles 0 to {} only",
+            scene.run.n - 1
+        );
+    }
     let mut sinks = Vec::new();
     if let Some(path) = &cli.save {
         if path.extension().is_none_or(|e| e != "rrd") {
@@ -245,7 +261,13 @@ fn run(cli: Cli) -> Result<()> {
     if let Some(url) = &serving {
         eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
     }
-    let mut recorder = RerunRecorder::new(rec);
+    let mut recorder = RerunRecorder::new(
+        rec,
+        RecorderOptions {
+            arrows: cli.arrows,
+            track: cli.track.clone(),
+        },
+    );
     let visible = !cli.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
     let started = Instant::now();

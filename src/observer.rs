@@ -31,6 +31,8 @@ pub struct Frame<'a> {
     pub projected: usize,
     /// Positions, present every `log_every` steps and at the last step.
     pub positions: Option<&'a Positions>,
+    /// Positions at this step, logged or not.
+    pub current: &'a Positions,
     /// F = −∇E at this state.
     pub forces: &'a Positions,
     /// Contact state of every particle, and the attach and detach events of the last step.

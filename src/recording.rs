@@ -47,6 +47,13 @@ pub mod paths {
     pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
     /// Attach and detach events, energy rises: one line each.
     pub const EVENTS: &str = "events";
+    /// `--arrows`: the force F and the projected velocity P(x, F) near the wall.
+    pub const FORCE_ARROWS: &str = "world/domain/arrows/force";
+    pub const VELOCITY_ARROWS: &str = "world/domain/arrows/velocity";
+    /// `--track`: trajectories (`world/domain/tracks/<id>`) and per-step scalars
+    /// (`tracks/<id>/distance_to_wall`, `tracks/<id>/f_dot_nu`).
+    pub const TRACKS: &str = "world/domain/tracks";
+    pub const TRACKS_SERIES: &str = "tracks";
 }
 
 /// Where a recording goes.
@@ -262,13 +269,31 @@ pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
         .with_time_panel(TimePanel::new().with_timeline("step").with_play_state(play))
 }
 
+/// What to log besides the essentials.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecorderOptions {
+    /// Arrows for the force F and the projected velocity P(x, F) of particles on or near ∂Ω.
+    pub arrows: bool,
+    /// Particles whose trajectories and own diagnostics are logged.
+    pub track: Vec<usize>,
+}
+
+/// Tracks are drawn from at most this many points (the whole history, thinned evenly).
+const TRACK_POINTS: usize = 512;
+
 /// Observer that logs a run to a Rerun recording.
 pub struct RerunRecorder {
     rec: RecordingStream,
+    options: RecorderOptions,
     domain: Option<Domain>,
     drawn_x_range: (f64, f64),
     visited_x_range: (f64, f64),
     line_radius: f32,
+    point_radius: f64,
+    /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
+    arrow_scale: Option<f64>,
+    /// Every position of every tracked particle, one per step.
+    tracks: Vec<Vec<[f32; 2]>>,
     flush_timeout: Duration,
 }
 
@@ -282,15 +307,120 @@ const SLIDING: u16 = 3;
 const DETACHING: u16 = 4;
 
 impl RerunRecorder {
-    pub fn new(rec: RecordingStream) -> RerunRecorder {
+    pub fn new(rec: RecordingStream, options: RecorderOptions) -> RerunRecorder {
+        let tracks = vec![Vec::new(); options.track.len()];
         RerunRecorder {
             rec,
+            options,
             domain: None,
             drawn_x_range: (0.0, 0.0),
             visited_x_range: (f64::INFINITY, f64::NEG_INFINITY),
             line_radius: 0.002,
+            point_radius: 0.01,
+            arrow_scale: None,
+            tracks,
             flush_timeout: Duration::from_secs(20),
         }
+    }
+
+    /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
+    fn log_arrows(
+        &mut self,
+        frame: &Frame<'_>,
+        pos: &crate::forces::Positions,
+    ) -> Result<(), ObserverError> {
+        let Some(domain) = &self.domain else {
+            return Ok(());
+        };
+        let forces = frame.forces;
+        let scale = *self.arrow_scale.get_or_insert_with(|| {
+            let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
+            magnitudes.sort_by(f64::total_cmp);
+            let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
+            6.0 * self.point_radius / median
+        });
+        let near = 4.0 * self.point_radius;
+        let mut origins = Vec::new();
+        let mut force_vectors = Vec::new();
+        let mut velocity_vectors = Vec::new();
+        for (i, p) in pos.iter().enumerate() {
+            if domain.signed_distance(p) < -near {
+                continue;
+            }
+            let f = forces.get(i);
+            let velocity = if frame.contacts.states()[i].on_wall() {
+                let normal = frame.contacts.normal(i);
+                f - f.dot(&normal).max(0.0) * normal
+            } else {
+                f
+            };
+            let arrow = |v: crate::Vec2| [(scale * v.x) as f32, (scale * v.y) as f32];
+            origins.push([p.x as f32, p.y as f32]);
+            force_vectors.push(arrow(f));
+            velocity_vectors.push(arrow(velocity));
+        }
+        let radius = (0.25 * self.point_radius) as f32;
+        self.rec.log(
+            paths::FORCE_ARROWS,
+            &rerun::Arrows2D::from_vectors(force_vectors)
+                .with_origins(origins.clone())
+                .with_radii([radius])
+                .with_colors([rerun::Color::from_rgb(235, 235, 235)]),
+        )?;
+        self.rec.log(
+            paths::VELOCITY_ARROWS,
+            &rerun::Arrows2D::from_vectors(velocity_vectors)
+                .with_origins(origins)
+                .with_radii([radius])
+                .with_colors([rerun::Color::from_rgb(0, 210, 230)]),
+        )?;
+        Ok(())
+    }
+
+    /// Per-step diagnostics of the tracked particles; their trajectories with the positions.
+    fn log_tracks(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        let Some(domain) = &self.domain else {
+            return Ok(());
+        };
+        let current = frame.current;
+        for (k, &id) in self.options.track.iter().enumerate() {
+            let p = current.get(id);
+            self.tracks[k].push([p.x as f32, p.y as f32]);
+            let b = domain.nearest(p);
+            let base = format!("{}/{id}", paths::TRACKS_SERIES);
+            self.rec.log(
+                format!("{base}/distance_to_wall"),
+                &rerun::Scalars::single(-b.signed_distance),
+            )?;
+            self.rec.log(
+                format!("{base}/f_dot_nu"),
+                &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
+            )?;
+            if frame.positions.is_some() {
+                let history = &self.tracks[k];
+                let stride = history.len().div_ceil(TRACK_POINTS).max(1);
+                let mut strip: Vec<[f32; 2]> = history.iter().step_by(stride).copied().collect();
+                if strip.last() != history.last() {
+                    strip.push(*history.last().expect("just pushed"));
+                }
+                let path = format!("{}/{id}", paths::TRACKS);
+                self.rec.log(
+                    path.as_str(),
+                    &rerun::LineStrips2D::new([strip])
+                        .with_radii([(0.3 * self.point_radius) as f32])
+                        .with_colors([rerun::Color::from_rgb(255, 255, 255)]),
+                )?;
+                self.rec.log(
+                    format!("{path}/now"),
+                    &rerun::Points2D::new([[p.x as f32, p.y as f32]])
+                        .with_radii([(1.4 * self.point_radius) as f32])
+                        .with_colors([rerun::Color::from_rgb(255, 255, 255)])
+                        .with_labels([format!("{id}")])
+                        .with_show_labels(true),
+                )?;
+            }
+        }
+        Ok(())
     }
 
     pub fn stream(&self) -> &RecordingStream {
@@ -348,6 +478,7 @@ impl Observer for RerunRecorder {
         )?;
         // Walls are drawn thinner than particles so that a particle on the wall stays visible.
         self.line_radius = (0.35 * scene.point_radius) as f32;
+        self.point_radius = scene.point_radius;
         self.domain = Some(scene.domain.clone());
         self.drawn_x_range = scene.wall_x_range;
         self.log_boundary(self.drawn_x_range)?;
@@ -476,6 +607,12 @@ impl Observer for RerunRecorder {
             };
             self.rec
                 .log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
+        }
+        if !self.options.track.is_empty() {
+            self.log_tracks(frame)?;
+        }
+        if let (true, Some(pos)) = (self.options.arrows, frame.positions) {
+            self.log_arrows(frame, pos)?;
         }
         if let Some(pos) = frame.positions {
             for &x in &pos.x {

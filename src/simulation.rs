@@ -152,6 +152,7 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             on_boundary,
             projected,
             positions: (step % scene.run.log_every == 0 || last).then_some(&pos),
+            current: &pos,
             forces: stepper.current_force(),
             contacts: &contacts,
             closest_distance: closest,
