@@ -4,6 +4,7 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use confine::catalog;
+use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use confine::recording::{self, RecorderOptions, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL};
 use confine::scene::Overrides;
@@ -73,6 +74,20 @@ struct Cli {
     #[arg(long)]
     seed: Option<u64>,
 
+    /// Integrator: rk4 (the paper's RK4 + projection), euler (projected explicit Euler),
+    /// penalty (the penalty ODE of the paper's Problem 2), adaptive (Bogacki–Shampine 3(2)
+    /// with error control, rejecting steps that raise E).
+    #[arg(long, value_enum, default_value_t = IntegratorArg::Rk4)]
+    integrator: IntegratorArg,
+
+    /// Stiffness k of the penalty method's wall force −k d∇d.
+    #[arg(long, value_name = "K", default_value_t = 100.0)]
+    penalty_k: f64,
+
+    /// Largest displacement error per step for the adaptive integrator.
+    #[arg(long, default_value_t = 1e-6)]
+    tolerance: f64,
+
     /// Log positions every K steps (energy is logged every step).
     #[arg(long, value_name = "K")]
     log_every: Option<u64>,
@@ -90,6 +105,14 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum IntegratorArg {
+    Rk4,
+    Euler,
+    Penalty,
+    Adaptive,
 }
 
 #[derive(Debug, Subcommand)]
@@ -203,6 +226,14 @@ fn run(cli: Cli) -> Result<()> {
         t_end: cli.t_end,
         seed: cli.seed,
         log_every: cli.log_every,
+        method: Some(match cli.integrator {
+            IntegratorArg::Rk4 => Method::Rk4Projection,
+            IntegratorArg::Euler => Method::ProjectedEuler,
+            IntegratorArg::Penalty => Method::Penalty { k: cli.penalty_k },
+            IntegratorArg::Adaptive => Method::Adaptive {
+                tolerance: cli.tolerance,
+            },
+        }),
     };
     let file = catalog::load(&cli.scene).with_context(|| format!("scene {:?}", cli.scene))?;
     let scene = file
@@ -286,10 +317,15 @@ fn run(cli: Cli) -> Result<()> {
         )
     };
     println!(
-        "{}: {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
         scene.name,
         summary.steps,
-        scene.run.dt,
+        scene.run.method.name(),
+        if scene.run.method.is_adaptive() {
+            format!("(first {})", scene.run.dt)
+        } else {
+            scene.run.dt.to_string()
+        },
         summary.time,
         wall,
         summary.steps as f64 / wall.max(1e-9),

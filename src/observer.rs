@@ -14,6 +14,7 @@ pub struct RunInfo<'a> {
     /// Colour class of every particle (see [`crate::scene::RED`], [`crate::scene::BLUE`]).
     pub classes: &'a [u16],
     pub initial: &'a Positions,
+    /// Steps of the run (an estimate, t_end/Δt, for the adaptive integrator).
     pub steps: u64,
 }
 
@@ -41,6 +42,10 @@ pub struct Frame<'a> {
     pub closest_distance: f64,
     /// Largest distance a particle moved in the step that led here (0 at step 0).
     pub max_displacement: f64,
+    /// The step size that led here (0 at step 0).
+    pub dt: f64,
+    /// Attempts the adaptive integrator rejected before that step.
+    pub rejected: usize,
 }
 
 /// How a run ended.

@@ -43,6 +43,10 @@ pub mod paths {
     /// Largest displacement in the last step over the closest distance: near 1, the explicit
     /// step no longer resolves the closest pair and a blow-up is near.
     pub const STEP_OVER_CLOSEST: &str = "diagnostics/step_over_closest_distance";
+    /// The step size that led to this step (the adaptive integrator's accepted Δt).
+    pub const DT: &str = "diagnostics/dt";
+    /// Attempts the adaptive integrator rejected before the step.
+    pub const REJECTED: &str = "diagnostics/rejected_steps";
     /// E(step) − E(step − 1).
     pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
     /// Attach and detach events, energy rises: one line each.
@@ -519,6 +523,8 @@ impl Observer for RerunRecorder {
             ),
             (paths::ENERGY_CHANGE, "ΔE per step", [255, 120, 80]),
             (paths::CLOSEST, "closest pair distance", [200, 120, 255]),
+            (paths::DT, "Δt", [120, 255, 120]),
+            (paths::REJECTED, "rejected attempts", [255, 60, 60]),
             (
                 paths::STEP_OVER_CLOSEST,
                 "largest step / closest distance",
@@ -551,6 +557,8 @@ impl Observer for RerunRecorder {
                 paths::STEP_OVER_CLOSEST,
                 frame.max_displacement / frame.closest_distance,
             ),
+            (paths::DT, frame.dt),
+            (paths::REJECTED, frame.rejected as f64),
         ] {
             self.rec.log(path, &rerun::Scalars::single(value))?;
         }

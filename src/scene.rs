@@ -5,6 +5,7 @@
 use crate::forces::{Drive, Energy};
 use crate::geometry::{self, Closure, Contour, Domain, Edge, GeometryError, PathSpec, Role};
 use crate::initial::{self, PlacementError, Region};
+use crate::integrator::Method;
 use crate::Vec2;
 use serde::Deserialize;
 use std::path::Path;
@@ -209,6 +210,7 @@ pub struct RunParams {
     pub t_end: f64,
     pub seed: u64,
     pub log_every: u64,
+    pub method: Method,
 }
 
 impl RunParams {
@@ -237,6 +239,7 @@ pub struct Overrides {
     pub t_end: Option<f64>,
     pub seed: Option<u64>,
     pub log_every: Option<u64>,
+    pub method: Option<Method>,
 }
 
 /// Class ids of the two colour groups (0 is left unused so an unset id shows as such).
@@ -488,7 +491,17 @@ impl SceneFile {
             t_end: overrides.t_end.unwrap_or(self.run.t_end),
             seed: overrides.seed.unwrap_or(self.run.seed),
             log_every: overrides.log_every.unwrap_or(self.run.log_every),
+            method: overrides.method.unwrap_or(Method::Rk4Projection),
         };
+        match run.method {
+            Method::Penalty { k } => {
+                positive("penalty k", k)?;
+            }
+            Method::Adaptive { tolerance } => {
+                positive("tolerance", tolerance)?;
+            }
+            Method::Rk4Projection | Method::ProjectedEuler => {}
+        }
         if run.n < 2 {
             return Err(invalid(
                 "n",
@@ -792,6 +805,7 @@ radius = 0.5
             t_end: 1.0,
             seed: 0,
             log_every: 1,
+            method: Method::Rk4Projection,
         };
         assert_eq!(run.steps(), 4);
         assert_eq!(run.time_of(4), 1.0);

@@ -2,7 +2,7 @@
 
 use crate::contact::ContactTracker;
 use crate::forces::{Energy, Positions};
-use crate::integrator::Rk4Projection;
+use crate::integrator::Integrator;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::{Scene, SceneError};
 
@@ -86,7 +86,8 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
         })
         .map_err(|source| SimError::Observer { step: 0, source })?;
 
-    let mut stepper = Rk4Projection::new(pos.len());
+    let method = scene.run.method;
+    let mut stepper = Integrator::new(method, pos.len(), scene.run.dt);
     let mut contacts = ContactTracker::new();
     let mut projected = 0;
     let mut initial_energy = f64::NAN;
@@ -94,9 +95,19 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
     let mut previous_closest = f64::INFINITY;
     let mut collapse_below = 0.0;
     let mut max_displacement = 0.0;
+    let mut last_dt = 0.0;
+    let mut rejected = 0;
     let mut summary = None;
-    for step in 0..=steps {
-        let time = scene.run.time_of(step);
+    let mut time = 0.0;
+    // Fixed-step methods land on k Δt exactly; the adaptive one ends within round-off of t_end.
+    let end_reached = |step: u64, time: f64| {
+        if method.is_adaptive() {
+            time >= scene.run.t_end * (1.0 - 1e-12)
+        } else {
+            step >= steps
+        }
+    };
+    for step in 0.. {
         let evaluation = stepper.prepare(&scene.energy, &pos);
         let energy = evaluation.energy;
         let closest = evaluation.closest_distance;
@@ -138,12 +149,13 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
                 second,
                 distance,
                 previous: previous_closest,
-                suggested_dt: resolving_dt(reference, pos.len()).min(0.5 * scene.run.dt),
+                suggested_dt: resolving_dt(reference, pos.len())
+                    .min(0.5 * if last_dt > 0.0 { last_dt } else { scene.run.dt }),
             });
         }
         contacts.update(&scene.domain, &pos, stepper.current_force());
         let on_boundary = contacts.on_boundary();
-        let last = step == steps;
+        let last = end_reached(step, time);
         let frame = Frame {
             step,
             time,
@@ -157,6 +169,8 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             contacts: &contacts,
             closest_distance: closest,
             max_displacement,
+            dt: last_dt,
+            rejected,
         };
         previous_energy = Some(energy);
         previous_closest = closest;
@@ -165,7 +179,7 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             .map_err(|source| SimError::Observer { step, source })?;
         if last {
             summary = Some(Summary {
-                steps,
+                steps: step,
                 time,
                 final_energy: energy,
                 initial_energy,
@@ -174,16 +188,27 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             });
             break;
         }
-        let dt = scene.run.time_of(step + 1) - time;
+        let dt = if method.is_adaptive() {
+            scene.run.t_end - time
+        } else {
+            scene.run.time_of(step + 1) - time
+        };
         let report = stepper.advance(&scene.energy, &scene.domain, &mut pos, dt);
         projected = report.projected;
         max_displacement = report.max_displacement;
+        last_dt = report.dt;
+        rejected = report.rejected;
+        time = if method.is_adaptive() {
+            time + report.dt
+        } else {
+            scene.run.time_of(step + 1)
+        };
     }
     let summary = summary.expect("the loop always reaches its last step");
     observer
         .finish(&summary)
         .map_err(|source| SimError::Observer {
-            step: steps,
+            step: summary.steps,
             source,
         })?;
     Ok(summary)

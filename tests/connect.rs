@@ -74,7 +74,7 @@ fn connect_streams_the_run_to_a_real_listener() {
         ],
         &dir,
     );
-    assert!(out.contains("10 steps"), "{out}");
+    assert!(out.contains("10 rk4 steps"), "{out}");
     listener.stop();
     // The listener writes no footer; `rrd optimize` turns what it got into a verifiable file.
     let fixed = dir.join("fixed.rrd");

@@ -1,6 +1,7 @@
 use confine::contact::{ContactState, EventKind};
 use confine::forces::{Drive, Energy};
 use confine::geometry::{Contour, Domain, Role};
+use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError};
 use confine::scene::{ColourRule, Initial, Overrides, RunParams, Scene};
 use confine::simulation::{self, energy_rose};
@@ -24,6 +25,7 @@ fn lone_particle(domain: Domain, start: Vec2, drive: Vec2, dt: f64, t_end: f64) 
             t_end,
             seed: 0,
             log_every: 1,
+            method: Method::Rk4Projection,
         },
         initial: Initial::Points(vec![start]),
         colours: ColourRule::Above { height: 0.0 },

@@ -11,5 +11,7 @@ mod connect;
 mod contact;
 /// Geometry of every scene's domain, checked as properties on random points.
 mod geometry;
+/// Convergence orders of the integrators, in the interior and sliding along the wall.
+mod integrators;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;

@@ -73,6 +73,8 @@ pub struct BoundaryPoint {
     pub normal: Vec2,
     /// Negative inside Ω, positive outside, |·| the Euclidean distance to ∂Ω.
     pub signed_distance: f64,
+    /// |curvature| of ∂Ω at `point` (1/radius on arcs, 0 on straight pieces).
+    pub curvature: f64,
 }
 
 /// A region of the plane bounded by smooth oriented contours (the domain on the left of each).
@@ -131,14 +133,14 @@ impl Domain {
     /// tangent-continuous boundary: the segment from the point to its nearest boundary point
     /// crosses no wall, and at that boundary point the offset is along the normal.
     pub fn nearest(&self, p: Vec2) -> BoundaryPoint {
-        let mut best: Option<Closest> = None;
+        let mut best: Option<(Closest, &Piece)> = None;
         for piece in self.contours.iter().flat_map(|c| c.pieces.iter()) {
             let candidate = piece.closest(p);
-            if best.is_none_or(|b| candidate.distance < b.distance) {
-                best = Some(candidate);
+            if best.is_none_or(|(b, _)| candidate.distance < b.distance) {
+                best = Some((candidate, piece));
             }
         }
-        let best = best.expect("a domain always has at least one boundary piece");
+        let (best, piece) = best.expect("a domain always has at least one boundary piece");
         let normal = Vec2::new(best.tangent.y, -best.tangent.x);
         let side = (p - best.point).dot(&normal);
         BoundaryPoint {
@@ -149,6 +151,7 @@ impl Domain {
             } else {
                 best.distance
             },
+            curvature: piece.curvature_radius().map_or(0.0, |r| 1.0 / r),
         }
     }
 
