@@ -11,6 +11,7 @@ pub mod geometry;
 pub type Vec2 = nalgebra::Vector2<f64>;
 pub mod bench;
 pub mod catalog;
+pub mod compare;
 pub mod contact;
 pub mod forces;
 pub mod initial;

@@ -4,9 +4,12 @@
 use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use confine::catalog;
+use confine::compare;
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
-use confine::recording::{self, RecorderOptions, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL};
+use confine::recording::{
+    self, CompareRecorder, RecorderOptions, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL,
+};
 use confine::scene::Overrides;
 use confine::simulation;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -57,6 +60,12 @@ struct Cli {
     /// and --serve); without it a saved recording plays from the start.
     #[arg(long)]
     follow: bool,
+
+    /// Run the scene once per value and record their energy curves side by side:
+    /// `dt=0.5,3`, `n=500,1000,2000` (time rescaled by n, each run to the same t/n) or
+    /// `integrator=rk4,euler,penalty,adaptive`.
+    #[arg(long, value_name = "PARAM=V1,V2,...")]
+    compare: Option<String>,
 
     /// Number of particles (overrides the scene).
     #[arg(long)]
@@ -237,6 +246,7 @@ fn run(cli: Cli) -> Result<()> {
     };
     let file = catalog::load(&cli.scene).with_context(|| format!("scene {:?}", cli.scene))?;
     let scene = file
+        .clone()
         .into_scene(&overrides)
         .with_context(|| format!("scene {:?}", cli.scene))?;
 
@@ -246,6 +256,141 @@ fn run(cli: Cli) -> Result<()> {
             scene.run.n - 1
         );
     }
+    let default_name = match &cli.compare {
+        Some(_) => format!("{}-compare", scene.name),
+        None => scene.name.clone(),
+    };
+    let Sinks {
+        sinks,
+        serving,
+        saved,
+    } = sinks_from(&cli, &default_name)?;
+    let written = if saved.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<String> = saved.iter().map(|p| p.display().to_string()).collect();
+        format!(
+            " Recording written to {}; open it with `rerun {}`.",
+            names.join(", "),
+            names[0]
+        )
+    };
+    if let Some(spec) = &cli.compare {
+        let comparison = compare::parse(
+            spec,
+            &overrides,
+            scene.run.n,
+            scene.run.t_end,
+            cli.penalty_k,
+            cli.tolerance,
+        )?;
+        let title = format!("Energy E(X) by {}", comparison.parameter);
+        let rec = recording::open_stream(
+            &default_name,
+            &sinks,
+            recording::compare_blueprint(&title, comparison.timeline),
+        )
+        .context("opening the recording")?;
+        for (k, variant) in comparison.variants.iter().enumerate() {
+            let variant_scene = file
+                .clone()
+                .into_scene(&variant.overrides)
+                .with_context(|| format!("scene {:?} with {}", cli.scene, variant.label))?;
+            let mut recorder = CompareRecorder::new(
+                rec.clone(),
+                &variant.label,
+                comparison.timeline,
+                variant.time_scale,
+                recording::COMPARE_COLOURS[k % recording::COMPARE_COLOURS.len()],
+            );
+            let mut progress = Progress::new(!cli.quiet && std::io::stderr().is_terminal());
+            let started = Instant::now();
+            let summary = simulation::run(&variant_scene, (&mut recorder, &mut progress))
+                .with_context(|| format!("simulating {} with {}", scene.name, variant.label))?;
+            println!(
+                "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
+                scene.name,
+                variant.label,
+                summary.steps,
+                summary.time,
+                started.elapsed().as_secs_f64(),
+                summary.final_energy,
+                summary.initial_energy
+            );
+        }
+        rec.flush_with_timeout(std::time::Duration::from_secs(20))
+            .context("flushing the recording")?;
+        if !written.is_empty() {
+            println!("{}", written.trim_start());
+        }
+        return wait_while_serving(serving);
+    }
+
+    let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
+    let follow = cli.follow || live;
+    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
+        .context("opening the recording")?;
+    if let Some(url) = &serving {
+        eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
+    }
+    let mut recorder = RerunRecorder::new(
+        rec,
+        RecorderOptions {
+            arrows: cli.arrows,
+            track: cli.track.clone(),
+        },
+    );
+    let visible = !cli.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
+    let started = Instant::now();
+    let summary = simulation::run(&scene, (&mut recorder, &mut progress))
+        .with_context(|| format!("simulating {}", scene.name))?;
+    let wall = started.elapsed().as_secs_f64();
+
+    println!(
+        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        scene.name,
+        summary.steps,
+        scene.run.method.name(),
+        if scene.run.method.is_adaptive() {
+            format!("(first {})", scene.run.dt)
+        } else {
+            scene.run.dt.to_string()
+        },
+        summary.time,
+        wall,
+        summary.steps as f64 / wall.max(1e-9),
+        summary.final_energy,
+        summary.initial_energy,
+        summary.on_boundary,
+        summary.n,
+        written
+    );
+    // Dropping the stream writes the file footer.
+    drop(recorder);
+    wait_while_serving(serving)
+}
+
+/// A served recording stays available to late viewers until Ctrl-C.
+fn wait_while_serving(serving: Option<String>) -> Result<()> {
+    if let Some(url) = serving {
+        eprintln!("still serving at {url} for late viewers; press Ctrl-C to stop");
+        loop {
+            std::thread::park();
+        }
+    }
+    Ok(())
+}
+
+struct Sinks {
+    sinks: Vec<SinkSpec>,
+    /// The URL viewers connect to, with --serve.
+    serving: Option<String>,
+    saved: Vec<PathBuf>,
+}
+
+/// The sinks the flags ask for; with none, `<default_name>.rrd` in the working directory.
+fn sinks_from(cli: &Cli, default_name: &str) -> Result<Sinks> {
     let mut sinks = Vec::new();
     if let Some(path) = &cli.save {
         if path.extension().is_none_or(|e| e != "rrd") {
@@ -271,79 +416,21 @@ fn run(cli: Cli) -> Result<()> {
         }
         None => None,
     };
-    let default_file = sinks
-        .is_empty()
-        .then(|| PathBuf::from(format!("{}.rrd", scene.name)));
-    if let Some(path) = &default_file {
-        sinks.push(SinkSpec::Save(path.clone()));
+    if sinks.is_empty() {
+        sinks.push(SinkSpec::Save(PathBuf::from(format!("{default_name}.rrd"))));
     }
-    let saved: Vec<PathBuf> = sinks
+    let saved = sinks
         .iter()
         .filter_map(|s| match s {
             SinkSpec::Save(p) => Some(p.clone()),
             _ => None,
         })
         .collect();
-
-    let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
-    let follow = cli.follow || live;
-    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
-        .context("opening the recording")?;
-    if let Some(url) = &serving {
-        eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
-    }
-    let mut recorder = RerunRecorder::new(
-        rec,
-        RecorderOptions {
-            arrows: cli.arrows,
-            track: cli.track.clone(),
-        },
-    );
-    let visible = !cli.quiet && std::io::stderr().is_terminal();
-    let mut progress = Progress::new(visible);
-    let started = Instant::now();
-    let summary = simulation::run(&scene, (&mut recorder, &mut progress))
-        .with_context(|| format!("simulating {}", scene.name))?;
-    let wall = started.elapsed().as_secs_f64();
-
-    let written = if saved.is_empty() {
-        String::new()
-    } else {
-        let names: Vec<String> = saved.iter().map(|p| p.display().to_string()).collect();
-        format!(
-            " Recording written to {}; open it with `rerun {}`.",
-            names.join(", "),
-            names[0]
-        )
-    };
-    println!(
-        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
-        scene.name,
-        summary.steps,
-        scene.run.method.name(),
-        if scene.run.method.is_adaptive() {
-            format!("(first {})", scene.run.dt)
-        } else {
-            scene.run.dt.to_string()
-        },
-        summary.time,
-        wall,
-        summary.steps as f64 / wall.max(1e-9),
-        summary.final_energy,
-        summary.initial_energy,
-        summary.on_boundary,
-        summary.n,
-        written
-    );
-    if let Some(url) = serving {
-        eprintln!("still serving at {url} for late viewers; press Ctrl-C to stop");
-        loop {
-            std::thread::park();
-        }
-    }
-    // Dropping the stream writes the file footer.
-    drop(recorder);
-    Ok(())
+    Ok(Sinks {
+        sinks,
+        serving,
+        saved,
+    })
 }
 
 fn main() -> ExitCode {

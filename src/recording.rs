@@ -51,6 +51,9 @@ pub mod paths {
     pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
     /// Attach and detach events, energy rises: one line each.
     pub const EVENTS: &str = "events";
+    /// `--compare`: one energy series per run, and one summary line per run.
+    pub const COMPARE: &str = "compare";
+    pub const COMPARE_LOG: &str = "compare_runs";
     /// `--arrows`: the force F and the projected velocity P(x, F) near the wall.
     pub const FORCE_ARROWS: &str = "world/domain/arrows/force";
     pub const VELOCITY_ARROWS: &str = "world/domain/arrows/velocity";
@@ -271,6 +274,122 @@ pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
         .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
         .with_time_panel(TimePanel::new().with_timeline("step").with_play_state(play))
+}
+
+/// The layout of a `--compare` recording: the energy of every run in one time-series view, and
+/// one summary line per run.
+pub fn compare_blueprint(title: &str, timeline: &str) -> Blueprint {
+    Blueprint::new(
+        Vertical::new([
+            TimeSeriesView::new(title)
+                .with_origin(paths::COMPARE)
+                .into(),
+            TextLogView::new("Runs")
+                .with_origin(paths::COMPARE_LOG)
+                .into(),
+        ])
+        .with_row_shares([4.0, 1.0]),
+    )
+    .with_auto_views(false)
+    .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+    .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
+    .with_time_panel(
+        TimePanel::new()
+            .with_timeline(timeline)
+            .with_play_state(PlayState::Following),
+    )
+}
+
+/// Logs one run of a comparison: its energy under `compare/<label>` on the shared time axis.
+pub struct CompareRecorder {
+    rec: RecordingStream,
+    label: String,
+    timeline: &'static str,
+    time_scale: f64,
+    colour: [u8; 3],
+    rises: usize,
+}
+
+/// Distinct colours for the runs of a comparison.
+pub const COMPARE_COLOURS: [[u8; 3]; 6] = [
+    [255, 170, 40],
+    [80, 160, 255],
+    [60, 220, 120],
+    [230, 80, 200],
+    [240, 240, 240],
+    [255, 90, 70],
+];
+
+impl CompareRecorder {
+    pub fn new(
+        rec: RecordingStream,
+        label: &str,
+        timeline: &'static str,
+        time_scale: f64,
+        colour: [u8; 3],
+    ) -> CompareRecorder {
+        CompareRecorder {
+            rec,
+            label: label.to_string(),
+            timeline,
+            time_scale,
+            colour,
+            rises: 0,
+        }
+    }
+
+    /// `compare/dt_0.5` for the run labelled `dt=0.5` ('=' would need escaping in a path).
+    fn entity(&self) -> String {
+        format!("{}/{}", paths::COMPARE, self.label.replace('=', "_"))
+    }
+}
+
+impl Observer for CompareRecorder {
+    fn start(&mut self, _run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        let c = self.colour;
+        self.rec.log_static(
+            self.entity(),
+            &rerun::SeriesLines::new()
+                .with_names([self.label.as_str()])
+                .with_colors([rerun::Color::from_rgb(c[0], c[1], c[2])]),
+        )?;
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.rec
+            .set_duration_secs(self.timeline, frame.time * self.time_scale);
+        self.rec
+            .log(self.entity(), &rerun::Scalars::single(frame.energy))?;
+        if frame
+            .energy_change
+            .is_some_and(|change| energy_rose(frame.energy - change, frame.energy))
+        {
+            self.rises += 1;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.rec.log(
+            paths::COMPARE_LOG,
+            &rerun::TextLog::new(format!(
+                "{}: {} steps to t = {}, E from {:.9} to {:.9}, {} steps in which E rose",
+                self.label,
+                summary.steps,
+                summary.time,
+                summary.initial_energy,
+                summary.final_energy,
+                self.rises
+            ))
+            .with_level(if self.rises > 0 {
+                rerun::TextLogLevel::WARN
+            } else {
+                rerun::TextLogLevel::INFO
+            }),
+        )?;
+        Ok(())
+    }
 }
 
 /// What to log besides the essentials.

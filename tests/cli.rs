@@ -320,3 +320,46 @@ height = 0.0
     let recording = read_recording(&file);
     assert_eq!(frames(&recording)[0].0, 0);
 }
+
+#[test]
+fn compare_records_every_run_side_by_side_with_its_energy_warnings() {
+    let dir = scratch("compare");
+    let file = dir.join("compare.rrd");
+    let out = confine_ok(
+        &[
+            "--scene",
+            "circle-case2",
+            "--compare",
+            "dt=0.5,3",
+            "--t-end",
+            "30",
+            "--quiet",
+            "--save",
+            file.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(
+        out.contains("dt=0.5: 60 steps") && out.contains("dt=3: 10 steps"),
+        "{out}"
+    );
+    assert_verifies(&file);
+    let recording = read_recording(&file);
+    let fine = timed_series(&recording, "/compare/dt_0.5");
+    let coarse = timed_series(&recording, "/compare/dt_3");
+    assert_eq!((fine.len(), coarse.len()), (61, 11));
+    // Both start from the same X° and are logged on the same time axis.
+    assert_eq!(fine[0], coarse[0]);
+    assert_eq!(coarse[10].0, 30.0);
+    let runs = recording["texts"]["/compare_runs"].to_string();
+    assert!(
+        runs.contains("dt=0.5") && runs.contains("0 steps in which E rose"),
+        "{runs}"
+    );
+    // The paper's observation: Δt = 3 raises the energy (here first at step 6), Δt = 0.5 not.
+    let coarse_rises = coarse
+        .windows(2)
+        .filter(|w| w[1].1 > w[0].1 * (1.0 + 1e-12))
+        .count();
+    assert!(coarse_rises > 0, "{coarse:?}");
+}

@@ -129,3 +129,13 @@ pub fn series(recording: &serde_json::Value, entity: &str) -> Vec<(u64, f64)> {
         .map(|row| (row[0].as_u64().unwrap(), row[1].as_f64().unwrap()))
         .collect()
 }
+
+/// A scalar series keyed by time, as (time, value): comparisons, whose runs step differently.
+pub fn timed_series(recording: &serde_json::Value, entity: &str) -> Vec<(f64, f64)> {
+    recording["series"][entity]
+        .as_array()
+        .unwrap_or_else(|| panic!("no series {entity}"))
+        .iter()
+        .map(|row| (row[0].as_f64().unwrap(), row[1].as_f64().unwrap()))
+        .collect()
+}

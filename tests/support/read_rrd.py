@@ -1,9 +1,10 @@
 """Reads a recording back with Rerun's own reader and prints what the tests check, as JSON.
 
 Usage: python read_rrd.py FILE.rrd
-Output: for every entity, its static and temporal row counts; the energy and contact series
-(step, value); the logged particle frames (step and positions); the static class ids, radii,
-boundary strips and the y-up transform.
+Output: for every entity, its static and temporal row counts; every scalar series as
+(step, value), or (time, value) where there is no step; the logged particle frames (step and
+positions); the static components (class ids, radii, boundary strips, the y-up transform); the
+text log lines.
 """
 
 import json
@@ -22,6 +23,7 @@ def main(path):
     frames = []
     static = {}
     timelines = set()
+    texts = {}
     for chunk in RrdReader(path).stream().to_chunks():
         entity = chunk.entity_path
         timelines.update(chunk.timeline_names)
@@ -42,8 +44,14 @@ def main(path):
         if "Scalars:scalars" in names:
             values = column(batch, "Scalars:scalars")
             entry = series.setdefault(entity, [])
-            for step, value in zip(steps, values):
-                entry.append([step, value[0] if isinstance(value, list) else value])
+            # Keyed by step; comparisons, whose runs have different steps, by time.
+            keys = steps if "step" in names else [
+                t.total_seconds() if hasattr(t, "total_seconds") else t for t in times
+            ]
+            for key, value in zip(keys, values):
+                entry.append([key, value[0] if isinstance(value, list) else value])
+        if "TextLog:text" in names:
+            texts.setdefault(entity, []).extend(column(batch, "TextLog:text"))
         if "Points2D:positions" in names and entity == "/world/domain/particles":
             for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
                 seconds = time.total_seconds() if hasattr(time, "total_seconds") else time
@@ -58,6 +66,7 @@ def main(path):
             "frames": frames,
             "static": static,
             "timelines": sorted(timelines),
+            "texts": texts,
         },
         sys.stdout,
         default=str,
