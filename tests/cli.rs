@@ -363,3 +363,64 @@ fn compare_records_every_run_side_by_side_with_its_energy_warnings() {
         .count();
     assert!(coarse_rises > 0, "{coarse:?}");
 }
+
+#[test]
+fn track_and_arrows_log_the_followed_particles_and_the_wall_forces() {
+    let dir = scratch("track");
+    let file = dir.join("track.rrd");
+    confine_ok(
+        &[
+            "--scene",
+            "circle-case2",
+            "--n",
+            "200",
+            "--t-end",
+            "20",
+            "--log-every",
+            "5",
+            "--track",
+            "3,150",
+            "--arrows",
+            "--quiet",
+            "--save",
+            file.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert_verifies(&file);
+    let recording = read_recording(&file);
+    for id in [3, 150] {
+        // Own scalars every step (41 steps), the labelled trajectory with the positions.
+        for scalar in ["distance_to_wall", "f_dot_nu"] {
+            let values = series(&recording, &format!("/tracks/{id}/{scalar}"));
+            assert_eq!(values.len(), 41, "{id} {scalar}");
+        }
+        let distances = series(&recording, &format!("/tracks/{id}/distance_to_wall"));
+        assert!(distances.iter().all(|v| v.1 >= -1e-12), "{id}: outside Ω");
+        let track = &recording["entities"][format!("/world/domain/tracks/{id}")];
+        assert_eq!(track["temporal_rows"], 9, "{id}");
+        let label = recording["entities"][format!("/world/domain/tracks/{id}/now")]
+            ["temporal_rows"]
+            .clone();
+        assert_eq!(label, 9, "{id}");
+    }
+    for arrows in [
+        "/world/domain/arrows/force",
+        "/world/domain/arrows/velocity",
+    ] {
+        assert_eq!(
+            recording["entities"][arrows]["temporal_rows"], 9,
+            "{arrows}"
+        );
+    }
+    let output = confine(
+        &["--scene", "circle-case2", "--n", "200", "--track", "200"],
+        &dir,
+    );
+    assert!(!output.status.success());
+    assert!(
+        text(&output).contains("particles 0 to 199"),
+        "{}",
+        text(&output)
+    );
+}
