@@ -16,6 +16,7 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 /// Particles confined by impenetrable walls (Kimura, van Meurs, Yang), recorded for Rerun.
@@ -211,10 +212,15 @@ impl Observer for Progress {
     }
 }
 
-fn run(cli: Cli) -> Result<()> {
+/// Set by Ctrl-C and SIGTERM: the run stops after its current step and closes its recording.
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// Runs what the command line asks for; `Ok(true)` when a signal stopped the run early.
+fn run(cli: Cli) -> Result<bool> {
+    let stop = &STOP;
     if cli.list_scenes || matches!(cli.command, Some(Command::Scenes)) {
         print_scenes();
-        return Ok(());
+        return Ok(false);
     }
     if let Some(Command::Bench { sizes, seconds }) = &cli.command {
         if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && *seconds > 0.0) {
@@ -227,7 +233,7 @@ fn run(cli: Cli) -> Result<()> {
         let rows =
             confine::bench::direct_kernels(sizes, std::time::Duration::from_secs_f64(*seconds));
         print!("{}", confine::bench::table(&rows));
-        return Ok(());
+        return Ok(false);
     }
     let overrides = Overrides {
         n: cli.n,
@@ -305,8 +311,9 @@ fn run(cli: Cli) -> Result<()> {
             );
             let mut progress = Progress::new(!cli.quiet && std::io::stderr().is_terminal());
             let started = Instant::now();
-            let summary = simulation::run(&variant_scene, (&mut recorder, &mut progress))
-                .with_context(|| format!("simulating {} with {}", scene.name, variant.label))?;
+            let summary =
+                simulation::run_until(&variant_scene, (&mut recorder, &mut progress), stop)
+                    .with_context(|| format!("simulating {} with {}", scene.name, variant.label))?;
             println!(
                 "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
                 scene.name,
@@ -317,13 +324,21 @@ fn run(cli: Cli) -> Result<()> {
                 summary.final_energy,
                 summary.initial_energy
             );
+            if summary.interrupted {
+                println!(
+                    "interrupted at t = {}; the remaining runs were skipped",
+                    summary.time
+                );
+                break;
+            }
         }
         rec.flush_with_timeout(std::time::Duration::from_secs(20))
             .context("flushing the recording")?;
         if !written.is_empty() {
             println!("{}", written.trim_start());
         }
-        return wait_while_serving(serving);
+        drop(rec);
+        return wait_while_serving(serving).map(|()| stop.load(Ordering::SeqCst));
     }
 
     let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
@@ -343,10 +358,16 @@ fn run(cli: Cli) -> Result<()> {
     let visible = !cli.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
     let started = Instant::now();
-    let summary = simulation::run(&scene, (&mut recorder, &mut progress))
+    let summary = simulation::run_until(&scene, (&mut recorder, &mut progress), stop)
         .with_context(|| format!("simulating {}", scene.name))?;
     let wall = started.elapsed().as_secs_f64();
 
+    if summary.interrupted {
+        println!(
+            "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
+            scene.name, summary.steps, summary.time, scene.run.t_end
+        );
+    }
     println!(
         "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
         scene.name,
@@ -368,7 +389,8 @@ fn run(cli: Cli) -> Result<()> {
     );
     // Dropping the stream writes the file footer.
     drop(recorder);
-    wait_while_serving(serving)
+    wait_while_serving(serving)?;
+    Ok(summary.interrupted)
 }
 
 /// A served recording stays available to late viewers until Ctrl-C.
@@ -435,8 +457,18 @@ fn sinks_from(cli: &Cli, default_name: &str) -> Result<Sinks> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    // A second signal while stopping ends the process at once, as users expect of Ctrl-C.
+    if let Err(err) = ctrlc::set_handler(|| {
+        if STOP.swap(true, Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    }) {
+        eprintln!("warning: Ctrl-C will not stop the run cleanly: {err}");
+    }
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::SUCCESS,
+        // The conventional status of a process stopped by SIGINT.
+        Ok(true) => ExitCode::from(130),
         Err(err) => {
             eprintln!("error: {err:#}");
             ExitCode::FAILURE

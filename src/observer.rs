@@ -51,6 +51,8 @@ pub struct Frame<'a> {
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Summary {
+    /// Whether the run was stopped (Ctrl-C, SIGTERM) before its end time.
+    pub interrupted: bool,
     pub steps: u64,
     pub time: f64,
     pub final_energy: f64,

@@ -5,6 +5,7 @@ use crate::forces::{Energy, Positions};
 use crate::integrator::Integrator;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::{Scene, SceneError};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 pub use crate::contact::ON_WALL_TOLERANCE;
 
@@ -71,7 +72,17 @@ fn closest_partner(pos: &Positions, i: usize) -> usize {
 }
 
 /// Runs the scene to its end, reporting every step to `observer`.
-pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimError> {
+pub fn run(scene: &Scene, observer: impl Observer) -> Result<Summary, SimError> {
+    run_until(scene, observer, &AtomicBool::new(false))
+}
+
+/// [`run`], stopping early (after the step in progress, with a final frame and `finish`) once
+/// `stop` is set, e.g. by a Ctrl-C handler.
+pub fn run_until(
+    scene: &Scene,
+    mut observer: impl Observer,
+    stop: &AtomicBool,
+) -> Result<Summary, SimError> {
     let initial = scene.initial_positions()?;
     let classes = scene.classes(&initial);
     let mut pos = Positions::new(&initial);
@@ -155,7 +166,8 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
         }
         contacts.update(&scene.domain, &pos, stepper.current_force());
         let on_boundary = contacts.on_boundary();
-        let last = end_reached(step, time);
+        let interrupted = stop.load(Ordering::Relaxed);
+        let last = end_reached(step, time) || interrupted;
         let frame = Frame {
             step,
             time,
@@ -179,6 +191,7 @@ pub fn run(scene: &Scene, mut observer: impl Observer) -> Result<Summary, SimErr
             .map_err(|source| SimError::Observer { step, source })?;
         if last {
             summary = Some(Summary {
+                interrupted: interrupted && !end_reached(step, time),
                 steps: step,
                 time,
                 final_energy: energy,

@@ -424,3 +424,59 @@ fn track_and_arrows_log_the_followed_particles_and_the_wall_forces() {
         text(&output)
     );
 }
+
+#[test]
+fn ctrl_c_and_sigterm_stop_after_the_current_step_with_a_complete_recording() {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let dir = scratch("interrupt");
+    for signal in ["INT", "TERM"] {
+        let file = dir.join(format!("{signal}.rrd"));
+        // The full circle case 1 takes a minute: it is certainly still running when signalled.
+        let child = Command::new(env!("CARGO_BIN_EXE_confine"))
+            .args([
+                "--scene",
+                "circle-case1",
+                "--log-every",
+                "5",
+                "--quiet",
+                "--save",
+            ])
+            .arg(&file)
+            .current_dir(&dir)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        // Wait for the condition "the run is under way": its recording has grown past the
+        // static data and the first frames.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while std::fs::metadata(&file).map_or(0, |m| m.len()) < 200_000 {
+            assert!(Instant::now() < deadline, "the run never started writing");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        let status = Command::new("kill")
+            .args([&format!("-{signal}"), &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let output = child.wait_with_output().unwrap();
+        let message = text(&output);
+        assert_eq!(output.status.code(), Some(130), "{signal}: {message}");
+        assert!(
+            message.contains("interrupted at step"),
+            "{signal}: {message}"
+        );
+        assert_verifies(&file);
+        // The last frame recorded is the step the summary names.
+        let stopped: u64 = message
+            .split("interrupted at step ")
+            .nth(1)
+            .and_then(|rest| rest.split_whitespace().next())
+            .and_then(|v| v.parse().ok())
+            .unwrap();
+        let recording = read_recording(&file);
+        assert_eq!(frames(&recording).last().unwrap().0, stopped, "{signal}");
+        assert!(stopped < 6000, "{signal}: the run was not interrupted");
+    }
+}
