@@ -326,6 +326,26 @@ mod tests {
     }
 
     #[test]
+    fn one_and_two_threads_give_bit_identical_forces_and_energy() {
+        let energy = Energy::default();
+        let pos = scattered(1000);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut f = Positions::zeros(1000);
+                let e = energy.evaluate(&pos, &mut f, true).unwrap();
+                (e, f)
+            })
+        };
+        let (one, two) = (run(1), run(2));
+        assert_eq!(one.0.to_bits(), two.0.to_bits());
+        assert_eq!(one.1, two.1);
+    }
+
+    #[test]
     fn fast_kernel_matches_the_reference() {
         let energy = Energy {
             drive: Some(Drive {
