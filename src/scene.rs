@@ -12,16 +12,16 @@ use std::path::Path;
 
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
-    #[error("cannot read scene file {path}: {source}")]
+    #[error("cannot read scene file {path}")]
     Read {
         path: String,
         source: std::io::Error,
     },
     #[error("scene file {path} is not valid: {message}")]
     Parse { path: String, message: String },
-    #[error("{0}")]
+    #[error(transparent)]
     Geometry(#[from] GeometryError),
-    #[error("{0}")]
+    #[error(transparent)]
     Placement(#[from] PlacementError),
     #[error("invalid value for {field}: {reason}")]
     Invalid { field: String, reason: String },

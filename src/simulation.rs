@@ -22,7 +22,7 @@ pub fn energy_rose(before: f64, after: f64) -> bool {
 pub enum SimError {
     #[error(transparent)]
     Scene(#[from] SceneError),
-    #[error("the recording failed at step {step}: {source}")]
+    #[error("the recording failed at step {step}")]
     Observer { step: u64, source: ObserverError },
     #[error("step {step} (t = {time}): {what}: particles {first} and {second} are {distance:.3e} apart (the closest pair was {previous:.3e} apart one step before). The explicit step overshoots at this range; try --dt {suggested_dt:.3e} or smaller. The recording up to here is kept.")]
     Collapse {

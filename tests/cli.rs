@@ -215,6 +215,16 @@ fn bad_input_fails_with_one_clear_message() {
     let dir = scratch("bad-input");
     let broken = dir.join("broken.toml");
     std::fs::write(&broken, "description = \"x\"\n[run]\nn = \"many\"\n").unwrap();
+    // A square without fillets, and a region too small for its particles.
+    let square = |fillet: &str, n: u32| {
+        format!(
+            "description = \"x\"\n[run]\nn = {n}\ndt = 0.5\nt_end = 1.0\n[[boundary]]\nshape = \"path\"\nstart = [0.0, 0.0]\n{fillet}edges = [{{ line_to = [1.0, 0.0] }}, {{ line_to = [1.0, 1.0] }}, {{ line_to = [0.0, 1.0] }}]\n[initial]\nkind = \"uniform\"\nregion = {{ shape = \"disk\", center = [0.5, 0.5], radius = 0.1 }}\nseparation = 0.05\n[colour]\nrule = \"above\"\nheight = 0.5\n"
+        )
+    };
+    let sharp = dir.join("sharp.toml");
+    std::fs::write(&sharp, square("", 10)).unwrap();
+    let crowded = dir.join("crowded.toml");
+    std::fs::write(&crowded, square("fillet = 0.1\n", 100)).unwrap();
     let cases: Vec<(Vec<String>, &str)> = vec![
         (
             vec!["--scene".into(), "horsehoe".into()],
