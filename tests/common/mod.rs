@@ -122,11 +122,12 @@ pub fn frames(recording: &serde_json::Value) -> Vec<(u64, Vec<[f64; 2]>)> {
 
 /// A scalar series as (step, value).
 pub fn series(recording: &serde_json::Value, entity: &str) -> Vec<(u64, f64)> {
-    recording["series"][entity]
-        .as_array()
-        .unwrap_or_else(|| panic!("no series {entity}"))
-        .iter()
-        .map(|row| (row[0].as_u64().unwrap(), row[1].as_f64().unwrap()))
+    timed_series(recording, entity)
+        .into_iter()
+        .map(|(step, value)| {
+            assert_eq!(step.fract(), 0.0, "{entity} is not keyed by step");
+            (step as u64, value)
+        })
         .collect()
 }
 
