@@ -59,6 +59,14 @@ pub enum GeometryError {
     },
     #[error("boundary #{contour}: radius must be a positive finite number, got {radius}")]
     BadRadius { contour: usize, radius: f64 },
+    #[error("boundary #{contour} crosses boundary #{other} at ({:.6}, {:.6}); walls may touch nothing but themselves at their own joints", at[0], at[1])]
+    Crossing {
+        contour: usize,
+        other: usize,
+        at: [f64; 2],
+    },
+    #[error("boundary #{contour} is a hole but lies outside the domain the other boundaries bound (it passes through ({:.6}, {:.6}))", at[0], at[1])]
+    HoleOutside { contour: usize, at: [f64; 2] },
     #[error("the domain has no boundary")]
     NoBoundary,
     #[error("the domain has no outer boundary and no walls, so it is not bounded by anything")]
@@ -97,7 +105,8 @@ impl Domain {
         if !has_outer && !has_walls {
             return Err(GeometryError::NoOuterBoundary);
         }
-        let contours = curves
+        let roles: Vec<Role> = curves.iter().map(|(_, r)| *r).collect();
+        let contours: Vec<Contour> = curves
             .into_iter()
             .map(|(contour, role)| {
                 let flip = match role {
@@ -113,10 +122,98 @@ impl Domain {
                 }
             })
             .collect();
-        Ok(Domain {
+        let domain = Domain {
             contours,
             bounded: has_outer && !has_walls,
-        })
+        };
+        domain.check_crossings()?;
+        domain.check_holes_inside(&roles)?;
+        Ok(domain)
+    }
+
+    /// No boundary curve may cross itself or another: the side a point is on would depend on
+    /// which wall is nearest. Checked on fine polylines (chord error 1e-5) of the curves, the
+    /// unbounded walls over their finite part and a margin.
+    fn check_crossings(&self) -> Result<(), GeometryError> {
+        let (lo, hi) = self.finite_bounding_box();
+        let margin = 1.0 + (hi - lo).norm();
+        let range = (lo.x - margin, hi.x + margin);
+        let lines: Vec<(usize, Vec<Vec2>)> = self
+            .contours
+            .iter()
+            .enumerate()
+            .flat_map(|(k, c)| {
+                let line = if c.closed {
+                    vec![c.polyline(1e-5, 0.0)]
+                } else {
+                    clip_to_x_range(&c.polyline(1e-5, self.ray_length_to_cover(range)), range)
+                };
+                line.into_iter().map(move |l| (k, l))
+            })
+            .collect();
+        // (contour, line, index in the line, start, end) of every segment.
+        let segments: Vec<(usize, usize, usize, Vec2, Vec2)> = lines
+            .iter()
+            .enumerate()
+            .flat_map(|(line, (contour, points))| {
+                points
+                    .windows(2)
+                    .enumerate()
+                    .map(move |(j, w)| (*contour, line, j, w[0], w[1]))
+            })
+            .collect();
+        for (a, &(ka, la, ja, p, q)) in segments.iter().enumerate() {
+            for &(kb, lb, jb, r, t) in &segments[a + 1..] {
+                // Consecutive segments of one polyline share an end point by construction.
+                if la == lb {
+                    let last = lines[la].1.len() - 2;
+                    let wraps = self.contours[ka].closed && ja == 0 && jb == last;
+                    if jb == ja + 1 || wraps {
+                        continue;
+                    }
+                }
+                if let Some(at) = proper_crossing(p, q, r, t) {
+                    return Err(GeometryError::Crossing {
+                        contour: ka + 1,
+                        other: kb + 1,
+                        at: [at.x, at.y],
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Every hole must lie inside the region the other curves bound: an obstacle outside Ω
+    /// would turn the outside of the domain into a second interior.
+    fn check_holes_inside(&self, roles: &[Role]) -> Result<(), GeometryError> {
+        for (k, role) in roles.iter().enumerate() {
+            if *role != Role::Hole {
+                continue;
+            }
+            let others: Vec<Contour> = self
+                .contours
+                .iter()
+                .enumerate()
+                .filter(|(j, _)| *j != k)
+                .map(|(_, c)| c.clone())
+                .collect();
+            if others.is_empty() {
+                continue;
+            }
+            let rest = Domain {
+                contours: others,
+                bounded: self.bounded,
+            };
+            let probe = self.contours[k].pieces[0].start_point();
+            if rest.signed_distance(probe) >= 0.0 {
+                return Err(GeometryError::HoleOutside {
+                    contour: k + 1,
+                    at: [probe.x, probe.y],
+                });
+            }
+        }
+        Ok(())
     }
 
     pub fn contours(&self) -> &[Contour] {
@@ -247,6 +344,21 @@ impl Domain {
     }
 }
 
+/// Where segments pq and rt cross at a single interior point of both (touching end points and
+/// collinear overlaps of consecutive pieces are not crossings).
+fn proper_crossing(p: Vec2, q: Vec2, r: Vec2, t: Vec2) -> Option<Vec2> {
+    let cross = |a: Vec2, b: Vec2| a.x * b.y - a.y * b.x;
+    let (d, e) = (q - p, t - r);
+    let denom = cross(d, e);
+    if denom.abs() <= 1e-15 * d.norm() * e.norm() {
+        return None;
+    }
+    let s = cross(r - p, e) / denom;
+    let u = cross(r - p, d) / denom;
+    let inside = |v: f64| v > 1e-9 && v < 1.0 - 1e-9;
+    (inside(s) && inside(u)).then(|| p + s * d)
+}
+
 /// The parts of a polyline with x inside `range`, cut exactly at its ends.
 fn clip_to_x_range(points: &[Vec2], range: (f64, f64)) -> Vec<Vec<Vec2>> {
     let mut pieces: Vec<Vec<Vec2>> = Vec::new();
@@ -326,6 +438,72 @@ mod tests {
         let b = d.nearest(Vec2::new(0.2, 0.0));
         assert!((b.normal - Vec2::new(-1.0, 0.0)).norm() < 1e-15);
         assert!((d.area().unwrap() - std::f64::consts::PI * (1.0 - 0.0625)).abs() < 1e-5);
+    }
+
+    #[test]
+    fn crossing_walls_and_holes_outside_are_rejected() {
+        let bow_tie = PathSpec {
+            start: Vec2::new(0.0, 0.0),
+            edges: vec![
+                (
+                    Edge::Line {
+                        to: Vec2::new(1.0, 1.0),
+                    },
+                    None,
+                ),
+                (
+                    Edge::Line {
+                        to: Vec2::new(1.0, 0.0),
+                    },
+                    None,
+                ),
+                (
+                    Edge::Line {
+                        to: Vec2::new(0.0, 1.0),
+                    },
+                    None,
+                ),
+            ],
+            fillet: Some(0.05),
+            closure: Closure::Closed,
+        };
+        let err = Domain::new(vec![(build_path(1, &bow_tie).unwrap(), Role::Outer)]).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                GeometryError::Crossing {
+                    contour: 1,
+                    other: 1,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let overlapping = Domain::new(vec![
+            (Contour::circle(Vec2::zeros(), 1.0), Role::Outer),
+            (Contour::circle(Vec2::new(1.0, 0.0), 0.25), Role::Hole),
+        ])
+        .unwrap_err();
+        assert!(
+            matches!(
+                overlapping,
+                GeometryError::Crossing {
+                    contour: 1,
+                    other: 2,
+                    ..
+                }
+            ),
+            "{overlapping}"
+        );
+        let outside = Domain::new(vec![
+            (Contour::circle(Vec2::zeros(), 1.0), Role::Outer),
+            (Contour::circle(Vec2::new(3.0, 0.0), 0.25), Role::Hole),
+        ])
+        .unwrap_err();
+        assert!(
+            matches!(outside, GeometryError::HoleOutside { contour: 2, .. }),
+            "{outside}"
+        );
     }
 
     #[test]
