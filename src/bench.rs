@@ -114,3 +114,89 @@ pub fn table(rows: &[Row]) -> String {
     }
     out
 }
+
+/// One row of the tree table: the tree code at one n and opening angle, against the direct
+/// kernel measured in the same run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TreeRow {
+    pub n: usize,
+    pub theta: f64,
+    /// Seconds per evaluation of all forces and potentials by the tree.
+    pub seconds: f64,
+    pub particles_per_second: f64,
+    /// Seconds per evaluation by the fastest direct kernel: measured on a sample of targets and
+    /// scaled to all n (the direct sum costs the same for every target).
+    pub direct_seconds: f64,
+    /// rms-normalised force error on the sampled targets.
+    pub rms_error: f64,
+    /// Largest relative force error on a sampled target.
+    pub max_error: f64,
+}
+
+/// Targets the tree's error is measured on: evenly spaced through the particle list, which is
+/// in random order.
+pub fn sample_targets(n: usize, count: usize) -> Vec<usize> {
+    let count = count.min(n).max(1);
+    (0..count).map(|k| k * n / count).collect()
+}
+
+/// Measures the tree code at each n and θ on a uniform disk.
+pub fn tree_code(
+    sizes: &[usize],
+    thetas: &[f64],
+    leaf_size: usize,
+    budget: Duration,
+) -> Vec<TreeRow> {
+    let kernel = Kernel::best();
+    let mut rows = Vec::new();
+    for &n in sizes {
+        let pos = uniform_disk(n, 2);
+        let targets = sample_targets(n, 2000);
+        let mut reference = Vec::new();
+        let sampled = best_time(budget / 4, || {
+            reference = crate::tree::direct_sums_for(&pos, &targets, kernel)
+        });
+        let direct_seconds = sampled * n as f64 / targets.len() as f64;
+        for &theta in thetas {
+            let params = crate::tree::TreeParams { theta, leaf_size };
+            let mut sums = crate::tree::TargetSums::default();
+            let seconds = best_time(budget, || sums = crate::tree::sums(&pos, params, kernel));
+            let max_error = targets
+                .iter()
+                .zip(&reference)
+                .map(|(&i, r)| (sums.x[i] - r.0).hypot(sums.y[i] - r.1) / r.0.hypot(r.1))
+                .fold(0.0, f64::max);
+            rows.push(TreeRow {
+                n,
+                theta,
+                seconds,
+                particles_per_second: n as f64 / seconds,
+                direct_seconds,
+                rms_error: crate::tree::rms_force_error(&sums, &targets, &reference),
+                max_error,
+            });
+        }
+    }
+    rows
+}
+
+/// The tree rows as a Markdown table.
+pub fn tree_table(rows: &[TreeRow]) -> String {
+    let mut out = String::from(
+        "| n | θ | tree time per evaluation | particles/s | direct kernel time | speed-up | rms force error | max rel. error |\n|---|---|---|---|---|---|---|---|\n",
+    );
+    for row in rows {
+        out.push_str(&format!(
+            "| {} | {} | {:.3} s | {:.2} M | {:.3} s | {:.1}× | {:.1e} | {:.1e} |\n",
+            row.n,
+            row.theta,
+            row.seconds,
+            row.particles_per_second / 1e6,
+            row.direct_seconds,
+            row.direct_seconds / row.seconds,
+            row.rms_error,
+            row.max_error
+        ));
+    }
+    out
+}

@@ -1,4 +1,5 @@
-//! The scenes that ship with the simulator (the six experiments of the paper's Section 4), and
+//! The scenes that ship with the simulator (the six experiments of the paper's Section 4, and the
+//! disk and the dumbbell at 10⁵ to 10⁶ particles), and
 //! how a `--scene` argument is resolved: a path to a TOML file, or a name of a file in `scenes/`.
 
 use crate::scene::{SceneError, SceneFile};
@@ -14,6 +15,11 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "channel-horseshoe",
         include_str!("../scenes/channel-horseshoe.toml"),
+    ),
+    ("disk-large", include_str!("../scenes/disk-large.toml")),
+    (
+        "dumbbell-large",
+        include_str!("../scenes/dumbbell-large.toml"),
     ),
 ];
 

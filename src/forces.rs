@@ -4,9 +4,11 @@
 //!
 //! so that F_i = 1/(n(n−1)) Σ_{j≠i} (x_i − x_j)/|x_i − x_j|³ + w f. The pair sum is all-pairs
 //! over structure-of-arrays positions, parallel over blocks of targets with rayon; each target's
-//! sum is accumulated in a fixed order, so results do not depend on the number of threads.
+//! sum is accumulated in a fixed order, so results do not depend on the number of threads. For
+//! large n the same sums come from the tree code ([`crate::tree`]) instead.
 
 use crate::kernel::Kernel;
+use crate::tree::{self, TreeParams};
 use crate::Vec2;
 use rayon::prelude::*;
 
@@ -69,10 +71,70 @@ impl Drive {
     }
 }
 
-/// The energy functional: the paper's interaction plus an optional drive.
+/// How the pair sums are computed.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Summation {
+    /// Every pair, exact to round-off: O(n²) work.
+    #[default]
+    Direct,
+    /// The tree code: O(n log n) work, with a force error set by the opening angle.
+    Tree(TreeParams),
+}
+
+impl Summation {
+    pub fn name(&self) -> &'static str {
+        match self {
+            Summation::Direct => "direct",
+            Summation::Tree(_) => "tree",
+        }
+    }
+}
+
+/// What the user asks for: `auto` picks by n.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ForcesChoice {
+    #[default]
+    Auto,
+    Direct,
+    Tree,
+}
+
+/// `auto` uses the tree from this many particles on. The tree overtakes the direct sum near
+/// n = 2000 (`confine bench`), but below this n the direct sum still costs well under 0.1 s
+/// per evaluation and is exact to round-off, which keeps the energy's decay visible to 1e-12.
+pub const AUTO_TREE_FROM: usize = 20_000;
+
+impl ForcesChoice {
+    pub fn name(&self) -> &'static str {
+        match self {
+            ForcesChoice::Auto => "auto",
+            ForcesChoice::Direct => "direct",
+            ForcesChoice::Tree => "tree",
+        }
+    }
+
+    /// The summation for n particles, the tree with opening angle `theta`.
+    pub fn resolve(self, n: usize, theta: f64) -> Summation {
+        let tree = Summation::Tree(TreeParams {
+            theta,
+            ..Default::default()
+        });
+        match self {
+            ForcesChoice::Direct => Summation::Direct,
+            ForcesChoice::Tree => tree,
+            ForcesChoice::Auto if n >= AUTO_TREE_FROM => tree,
+            ForcesChoice::Auto => Summation::Direct,
+        }
+    }
+}
+
+/// The energy functional: the paper's interaction plus an optional drive, and how its pair
+/// sums are evaluated.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Energy {
     pub drive: Option<Drive>,
+    pub summation: Summation,
 }
 
 /// What one full evaluation finds besides the forces.
@@ -113,6 +175,18 @@ impl Energy {
             0.0
         } else {
             1.0 / (n as f64 * (n as f64 - 1.0))
+        }
+    }
+
+    /// Relative change of E below which a rise is not counted as real: round-off for the direct
+    /// sum; for the tree its energy error, which falls like θ^(ORDER+1) (tests/scale.rs checks
+    /// the measured error against this bound on three distributions).
+    pub fn rise_tolerance(&self) -> f64 {
+        match self.summation {
+            Summation::Direct => crate::simulation::ENERGY_RISE_TOLERANCE,
+            Summation::Tree(params) => (tree::ENERGY_ERROR_AT_DEFAULT_THETA
+                * (params.theta / tree::DEFAULT_THETA).powi(tree::ORDER as i32 + 1))
+            .max(crate::simulation::ENERGY_RISE_TOLERANCE),
         }
     }
 
@@ -194,6 +268,18 @@ impl Energy {
             .drive
             .map(|d| d.weight * d.force)
             .unwrap_or_else(Vec2::zeros);
+        if let Summation::Tree(params) = self.summation {
+            let sums = tree::sums(pos, params, kernel);
+            for i in 0..pos.len() {
+                force.x[i] = scale * sums.x[i] + drive.x;
+                force.y[i] = scale * sums.y[i] + drive.y;
+            }
+            if let Some((potential, nearest)) = per_target {
+                potential.copy_from_slice(&sums.potential);
+                nearest.copy_from_slice(&sums.nearest_inverse);
+            }
+            return;
+        }
         let (x, y) = (&pos.x[..], &pos.y[..]);
         let fill = |block: usize,
                     fx: &mut [f64],
@@ -301,6 +387,7 @@ mod tests {
                 force: Vec2::new(0.002, -0.001),
                 weight: 1.0,
             }),
+            ..Default::default()
         };
         let pos = scattered(40);
         let mut f = Positions::zeros(40);
@@ -352,6 +439,7 @@ mod tests {
                 force: Vec2::new(0.002, 0.0),
                 weight: 1.0 / 203.0,
             }),
+            ..Default::default()
         };
         let pos = scattered(203);
         let mut f = Positions::zeros(203);

@@ -308,7 +308,9 @@ impl Integrator {
                 energy.evaluate_full(KernelChoice::Best, &candidate, &mut candidate_force);
             // The exact flow never raises E (Prop. 3.2): a step that does is too long. A step
             // already at round-off size is taken anyway, so that the run cannot stall.
-            if energy_rose(before_energy, evaluation.energy) && dt > 1e-12 * max_dt.max(1.0) {
+            if energy_rose(before_energy, evaluation.energy, energy.rise_tolerance())
+                && dt > 1e-12 * max_dt.max(1.0)
+            {
                 self.next_dt = 0.5 * dt;
                 rejected += 1;
                 continue;
@@ -336,6 +338,7 @@ mod tests {
                 force: Vec2::new(1.0, 0.5),
                 weight: 1.0,
             }),
+            ..Default::default()
         };
         let mut pos = Positions::new(&[Vec2::new(-0.5, -0.5)]);
         let mut stepper = Integrator::new(Method::Rk4Projection, 1, 0.05);

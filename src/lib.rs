@@ -21,3 +21,4 @@ pub mod observer;
 pub mod recording;
 pub mod scene;
 pub mod simulation;
+pub mod tree;

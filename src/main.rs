@@ -5,6 +5,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Parser, Subcommand};
 use confine::catalog;
 use confine::compare;
+use confine::forces::ForcesChoice;
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use confine::recording::{
@@ -98,6 +99,17 @@ struct Cli {
     #[arg(long, default_value_t = 1e-6)]
     tolerance: f64,
 
+    /// How the pair forces are summed: direct (all pairs, exact), tree (O(n log n) tree code,
+    /// force error set by --theta) or auto (direct below 20000 particles, tree from there on).
+    /// Overrides the scene.
+    #[arg(long, value_enum)]
+    forces: Option<ForcesArg>,
+
+    /// Opening angle θ of the tree code, in [0, 1): smaller is more accurate and slower
+    /// (default 0.5: rms force error about 1e-5).
+    #[arg(long)]
+    theta: Option<f64>,
+
     /// Log positions every K steps (energy is logged every step).
     #[arg(long, value_name = "K")]
     log_every: Option<u64>,
@@ -115,6 +127,13 @@ struct Cli {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ForcesArg {
+    Auto,
+    Direct,
+    Tree,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -137,6 +156,15 @@ enum Command {
         /// Seconds spent timing each kernel at each n (the best time is reported).
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
+        /// Particle counts for the tree code (uniform disk), comma separated; empty skips it.
+        #[arg(long, value_delimiter = ',', default_value = "10000,100000,1000000")]
+        tree_sizes: Vec<usize>,
+        /// Opening angles θ of the tree code to measure.
+        #[arg(long, value_delimiter = ',', default_value = "0.4,0.6,0.8")]
+        thetas: Vec<f64>,
+        /// Most particles in a leaf of the tree.
+        #[arg(long, default_value_t = confine::tree::DEFAULT_LEAF_SIZE)]
+        leaf_size: usize,
     },
 }
 
@@ -222,7 +250,14 @@ fn run(cli: Cli) -> Result<bool> {
         print_scenes();
         return Ok(false);
     }
-    if let Some(Command::Bench { sizes, seconds }) = &cli.command {
+    if let Some(Command::Bench {
+        sizes,
+        seconds,
+        tree_sizes,
+        thetas,
+        leaf_size,
+    }) = &cli.command
+    {
         if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && *seconds > 0.0) {
             bail!("bench needs sizes of at least 2 particles and a positive time budget");
         }
@@ -233,6 +268,22 @@ fn run(cli: Cli) -> Result<bool> {
         let rows =
             confine::bench::direct_kernels(sizes, std::time::Duration::from_secs_f64(*seconds));
         print!("{}", confine::bench::table(&rows));
+        if !tree_sizes.is_empty() {
+            if tree_sizes.iter().any(|&n| n < 2)
+                || thetas.iter().any(|t| !(0.0..1.0).contains(t))
+                || *leaf_size == 0
+            {
+                bail!("bench needs tree sizes of at least 2 particles, opening angles θ in [0, 1) and a leaf size of at least 1");
+            }
+            let rows = confine::bench::tree_code(
+                tree_sizes,
+                thetas,
+                *leaf_size,
+                std::time::Duration::from_secs_f64(*seconds),
+            );
+            println!();
+            print!("{}", confine::bench::tree_table(&rows));
+        }
         return Ok(false);
     }
     let overrides = Overrides {
@@ -249,6 +300,12 @@ fn run(cli: Cli) -> Result<bool> {
                 tolerance: cli.tolerance,
             },
         }),
+        forces: cli.forces.map(|f| match f {
+            ForcesArg::Auto => ForcesChoice::Auto,
+            ForcesArg::Direct => ForcesChoice::Direct,
+            ForcesArg::Tree => ForcesChoice::Tree,
+        }),
+        theta: cli.theta,
     };
     let file = catalog::load(&cli.scene).with_context(|| format!("scene {:?}", cli.scene))?;
     let scene = file

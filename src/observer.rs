@@ -26,6 +26,8 @@ pub struct Frame<'a> {
     pub energy: f64,
     /// E now minus E one step before (`None` at step 0).
     pub energy_change: Option<f64>,
+    /// Whether that change is a rise beyond the evaluation's error (never for the exact flow).
+    pub energy_rose: bool,
     /// Particles on ∂Ω.
     pub on_boundary: usize,
     /// Particles projected back onto ∂Ω by the step that led here.

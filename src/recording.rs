@@ -7,7 +7,6 @@ use crate::geometry::Domain;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::Scene;
 use crate::scene::{BLUE, RED};
-use crate::simulation::energy_rose;
 use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
@@ -361,10 +360,7 @@ impl Observer for CompareRecorder {
             .set_duration_secs(self.timeline, frame.time * self.time_scale);
         self.rec
             .log(self.entity(), &rerun::Scalars::single(frame.energy))?;
-        if frame
-            .energy_change
-            .is_some_and(|change| energy_rose(frame.energy - change, frame.energy))
-        {
+        if frame.energy_rose {
             self.rises += 1;
         }
         Ok(())
@@ -684,7 +680,7 @@ impl Observer for RerunRecorder {
         if let Some(change) = frame.energy_change {
             self.rec
                 .log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
-            if energy_rose(frame.energy - change, frame.energy) {
+            if frame.energy_rose {
                 self.rec.log(
                     paths::EVENTS,
                     &rerun::TextLog::new(format!(

@@ -2,7 +2,7 @@
 //! run parameters. Parsing gives the raw [`SceneFile`]; [`SceneFile::into_scene`] validates it in
 //! one step into a [`Scene`] the simulation can trust.
 
-use crate::forces::{Drive, Energy};
+use crate::forces::{Drive, Energy, ForcesChoice};
 use crate::geometry::{self, Closure, Contour, Domain, Edge, GeometryError, PathSpec, Role};
 use crate::initial::{self, PlacementError, Region};
 use crate::integrator::Method;
@@ -67,6 +67,11 @@ pub struct RunSpec {
     pub seed: u64,
     #[serde(default = "default_log_every")]
     pub log_every: u64,
+    /// How the pair sums are computed: "auto" (by n), "direct" or "tree".
+    #[serde(default)]
+    pub forces: ForcesChoice,
+    /// The tree code's opening angle θ in [0, 1).
+    pub theta: Option<f64>,
 }
 
 fn default_log_every() -> u64 {
@@ -169,10 +174,13 @@ pub enum RegionSpec {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum InitialSpec {
-    /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart.
+    /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart; or, for scenes
+    /// meant to be run at many n, at least `separation_per_spacing` times the mean spacing
+    /// √(area of the region / n), so the same file places 10⁵ or 10⁶ particles alike.
     Uniform {
         region: RegionSpec,
-        separation: f64,
+        separation: Option<f64>,
+        separation_per_spacing: Option<f64>,
         max_attempts: Option<u64>,
     },
     /// A regular square grid filling the rectangle.
@@ -240,6 +248,8 @@ pub struct Overrides {
     pub seed: Option<u64>,
     pub log_every: Option<u64>,
     pub method: Option<Method>,
+    pub forces: Option<ForcesChoice>,
+    pub theta: Option<f64>,
 }
 
 /// Class ids of the two colour groups (0 is left unused so an unset id shows as such).
@@ -539,7 +549,25 @@ impl SceneFile {
             .collect::<Result<Vec<_>, _>>()?;
         let domain = Domain::new(curves)?;
 
+        let forces = overrides.forces.unwrap_or(self.run.forces);
+        let theta = overrides.theta.or(self.run.theta);
+        if let Some(theta) = theta {
+            if forces == ForcesChoice::Direct {
+                return Err(invalid(
+                    "theta",
+                    "the opening angle only applies to the tree code; use forces = \"tree\" or \"auto\"",
+                ));
+            }
+            if !(0.0..1.0).contains(&theta) {
+                return Err(invalid(
+                    "theta",
+                    format!("the tree's opening angle must be in [0, 1), got {theta}"),
+                ));
+            }
+        }
+        let summation = forces.resolve(run.n, theta.unwrap_or(crate::tree::DEFAULT_THETA));
         let energy = Energy {
+            summation,
             drive: self
                 .drive
                 .map(|d| -> Result<Drive, SceneError> {
@@ -558,6 +586,7 @@ impl SceneFile {
             InitialSpec::Uniform {
                 region,
                 separation,
+                separation_per_spacing,
                 max_attempts,
             } => {
                 let region = match region {
@@ -579,9 +608,22 @@ impl SceneFile {
                         Region::Rectangle { min, max }
                     }
                 };
+                let separation = match (separation, separation_per_spacing) {
+                    (Some(separation), None) => positive("initial.separation", separation)?,
+                    (None, Some(fraction)) => {
+                        positive("initial.separation_per_spacing", fraction)?
+                            * (region.area() / run.n as f64).sqrt()
+                    }
+                    _ => {
+                        return Err(invalid(
+                            "initial",
+                            "give exactly one of separation (a distance) and separation_per_spacing (a multiple of the mean spacing)",
+                        ))
+                    }
+                };
                 Initial::Uniform {
                     region,
-                    separation: positive("initial.separation", separation)?,
+                    separation,
                     max_attempts: max_attempts.unwrap_or(2000 * run.n as u64),
                 }
             }

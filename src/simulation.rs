@@ -13,9 +13,10 @@ pub use crate::contact::ON_WALL_TOLERANCE;
 /// never increases E (paper, Prop. 3.2), so such a step is an integrator artefact.
 pub const ENERGY_RISE_TOLERANCE: f64 = 1e-12;
 
-/// Whether going from `before` to `after` is a real rise of the energy.
-pub fn energy_rose(before: f64, after: f64) -> bool {
-    after - before > ENERGY_RISE_TOLERANCE * before.abs().max(after.abs())
+/// Whether going from `before` to `after` is a real rise of the energy: more than `tolerance`
+/// relative to |E| (see [`Energy::rise_tolerance`]).
+pub fn energy_rose(before: f64, after: f64, tolerance: f64) -> bool {
+    after - before > tolerance * before.abs().max(after.abs())
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -173,6 +174,8 @@ pub fn run_until(
             time,
             energy,
             energy_change: previous_energy.map(|before| energy - before),
+            energy_rose: previous_energy
+                .is_some_and(|before| energy_rose(before, energy, scene.energy.rise_tolerance())),
             on_boundary,
             projected,
             positions: (step % scene.run.log_every == 0 || last).then_some(&pos),

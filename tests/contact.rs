@@ -4,7 +4,7 @@ use confine::geometry::{Contour, Domain, Role};
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError};
 use confine::scene::{ColourRule, Initial, Overrides, RunParams, Scene};
-use confine::simulation::{self, energy_rose};
+use confine::simulation;
 use confine::{catalog, Vec2};
 
 /// One particle (no pairs, so the drive is the whole force) in `domain`.
@@ -18,6 +18,7 @@ fn lone_particle(domain: Domain, start: Vec2, drive: Vec2, dt: f64, t_end: f64) 
                 force: drive,
                 weight: 1.0,
             }),
+            ..Default::default()
         },
         run: RunParams {
             n: 1,
@@ -159,10 +160,8 @@ fn energy_rises_at_dt_3_and_not_at_dt_0_5_on_circle_case2() {
     struct Rises(Vec<u64>);
     impl Observer for Rises {
         fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
-            if let Some(change) = frame.energy_change {
-                if energy_rose(frame.energy - change, frame.energy) {
-                    self.0.push(frame.step);
-                }
+            if frame.energy_rose {
+                self.0.push(frame.step);
             }
             Ok(())
         }

@@ -20,6 +20,7 @@ fn scene(
         domain,
         energy: Energy {
             drive: drive.map(|force| Drive { force, weight: 1.0 }),
+            ..Default::default()
         },
         run: RunParams {
             n: start.len(),

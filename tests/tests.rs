@@ -15,3 +15,5 @@ mod geometry;
 mod integrators;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
+/// The tree code against the direct sum, and a run at n = 10⁵.
+mod scale;
