@@ -68,10 +68,20 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
             pairs_per_second: pairs / naive,
             max_relative_error: 0.0,
         });
-        for kernel in Kernel::available() {
+        let mut choices: Vec<(String, KernelChoice)> = Kernel::available()
+            .into_iter()
+            .map(|k| (k.name().to_string(), KernelChoice::PerTarget(k)))
+            .collect();
+        if Kernel::available().contains(&Kernel::Avx512) {
+            choices.push((
+                format!("{}, each pair once", Kernel::Avx512.name()),
+                KernelChoice::Use(Kernel::Avx512),
+            ));
+        }
+        for (name, choice) in choices {
             let mut force = Positions::zeros(n);
             let seconds = best_time(budget, || {
-                energy.evaluate_with(KernelChoice::Use(kernel), &pos, &mut force, true);
+                energy.evaluate_with(choice, &pos, &mut force, true);
             });
             let error = reference
                 .1
@@ -81,7 +91,7 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
                 .fold(0.0, f64::max)
                 / largest;
             rows.push(Row {
-                method: kernel.name().to_string(),
+                method: name,
                 n,
                 seconds,
                 pairs_per_second: pairs / seconds,

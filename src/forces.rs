@@ -154,14 +154,20 @@ pub enum KernelChoice {
     #[default]
     Best,
     Use(Kernel),
+    /// The kernel target by target even where it has a version that visits each pair once.
+    PerTarget(Kernel),
 }
 
 impl KernelChoice {
     pub fn kernel(self) -> Kernel {
         match self {
             KernelChoice::Best => Kernel::best(),
-            KernelChoice::Use(kernel) => kernel,
+            KernelChoice::Use(kernel) | KernelChoice::PerTarget(kernel) => kernel,
         }
+    }
+
+    fn pairwise_allowed(self) -> bool {
+        !matches!(self, KernelChoice::PerTarget(_))
     }
 }
 
@@ -212,7 +218,7 @@ impl Energy {
         if with_energy {
             Some(self.evaluate_full(choice, pos, force).energy)
         } else {
-            self.pass(choice.kernel(), pos, force, None);
+            self.pass(choice, pos, force, None);
             None
         }
     }
@@ -228,7 +234,7 @@ impl Energy {
         let mut potential = vec![0.0; n];
         let mut nearest_inverse = vec![0.0; n];
         self.pass(
-            choice.kernel(),
+            choice,
             pos,
             force,
             Some((&mut potential, &mut nearest_inverse)),
@@ -258,11 +264,12 @@ impl Energy {
     /// One parallel pass: forces always; per-target Σ 1/r and max 1/r when asked for.
     fn pass(
         &self,
-        kernel: Kernel,
+        choice: KernelChoice,
         pos: &Positions,
         force: &mut Positions,
         per_target: Option<(&mut [f64], &mut [f64])>,
     ) {
+        let kernel = choice.kernel();
         let scale = Self::pair_prefactor(pos.len());
         let drive = self
             .drive
@@ -270,6 +277,21 @@ impl Energy {
             .unwrap_or_else(Vec2::zeros);
         if let Summation::Tree(params) = self.summation {
             let sums = tree::sums(pos, params, kernel);
+            for i in 0..pos.len() {
+                force.x[i] = scale * sums.x[i] + drive.x;
+                force.y[i] = scale * sums.y[i] + drive.y;
+            }
+            if let Some((potential, nearest)) = per_target {
+                potential.copy_from_slice(&sums.potential);
+                nearest.copy_from_slice(&sums.nearest_inverse);
+            }
+            return;
+        }
+        let pairwise = choice
+            .pairwise_allowed()
+            .then(|| crate::kernel::all_pairs(kernel, &pos.x, &pos.y, per_target.is_some()))
+            .flatten();
+        if let Some(sums) = pairwise {
             for i in 0..pos.len() {
                 force.x[i] = scale * sums.x[i] + drive.x;
                 force.y[i] = scale * sums.y[i] + drive.y;

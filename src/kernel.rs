@@ -8,7 +8,12 @@
 //! is chosen at run time from the CPU's features, and the exact loop, which the compiler
 //! vectorises for any target, is the portable fallback. Every kernel sums each target in a fixed
 //! order, so results do not depend on the thread count.
+//!
+//! [`all_pairs`] visits each pair once and adds its contribution to both particles (Newton's
+//! third law), which halves the square roots of the all-pairs sum; it is the AVX-512 path of the
+//! direct summation.
 
+use rayon::prelude::*;
 use std::sync::OnceLock;
 
 /// Independent accumulators per target so the loop vectorises without reassociating sums.
@@ -131,6 +136,84 @@ fn exact(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
     )
 }
 
+/// Sums of every target over all others, accumulated pair by pair.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PairSums {
+    /// Σ_j (x_i − x_j)/r³.
+    pub x: Vec<f64>,
+    /// Σ_j (y_i − y_j)/r³.
+    pub y: Vec<f64>,
+    /// Σ_j 1/r (zero unless asked for).
+    pub potential: Vec<f64>,
+    /// max_j 1/r (zero unless asked for).
+    pub nearest_inverse: Vec<f64>,
+}
+
+impl PairSums {
+    fn zeros(n: usize) -> PairSums {
+        PairSums {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            potential: vec![0.0; n],
+            nearest_inverse: vec![0.0; n],
+        }
+    }
+}
+
+/// Particles per tile: a tile's accumulators (4 × 256 f64) stay in L1 while a row of the other
+/// tile streams past.
+const TILE: usize = 256;
+
+/// Tile pairs are dealt round-robin to this many accumulators, fixed whatever the thread count,
+/// and the accumulators are added in order: the result is the same on any number of threads.
+const CHUNKS: usize = 16;
+
+/// The sums for every particle, each pair computed once, when `kernel` has a pairwise version
+/// (AVX-512); `None` otherwise. `stats` adds Σ 1/r and max 1/r.
+pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<PairSums> {
+    assert_eq!(x.len(), y.len());
+    if kernel != Kernel::Avx512 || !kernel.supported() {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        let n = x.len();
+        let tiles = n.div_ceil(TILE);
+        let pairs: Vec<(usize, usize)> = (0..tiles)
+            .flat_map(|i| (i..tiles).map(move |j| (i, j)))
+            .collect();
+        let partials: Vec<PairSums> = (0..CHUNKS.min(pairs.len()))
+            .into_par_iter()
+            .map(|chunk| {
+                let mut acc = PairSums::zeros(n);
+                for &(ti, tj) in pairs.iter().skip(chunk).step_by(CHUNKS) {
+                    // SAFETY: `supported` checked that the CPU has AVX-512F.
+                    unsafe {
+                        if stats {
+                            simd::avx512_tile::<true>(x, y, ti, tj, &mut acc);
+                        } else {
+                            simd::avx512_tile::<false>(x, y, ti, tj, &mut acc);
+                        }
+                    }
+                }
+                acc
+            })
+            .collect();
+        let mut total = PairSums::zeros(n);
+        for part in &partials {
+            for i in 0..n {
+                total.x[i] += part.x[i];
+                total.y[i] += part.y[i];
+                total.potential[i] += part.potential[i];
+                total.nearest_inverse[i] = total.nearest_inverse[i].max(part.nearest_inverse[i]);
+            }
+        }
+        Some(total)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    None
+}
+
 #[cfg(target_arch = "x86_64")]
 mod simd {
     use super::Sums;
@@ -207,6 +290,101 @@ mod simd {
             sum(2) + tail.2,
             nearest.max(tail.3),
         )
+    }
+
+    /// Adds the pairs (i, j), i in tile `ti`, j in tile `tj` (j > i when they are the same tile),
+    /// to both particles' sums in `acc`.
+    ///
+    /// # Safety
+    /// The CPU must support AVX-512F.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn avx512_tile<const STATS: bool>(
+        x: &[f64],
+        y: &[f64],
+        ti: usize,
+        tj: usize,
+        acc: &mut super::PairSums,
+    ) {
+        let n = x.len();
+        let (i0, i1) = (ti * super::TILE, ((ti + 1) * super::TILE).min(n));
+        let j1 = ((tj + 1) * super::TILE).min(n);
+        let (half, three_halves, zero) = (
+            _mm512_set1_pd(0.5),
+            _mm512_set1_pd(1.5),
+            _mm512_setzero_pd(),
+        );
+        let (ax_ptr, ay_ptr) = (acc.x.as_mut_ptr(), acc.y.as_mut_ptr());
+        let (phi_ptr, near_ptr) = (acc.potential.as_mut_ptr(), acc.nearest_inverse.as_mut_ptr());
+        for i in i0..i1 {
+            let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
+            // Per chain k: Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r.
+            let mut sums = [[zero; 4]; 2];
+            let mut j = if ti == tj { i + 1 } else { tj * super::TILE };
+            // One block of up to 8 sources at j; masked lanes hold the target's own position
+            // and contribute zero.
+            let mut block = |j: usize, mask: __mmask8, k: usize| {
+                // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
+                unsafe {
+                    let xj = _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j));
+                    let yj = _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j));
+                    let dx = _mm512_sub_pd(vxi, xj);
+                    let dy = _mm512_sub_pd(vyi, yj);
+                    let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+                    let h = _mm512_mul_pd(half, r2);
+                    let mut inv = _mm512_rsqrt14_pd(r2);
+                    inv = _mm512_mul_pd(
+                        inv,
+                        _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
+                    );
+                    inv = _mm512_mul_pd(
+                        inv,
+                        _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
+                    );
+                    let inv = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero), inv);
+                    let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+                    let fx = _mm512_mul_pd(dx, inv3);
+                    let fy = _mm512_mul_pd(dy, inv3);
+                    let s = &mut sums[k];
+                    s[0] = _mm512_add_pd(s[0], fx);
+                    s[1] = _mm512_add_pd(s[1], fy);
+                    let jx = _mm512_mask_loadu_pd(zero, mask, ax_ptr.add(j));
+                    _mm512_mask_storeu_pd(ax_ptr.add(j), mask, _mm512_sub_pd(jx, fx));
+                    let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
+                    _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
+                    if STATS {
+                        s[2] = _mm512_add_pd(s[2], inv);
+                        s[3] = _mm512_max_pd(s[3], inv);
+                        let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
+                        _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, inv));
+                        let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
+                        _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
+                    }
+                }
+            };
+            // Two blocks per iteration give the out-of-order core two independent chains.
+            while j + 16 <= j1 {
+                block(j, 0xFF, 0);
+                block(j + 8, 0xFF, 1);
+                j += 16;
+            }
+            while j < j1 {
+                let count = (j1 - j).min(8);
+                block(j, ((1u16 << count) - 1) as __mmask8, 0);
+                j += 8;
+            }
+            // SAFETY: i < n; every access to the accumulators goes through these pointers.
+            unsafe {
+                let total = |q: usize| _mm512_reduce_add_pd(_mm512_add_pd(sums[0][q], sums[1][q]));
+                *ax_ptr.add(i) += total(0);
+                *ay_ptr.add(i) += total(1);
+                if STATS {
+                    *phi_ptr.add(i) += total(2);
+                    let near = near_ptr.add(i);
+                    *near =
+                        (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(sums[0][3], sums[1][3])));
+                }
+            }
+        }
     }
 
     /// # Safety
@@ -343,6 +521,36 @@ mod tests {
                         (fast.2 - exact.2).abs() <= 1e-13 * phi_scale,
                         "{kernel:?} n={n}"
                     );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_pair_once_agrees_with_the_exact_per_target_sums_to_1e_13() {
+        if !Kernel::available().contains(&Kernel::Avx512) {
+            assert!(all_pairs(Kernel::Avx512, &[0.0, 1.0], &[0.0, 0.0], true).is_none());
+            return;
+        }
+        // Sizes around the tile edges and the 8- and 16-lane blocks.
+        for n in [2, 9, 17, 255, 256, 257, 513, 1000] {
+            let (x, y) = cloud(n, 1.0);
+            for stats in [false, true] {
+                let sums = all_pairs(Kernel::Avx512, &x, &y, stats).unwrap();
+                for i in 0..n {
+                    let exact = Kernel::Exact.sums(x[i], y[i], &x, &y);
+                    let scale: f64 = (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| 1.0 / ((x[i] - x[j]).powi(2) + (y[i] - y[j]).powi(2)))
+                        .sum();
+                    assert!((sums.x[i] - exact.0).abs() <= 1e-13 * scale, "n={n} i={i}");
+                    assert!((sums.y[i] - exact.1).abs() <= 1e-13 * scale, "n={n} i={i}");
+                    if stats {
+                        assert!((sums.potential[i] - exact.2).abs() <= 1e-13 * exact.2);
+                        assert!((sums.nearest_inverse[i] - exact.3).abs() <= 1e-13 * exact.3);
+                    } else {
+                        assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
+                    }
                 }
             }
         }

@@ -157,7 +157,7 @@ enum Command {
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
         /// Particle counts for the tree code (uniform disk), comma separated; empty skips it.
-        #[arg(long, value_delimiter = ',', default_value = "10000,100000,1000000")]
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "10000,100000,1000000")]
         tree_sizes: Vec<usize>,
         /// Opening angles θ of the tree code to measure.
         #[arg(long, value_delimiter = ',', default_value = "0.4,0.6,0.8")]
