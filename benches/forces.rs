@@ -1,0 +1,68 @@
+//! `cargo bench`: pair interactions per second of the direct kernels and particles per second of
+//! the tree code, each against the naive double loop measured in the same run. The tree's error
+//! against the direct sum is printed before its timings.
+
+use confine::bench::{sample_targets, uniform_disk};
+use confine::forces::{reference_energy_and_forces, Energy, KernelChoice, Positions};
+use confine::kernel::Kernel;
+use confine::tree::{self, TreeParams};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use std::hint::black_box;
+use std::time::Duration;
+
+fn direct(c: &mut Criterion) {
+    let mut group = c.benchmark_group("direct pair interactions");
+    group.sample_size(10).measurement_time(Duration::from_secs(3));
+    let energy = Energy::default();
+    for n in [3000usize, 16384] {
+        let pos = uniform_disk(n, 1);
+        group.throughput(Throughput::Elements((n * (n - 1)) as u64));
+        group.bench_with_input(BenchmarkId::new("naive double loop", n), &pos, |b, pos| {
+            b.iter(|| black_box(reference_energy_and_forces(&energy, pos)))
+        });
+        let mut choices: Vec<(String, KernelChoice)> = Kernel::available()
+            .into_iter()
+            .map(|k| (k.name().to_string(), KernelChoice::PerTarget(k)))
+            .collect();
+        choices.push(("best, each pair once".to_string(), KernelChoice::Best));
+        for (name, choice) in choices {
+            let mut force = Positions::zeros(n);
+            group.bench_with_input(BenchmarkId::new(name, n), &pos, |b, pos| {
+                b.iter(|| black_box(energy.evaluate_with(choice, pos, &mut force, true)))
+            });
+        }
+    }
+    group.finish();
+}
+
+fn tree_code(c: &mut Criterion) {
+    let mut group = c.benchmark_group("tree particles");
+    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    let kernel = Kernel::best();
+    for n in [10_000usize, 100_000, 1_000_000] {
+        let pos = uniform_disk(n, 2);
+        let params = TreeParams::default();
+        let targets = sample_targets(n, 2000);
+        let reference = tree::direct_sums_for(&pos, &targets, kernel);
+        let error = tree::rms_force_error(&tree::sums(&pos, params, kernel), &targets, &reference);
+        eprintln!(
+            "tree n = {n}, θ = {}: rms force error {error:.2e} on {} sampled targets",
+            params.theta,
+            targets.len()
+        );
+        group.throughput(Throughput::Elements(n as u64));
+        group.bench_with_input(BenchmarkId::new("tree", n), &pos, |b, pos| {
+            b.iter(|| black_box(tree::sums(pos, params, kernel)))
+        });
+        if n <= 10_000 {
+            // The naive loop at the same n, in particles per second, for the ratio.
+            group.bench_with_input(BenchmarkId::new("naive double loop", n), &pos, |b, pos| {
+                b.iter(|| black_box(reference_energy_and_forces(&Energy::default(), pos)))
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, direct, tree_code);
+criterion_main!(benches);
