@@ -19,5 +19,7 @@ pub mod integrator;
 pub mod kernel;
 pub mod observer;
 pub mod recording;
+pub mod reproduce;
 pub mod scene;
 pub mod simulation;
+pub mod svg;

@@ -138,6 +138,17 @@ enum Command {
         #[arg(long, default_value_t = 2.0)]
         seconds: f64,
     },
+    /// Run every experiment of the paper's Section 4: one recording per experiment, snapshot
+    /// and energy figures (SVG), and a table of the paper's observations, measured.
+    Reproduce {
+        /// Folder for the recordings, figures and tables (created if missing; files replaced).
+        #[arg(long, value_name = "DIR", default_value = "reproduction")]
+        out: PathBuf,
+        /// A reduced version in a few minutes: n = 300 in the disks (time scaled by n/3000),
+        /// the Δt comparison over t ≤ 60, smaller values of n.
+        #[arg(long)]
+        quick: bool,
+    },
 }
 
 fn print_scenes() {
@@ -234,6 +245,9 @@ fn run(cli: Cli) -> Result<bool> {
             confine::bench::direct_kernels(sizes, std::time::Duration::from_secs_f64(*seconds));
         print!("{}", confine::bench::table(&rows));
         return Ok(false);
+    }
+    if let Some(Command::Reproduce { out, quick }) = &cli.command {
+        return reproduce(out, *quick, stop);
     }
     let overrides = Overrides {
         n: cli.n,
@@ -391,6 +405,30 @@ fn run(cli: Cli) -> Result<bool> {
     drop(recorder);
     wait_while_serving(serving)?;
     Ok(summary.interrupted)
+}
+
+/// `confine reproduce`: every experiment of Section 4, then the table of observations.
+fn reproduce(out: &std::path::Path, quick: bool, stop: &AtomicBool) -> Result<bool> {
+    let options = confine::reproduce::Options {
+        out: out.to_path_buf(),
+        quick,
+    };
+    let started = Instant::now();
+    let report = confine::reproduce::run(&options, stop, &mut |line| eprintln!("{line}"))
+        .context("reproducing Section 4")?;
+    if let Some(experiment) = &report.interrupted {
+        println!("interrupted during {experiment}; the recordings written so far are complete");
+        return Ok(true);
+    }
+    print!("{}", report.markdown());
+    println!(
+        "{} recordings and {} figures in {} ({:.1} s wall); the table is also in table.md and observations.csv.",
+        report.recordings.len(),
+        report.figures.len(),
+        out.display(),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(false)
 }
 
 /// A served recording stays available to late viewers until Ctrl-C.
