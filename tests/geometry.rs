@@ -107,6 +107,45 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn the_normal_is_orthogonal_to_the_boundary_tangent(
+        scene_index in 0..6usize, u in 0.0..1.0f64, v in 0.0..1.0f64
+    ) {
+        let scene = &scenes()[scene_index];
+        let (lo, hi) = sampling_box(scene);
+        let p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
+        let b = scene.domain.nearest(p);
+        // The chord between the wall points a distance h either side of b along the candidate
+        // tangent: parallel to the wall's tangent at b up to O(κh) (κ ≤ 20, the 0.05 fillets).
+        let h = 1e-6;
+        let tangent = Vec2::new(-b.normal.y, b.normal.x);
+        let ahead = scene.domain.nearest(b.point + h * tangent).point;
+        let behind = scene.domain.nearest(b.point - h * tangent).point;
+        let chord = ahead - behind;
+        prop_assert!(chord.norm() > 1.9 * h, "{}: chord {chord:?}", scene.name);
+        prop_assert!(chord.normalize().dot(&b.normal).abs() < 1e-4,
+            "{}: at {:?}, chord {chord:?}, normal {:?}", scene.name, b.point, b.normal);
+    }
+
+    #[test]
+    fn the_signed_distance_is_one_lipschitz(
+        scene_index in 0..6usize, u in 0.0..1.0f64, v in 0.0..1.0f64,
+        angle in 0.0..std::f64::consts::TAU, log_length in -6.0..0.5f64
+    ) {
+        let scene = &scenes()[scene_index];
+        let (lo, hi) = sampling_box(scene);
+        let p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
+        // Pairs from 1e-6 apart (near and across the wall) to about 3 apart.
+        let q = p + 10f64.powf(log_length) * Vec2::new(angle.cos(), angle.sin());
+        let (dp, dq) = (scene.domain.signed_distance(p), scene.domain.signed_distance(q));
+        prop_assert!((dp - dq).abs() <= (p - q).norm() * (1.0 + 1e-12) + 1e-15,
+            "{}: |sd(p) − sd(q)| = {} > |p − q| = {}", scene.name, (dp - dq).abs(), (p - q).norm());
+    }
+}
+
 #[test]
 fn every_scene_has_smooth_walls_within_its_stated_geometry() {
     for scene in scenes() {

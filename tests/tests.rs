@@ -15,3 +15,8 @@ mod geometry;
 mod integrators;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
+/// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.
+mod reproduce;
+/// Against the theory: a closed-form solution through a contact, the penalty approximation
+/// theorem, energy decay and tangential detachment in every scene, reproducibility.
+mod verification;

@@ -1,0 +1,127 @@
+use crate::common::*;
+use std::collections::HashMap;
+
+fn observations(dir: &std::path::Path) -> HashMap<String, f64> {
+    let text = std::fs::read_to_string(dir.join("observations.csv")).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some("name,value"));
+    lines
+        .map(|line| {
+            let (name, value) = line.split_once(',').unwrap();
+            (name.to_string(), value.parse::<f64>().unwrap())
+        })
+        .collect()
+}
+
+const RECORDED: [&str; 6] = [
+    "circle-case1",
+    "circle-case2",
+    "dumbbell",
+    "channel",
+    "channel-bump",
+    "channel-horseshoe",
+];
+
+const COMPARISONS: [&str; 5] = [
+    "energy-case1-case2",
+    "energy-dt",
+    "energy-n",
+    "energy-dumbbell-case2",
+    "energy-channels",
+];
+
+#[test]
+fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_observations() {
+    let dir = scratch("reproduce-quick");
+    let out = dir.join("out");
+    let printed = confine_ok(
+        &["reproduce", "--quick", "--out", out.to_str().unwrap()],
+        &dir,
+    );
+    assert!(
+        printed.contains("| experiment | the paper observes |"),
+        "{printed}"
+    );
+    for name in RECORDED.iter().chain(&COMPARISONS) {
+        let rrd = out.join(format!("{name}.rrd"));
+        assert_verifies(&rrd);
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    }
+    // The snapshots draw red and blue particles; the energy plots one curve per run.
+    let case2 = std::fs::read_to_string(out.join("circle-case2.svg")).unwrap();
+    assert!(case2.contains("#d62728") && case2.contains("#1f77b4"));
+    assert_eq!(case2.matches("t = ").count(), 4, "four snapshot times");
+    let energy_n = std::fs::read_to_string(out.join("energy-n.svg")).unwrap();
+    assert_eq!(energy_n.matches("n = ").count(), 5);
+    // The Δt comparison's recording holds both energy series on one time axis.
+    let recording = read_recording(&out.join("energy-dt.rrd"));
+    let fine = timed_series(&recording, "/compare/dt_0.5");
+    let coarse = timed_series(&recording, "/compare/dt_3");
+    assert_eq!((fine.len(), coarse.len()), (121, 21));
+    assert_eq!(fine.last().unwrap().0, 60.0);
+
+    let v = observations(&out);
+    let get = |name: &str| *v.get(name).unwrap_or_else(|| panic!("no {name} in {v:?}"));
+    // No mixing: the share of other-colour nearest neighbours stays far below a random mix's.
+    for name in RECORDED {
+        let end = get(&format!("{name}.other_colour_neighbours.end"));
+        let random = get(&format!("{name}.other_colour_neighbours.random"));
+        assert!(end < 0.4 * random, "{name}: {end} vs random {random}");
+    }
+    // Denser near the wall of the disk than in its middle.
+    for name in ["circle-case1", "circle-case2"] {
+        assert!(get(&format!("{name}.density.ratio")) > 2.0, "{name}");
+    }
+    // Δt = 3 raises the energy, Δt = 0.5 does not.
+    assert_eq!(get("dt0.5.energy_rises"), 0.0);
+    assert!(get("dt3.energy_rises") > 0.0);
+    // E at t/n = 1 grows with n, by less at each doubling.
+    let energies: Vec<f64> = [75, 150, 300, 600, 1200]
+        .iter()
+        .map(|n| get(&format!("energy_n.{n}")))
+        .collect();
+    assert!(energies.windows(2).all(|w| w[1] > w[0]), "{energies:?}");
+    let gaps: Vec<f64> = (0..4).map(|k| get(&format!("energy_n.gap{k}"))).collect();
+    assert!(gaps.windows(2).all(|w| w[1] < w[0]), "{gaps:?}");
+    let exponent = get("energy_n.gap_exponent");
+    assert!((0.2..0.8).contains(&exponent), "gaps ∝ n^-{exponent}");
+    // Both lobes of the dumbbell fill; its energy decays more slowly than in the disk.
+    let (left, right) = (get("dumbbell.left"), get("dumbbell.right"));
+    assert!(left > 0.25 * (left + right) && right > 0.25 * (left + right));
+    for k in 0..2 {
+        assert!(get(&format!("dumbbell.energy.{k}")) > get(&format!("circle-case2.energy.{k}")));
+    }
+    // Channels: everything flows past the obstacles; the horseshoe holds particles on its front
+    // and slows the flow and the energy decay, the bump much less so.
+    let flux = |name: &str| get(&format!("{name}.flux"));
+    for name in ["channel", "channel-bump", "channel-horseshoe"] {
+        assert!(get(&format!("{name}.passed")) > 100.0, "{name}");
+    }
+    assert!(flux("channel-horseshoe") < flux("channel"));
+    assert!((flux("channel-bump") - flux("channel")).abs() < 0.1 * flux("channel"));
+    assert!(get("channel-horseshoe.stuck") >= 10.0);
+    assert!(get("channel-horseshoe.stuck") > get("channel-bump.stuck"));
+    let mid = |name: &str| get(&format!("{name}.energy_mid"));
+    assert!(mid("channel-horseshoe") > mid("channel"));
+    assert!((mid("channel-bump") - mid("channel")).abs() < mid("channel-horseshoe") - mid("channel"));
+    for name in ["channel-bump", "channel-horseshoe"] {
+        assert!(get(&format!("{name}.detach_events")) > 0.0);
+        assert!(get(&format!("{name}.detach_angle_median")) < 2.0);
+    }
+}
+
+#[test]
+fn reproduce_into_a_path_that_is_a_file_fails_with_one_clear_line() {
+    let dir = scratch("reproduce-bad-out");
+    let file = dir.join("taken");
+    std::fs::write(&file, "not a folder").unwrap();
+    let output = confine(&["reproduce", "--quick", "--out", file.to_str().unwrap()], &dir);
+    assert_eq!(output.status.code(), Some(1));
+    let message = text(&output);
+    assert!(
+        message.starts_with("error: reproducing Section 4: cannot create the output folder"),
+        "{message}"
+    );
+    assert_eq!(message.trim_end().lines().count(), 1, "{message}");
+}
