@@ -588,11 +588,7 @@ fn snapshot_figure(f: &Finished) -> String {
         .collect();
     svg::snapshots(
         domain,
-        View {
-            lo,
-            hi,
-            width_px,
-        },
+        View { lo, hi, width_px },
         &panels,
         f.scene.point_radius,
         columns,
@@ -605,21 +601,33 @@ fn round_time(t: f64) -> String {
 }
 
 fn energy_figure(finished: &[Finished], index: usize, plan: &ComparisonPlan) -> String {
-    let mut series = Vec::new();
-    for f in finished {
-        for m in f.plan.compare.iter().filter(|m| m.comparison == index) {
-            series.push(Series {
-                label: m.label.replace('=', " = "),
-                colour: SERIES_COLOURS[series.len() % SERIES_COLOURS.len()],
-                points: f
-                    .data
-                    .energy
-                    .iter()
-                    .map(|&(t, e)| (t * m.time_scale, e))
-                    .collect(),
-            });
-        }
+    let mut curves: Vec<(&Membership, &Collected)> = finished
+        .iter()
+        .flat_map(|f| {
+            f.plan
+                .compare
+                .iter()
+                .filter(|m| m.comparison == index)
+                .map(move |m| (m, &f.data))
+        })
+        .collect();
+    if plan.timeline == "rescaled_time" {
+        // In the order of n (time scale 1/n), which is the order of the curves from the bottom.
+        curves.sort_by(|a, b| b.0.time_scale.total_cmp(&a.0.time_scale));
     }
+    let series: Vec<Series> = curves
+        .iter()
+        .enumerate()
+        .map(|(k, (m, data))| Series {
+            label: m.label.replace('=', " = "),
+            colour: SERIES_COLOURS[k % SERIES_COLOURS.len()],
+            points: data
+                .energy
+                .iter()
+                .map(|&(t, e)| (t * m.time_scale, e))
+                .collect(),
+        })
+        .collect();
     svg::line_plot(&plan.title, plan.x_label, "E(X(t))", &series)
 }
 
@@ -692,7 +700,12 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
     let find = |key: &str| finished.iter().find(|f| f.plan.key == key);
     // No mixing: every experiment with a figure, at its start and its end.
     for f in finished.iter().filter(|f| f.plan.record) {
-        let start = f.data.snapshots.first().map(|s| s.1.as_slice()).unwrap_or(&[]);
+        let start = f
+            .data
+            .snapshots
+            .first()
+            .map(|s| s.1.as_slice())
+            .unwrap_or(&[]);
         let before = report.value(
             format!("{}.other_colour_neighbours.start", f.plan.key),
             other_colour_neighbours(start, &f.data.classes),
@@ -700,6 +713,14 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
         let after = report.value(
             format!("{}.other_colour_neighbours.end", f.plan.key),
             other_colour_neighbours(&f.data.last, &f.data.classes),
+        );
+        // With the colours shuffled at random, a particle's nearest neighbour has the other
+        // colour with probability 2p(1 − p) for a red fraction p.
+        let red = f.data.classes.iter().filter(|&&c| c == RED).count() as f64
+            / f.data.classes.len().max(1) as f64;
+        let random = report.value(
+            format!("{}.other_colour_neighbours.random", f.plan.key),
+            2.0 * red * (1.0 - red),
         );
         report.push(
             &f.plan.key,
@@ -709,8 +730,9 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
                 "no mixing of red and blue"
             },
             &format!(
-                "nearest neighbour of the other colour, t = 0 → {}",
-                round_time(f.summary.time)
+                "particles whose nearest neighbour has the other colour, t = 0 → {} (a random mix: {})",
+                round_time(f.summary.time),
+                percent(random)
             ),
             format!("{} → {}", percent(before), percent(after)),
         );
@@ -736,7 +758,10 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
                 "particles per unit area at t = {}: 0.9 ≤ r ≤ 1 / r < 0.5 (on ∂Ω)",
                 round_time(f.summary.time)
             ),
-            format!("{outer:.0} / {inner:.0} = {ratio:.2} ({on_wall} of {} on ∂Ω)", f.scene.run.n),
+            format!(
+                "{outer:.0} / {inner:.0} = {ratio:.2} ({on_wall} of {} on ∂Ω)",
+                f.scene.run.n
+            ),
         );
     }
     if let (Some(c1), Some(c2)) = (find("circle-case1"), find("circle-case2")) {
@@ -748,7 +773,10 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
             "circle case 1 vs case 2",
             "the positions at t = 3000 are comparable",
             &format!("E at t = {} (case 1, case 2)", round_time(c1.summary.time)),
-            format!("{e1:.5}, {e2:.5} (differ by {})", percent((e2 - e1).abs() / e1)),
+            format!(
+                "{e1:.5}, {e2:.5} (differ by {})",
+                percent((e2 - e1).abs() / e1)
+            ),
         );
     }
     let dt_runs: Vec<&Finished> = finished
@@ -758,8 +786,14 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
     if !dt_runs.is_empty() {
         let mut parts = Vec::new();
         for f in &dt_runs {
-            let rises = report.value(format!("dt{}.energy_rises", f.scene.run.dt), f.data.rises as f64);
-            report.value(format!("dt{}.steps", f.scene.run.dt), f.summary.steps as f64);
+            let rises = report.value(
+                format!("dt{}.energy_rises", f.scene.run.dt),
+                f.data.rises as f64,
+            );
+            report.value(
+                format!("dt{}.steps", f.scene.run.dt),
+                f.summary.steps as f64,
+            );
             parts.push(format!(
                 "Δt = {}: {} of {}",
                 f.scene.run.dt, rises, f.summary.steps
@@ -781,10 +815,7 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
         .filter_map(|&n| {
             finished
                 .iter()
-                .find(|f| {
-                    f.scene.run.n == n
-                        && f.plan.compare.iter().any(|m| m.comparison == 2)
-                })
+                .find(|f| f.scene.run.n == n && f.plan.compare.iter().any(|m| m.comparison == 2))
                 .map(|f| (n, f.summary.final_energy))
         })
         .collect();
@@ -804,12 +835,25 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
         report.push(
             "circle case 1, five n",
             "E increases with n at fixed t/n; the gaps shrink",
-            "E at t/n = 1 for n = ".to_string().as_str(),
+            &format!(
+                "E at t/n = 1 for n = {}; the gaps between successive n; their ratio",
+                n_runs
+                    .iter()
+                    .map(|r| r.0.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
             format!(
-                "{}: {}; gaps {}; gap ratio per doubling {:.2} (gaps ∝ n^−{rate:.2})",
-                n_runs.iter().map(|r| r.0.to_string()).collect::<Vec<_>>().join(", "),
-                n_runs.iter().map(|r| format!("{:.5}", r.1)).collect::<Vec<_>>().join(", "),
-                gaps.iter().map(|g| format!("{g:.5}")).collect::<Vec<_>>().join(", "),
+                "{}; gaps {}; ratio {:.2} per doubling of n (gaps ∝ n^−{rate:.2})",
+                n_runs
+                    .iter()
+                    .map(|r| format!("{:.5}", r.1))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                gaps.iter()
+                    .map(|g| format!("{g:.5}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 mean_ratio
             ),
         );
@@ -823,7 +867,10 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
         report.push(
             "dumbbell",
             "comparable numbers in the two lobes at t = 2000",
-            &format!("particles with x₁ < 0 / x₁ > 0 at t = {}", round_time(d.summary.time)),
+            &format!(
+                "particles with x₁ < 0 / x₁ > 0 at t = {}",
+                round_time(d.summary.time)
+            ),
             format!("{left} / {right} = {ratio:.2}"),
         );
         if let Some(c2) = find("circle-case2") {
@@ -888,7 +935,7 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
                 if key == "channel-horseshoe" {
                     "particles stuck in front of the obstacle"
                 } else {
-                    "the bump hardly slows the flow"
+                    "(for comparison with the horseshoe)"
                 },
                 &format!(
                     "particles on the obstacle's upstream half at t = {} and {}",

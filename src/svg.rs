@@ -38,7 +38,7 @@ impl View {
     }
 
     /// Pixel coordinates inside a panel whose top left corner is (x0, y0): x₂ points up.
-    fn to_px(&self, p: Vec2, x0: f64, y0: f64) -> (f64, f64) {
+    fn pixel(&self, p: Vec2, x0: f64, y0: f64) -> (f64, f64) {
         let s = self.scale();
         (x0 + (p.x - self.lo.x) * s, y0 + (self.hi.y - p.y) * s)
     }
@@ -84,7 +84,7 @@ pub fn snapshots(
         for line in &walls {
             let mut d = String::new();
             for (i, p) in line.iter().enumerate() {
-                let (x, y) = view.to_px(*p, x0, y0);
+                let (x, y) = view.pixel(*p, x0, y0);
                 let _ = write!(d, "{}{x:.1} {y:.1}", if i == 0 { "M" } else { "L" });
             }
             let closed = line.len() > 2 && (line[0] - line[line.len() - 1]).norm() < 1e-9;
@@ -98,7 +98,7 @@ pub fn snapshots(
             let mut d = String::new();
             for (p, &class) in panel.points.iter().zip(panel.classes) {
                 if (class == RED) == red {
-                    let (x, y) = view.to_px(*p, x0, y0);
+                    let (x, y) = view.pixel(*p, x0, y0);
                     let _ = write!(d, "M{x:.1} {y:.1}h0");
                 }
             }
@@ -139,7 +139,12 @@ const MARGIN_BOTTOM: f64 = 44.0;
 pub fn line_plot(title: &str, x_label: &str, y_label: &str, series: &[Series]) -> String {
     let all = || series.iter().flat_map(|s| s.points.iter());
     let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = all().fold(
-        (f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY),
+        (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ),
         |(a, b, c, d), &(x, y)| (a.min(x), b.max(x), c.min(y), d.max(y)),
     );
     if !(x_lo.is_finite() && y_lo.is_finite()) {

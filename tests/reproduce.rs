@@ -104,7 +104,9 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     assert!(get("channel-horseshoe.stuck") > get("channel-bump.stuck"));
     let mid = |name: &str| get(&format!("{name}.energy_mid"));
     assert!(mid("channel-horseshoe") > mid("channel"));
-    assert!((mid("channel-bump") - mid("channel")).abs() < mid("channel-horseshoe") - mid("channel"));
+    assert!(
+        (mid("channel-bump") - mid("channel")).abs() < mid("channel-horseshoe") - mid("channel")
+    );
     for name in ["channel-bump", "channel-horseshoe"] {
         assert!(get(&format!("{name}.detach_events")) > 0.0);
         assert!(get(&format!("{name}.detach_angle_median")) < 2.0);
@@ -116,7 +118,10 @@ fn reproduce_into_a_path_that_is_a_file_fails_with_one_clear_line() {
     let dir = scratch("reproduce-bad-out");
     let file = dir.join("taken");
     std::fs::write(&file, "not a folder").unwrap();
-    let output = confine(&["reproduce", "--quick", "--out", file.to_str().unwrap()], &dir);
+    let output = confine(
+        &["reproduce", "--quick", "--out", file.to_str().unwrap()],
+        &dir,
+    );
     assert_eq!(output.status.code(), Some(1));
     let message = text(&output);
     assert!(

@@ -150,7 +150,11 @@ fn every_integrator_converges_with_order_one_to_the_closed_form_through_a_contac
             method.name(),
             sci(&errors)
         );
-        assert!((0.9..1.15).contains(&observed), "{}: {observed}", method.name());
+        assert!(
+            (0.9..1.15).contains(&observed),
+            "{}: {observed}",
+            method.name()
+        );
         // Every halving of Δt at least nearly halves the error: no stall at the contact.
         for w in errors.windows(2) {
             assert!(w[1] < 0.6 * w[0], "{}: {errors:?}", method.name());
@@ -329,10 +333,17 @@ fn energy_never_rises_in_any_scene_at_the_papers_time_step_through_attach_and_de
         assert!(e[e.len() - 1] < e[0], "{name}: no decay");
         assert!(run.attaches > 0, "{name}: nothing reached the wall");
         if detaches {
-            assert!(!run.detach_angles.is_empty(), "{name}: nothing left the wall");
+            assert!(
+                !run.detach_angles.is_empty(),
+                "{name}: nothing left the wall"
+            );
         } else if name.starts_with("circle") {
             // Strictly convex: nothing leaves the wall (the footnote of Section 4.1).
-            assert!(run.detach_angles.is_empty(), "{name}: {:?}", run.detach_angles);
+            assert!(
+                run.detach_angles.is_empty(),
+                "{name}: {:?}",
+                run.detach_angles
+            );
         }
     }
 }
@@ -351,7 +362,11 @@ fn detachment_in_the_bump_channel_is_tangential_within_a_tolerance_that_shrinks_
                 ..Default::default()
             },
         );
-        assert!(run.detach_angles.len() >= 5, "Δt {dt}: {:?}", run.detach_angles);
+        assert!(
+            run.detach_angles.len() >= 5,
+            "Δt {dt}: {:?}",
+            run.detach_angles
+        );
         medians.push(median(&run.detach_angles));
         largest.push(run.detach_angles.iter().cloned().fold(0.0, f64::max));
         eprintln!(
@@ -382,13 +397,12 @@ fn final_state(name: &str, threads: usize) -> (Vec<Vec2>, Vec<f64>) {
         .num_threads(threads)
         .build()
         .unwrap();
-    let run = pool.install(|| {
+    pool.install(|| {
         let mut energy = EnergyAndEvents::default();
         let mut trajectory = Trajectory::default();
         simulation::run(&scene, (&mut energy, &mut trajectory)).unwrap();
         (trajectory.states.pop().unwrap(), energy.energy)
-    });
-    run
+    })
 }
 
 #[test]
