@@ -945,19 +945,6 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
                 format!("{at_1800}, {stuck}"),
             );
         }
-        if !f.data.detach_angles.is_empty() {
-            let mut angles = f.data.detach_angles.clone();
-            angles.sort_by(f64::total_cmp);
-            let median = angles[angles.len() / 2];
-            report.value(format!("{key}.detach_events"), angles.len() as f64);
-            report.value(format!("{key}.detach_angle_median"), median);
-            report.push(
-                key,
-                "particles detach from the boundary after the obstacle (tangentially, Prop. 2.5)",
-                "detach events; median angle to the wall",
-                format!("{}; {median:.2}°", angles.len()),
-            );
-        }
     }
     if channels.len() == 3 {
         let t = 0.5 * channels[0].summary.time;
@@ -974,6 +961,39 @@ fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
                 .map(|e| format!("{e:.4}"))
                 .collect::<Vec<_>>()
                 .join(", "),
+        );
+    }
+    // Prop. 3.2 and 2.5 along every run at the paper's Δt: E never rises, and particles leave
+    // the wall tangentially (in the disk not at all: the footnote of Section 4.1).
+    for f in finished.iter().filter(|f| f.plan.record) {
+        let key = &f.plan.key;
+        let rises = report.value(format!("{key}.energy_rises"), f.data.rises as f64);
+        let mut angles = f.data.detach_angles.clone();
+        angles.sort_by(f64::total_cmp);
+        report.value(format!("{key}.detach_events"), angles.len() as f64);
+        let detaches = match (angles.get(angles.len() / 2), angles.last()) {
+            (Some(&median), Some(&largest)) => {
+                report.value(format!("{key}.detach_angle_median"), median);
+                report.value(format!("{key}.detach_angle_largest"), largest);
+                format!(
+                    "{} detaches at {median:.2}° (median), {largest:.2}° (largest)",
+                    angles.len()
+                )
+            }
+            _ => "no detach".to_string(),
+        };
+        report.push(
+            key,
+            if key.starts_with("circle") {
+                "E never increases; nothing leaves the wall of the disk"
+            } else {
+                "E never increases; particles leave the wall tangentially"
+            },
+            &format!(
+                "steps in which E rose; detach events and their angle to the wall, Δt = {}",
+                f.scene.run.dt
+            ),
+            format!("{rises} of {}; {detaches}", f.summary.steps),
         );
     }
 }
