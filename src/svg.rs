@@ -338,6 +338,39 @@ mod tests {
     }
 
     #[test]
+    fn a_snapshot_draws_every_particle_once_in_its_colour_inside_its_panel() {
+        use crate::geometry::{Contour, Role};
+        use crate::scene::BLUE;
+        let disk = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
+        let points = [
+            Vec2::new(0.0, 0.0),
+            Vec2::new(0.5, 0.5),
+            Vec2::new(-0.9, 0.0),
+        ];
+        let classes = [RED, RED, BLUE];
+        let view = View {
+            lo: Vec2::repeat(-1.0),
+            hi: Vec2::repeat(1.0),
+            width_px: 200.0,
+        };
+        let panel = Panel {
+            title: "t = 0",
+            points: &points,
+            classes: &classes,
+        };
+        let svg = snapshots(&disk, view, &[panel, panel], 0.01, 2);
+        assert_eq!(svg.matches("h0").count(), 6);
+        assert_eq!(svg.matches(RED_FILL).count(), 2);
+        assert_eq!(svg.matches(BLUE_FILL).count(), 2);
+        // The centre of the disk is the centre of the first panel (x₂ up: y = top + (1 − 0)·100).
+        assert!(svg.contains(&format!(
+            "M{:.1} {:.1}h0",
+            GAP_PX + 100.0,
+            GAP_PX + TITLE_PX + 100.0
+        )));
+    }
+
+    #[test]
     fn decimation_keeps_the_extremes_of_every_column() {
         let points: Vec<(f64, f64)> = (0..10_000)
             .map(|k| (k as f64, if k == 5_003 { 9.0 } else { 0.0 }))

@@ -48,6 +48,12 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
         let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     }
+    assert!(out.join("energy-case2.svg").is_file());
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(
+        printed.contains(table.trim_end()),
+        "the printed table is table.md"
+    );
     // The snapshots draw red and blue particles; the energy plots one curve per run.
     let case2 = std::fs::read_to_string(out.join("circle-case2.svg")).unwrap();
     assert!(case2.contains("#d62728") && case2.contains("#1f77b4"));
@@ -107,9 +113,17 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     assert!(
         (mid("channel-bump") - mid("channel")).abs() < mid("channel-horseshoe") - mid("channel")
     );
-    for name in ["channel-bump", "channel-horseshoe"] {
-        assert!(get(&format!("{name}.detach_events")) > 0.0);
-        assert!(get(&format!("{name}.detach_angle_median")) < 2.0);
+    // Prop. 3.2: E never rose at the paper's Δt. Prop. 2.5: particles leave the wall at small
+    // angles, of the order of one step's turn of the wall; in the disk they never leave it.
+    for name in RECORDED {
+        assert_eq!(get(&format!("{name}.energy_rises")), 0.0, "{name}");
+    }
+    for name in ["circle-case1", "circle-case2"] {
+        assert_eq!(get(&format!("{name}.detach_events")), 0.0, "{name}");
+    }
+    for name in ["dumbbell", "channel-bump", "channel-horseshoe"] {
+        assert!(get(&format!("{name}.detach_events")) > 0.0, "{name}");
+        assert!(get(&format!("{name}.detach_angle_largest")) < 5.0, "{name}");
     }
 }
 
