@@ -67,7 +67,12 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     assert_eq!((fine.len(), coarse.len()), (121, 21));
     assert_eq!(fine.last().unwrap().0, 60.0);
 
-    let v = observations(&out);
+    check_observations(&observations(&out), &[75, 150, 300, 600, 1200]);
+}
+
+/// The table's numbers against the paper's observations (the same criteria for the quick and the
+/// full reproduction, whose disk runs are the same flow at different n).
+fn check_observations(v: &HashMap<String, f64>, n_values: &[usize]) {
     let get = |name: &str| *v.get(name).unwrap_or_else(|| panic!("no {name} in {v:?}"));
     // No mixing: the share of other-colour nearest neighbours stays far below a random mix's.
     for name in RECORDED {
@@ -83,7 +88,7 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     assert_eq!(get("dt0.5.energy_rises"), 0.0);
     assert!(get("dt3.energy_rises") > 0.0);
     // E at t/n = 1 grows with n, by less at each doubling.
-    let energies: Vec<f64> = [75, 150, 300, 600, 1200]
+    let energies: Vec<f64> = n_values
         .iter()
         .map(|n| get(&format!("energy_n.{n}")))
         .collect();
@@ -125,6 +130,18 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
         assert!(get(&format!("{name}.detach_events")) > 0.0, "{name}");
         assert!(get(&format!("{name}.detach_angle_largest")) < 5.0, "{name}");
     }
+}
+
+#[test]
+#[ignore = "the full reproduction of Section 4 takes several minutes; run with --ignored"]
+fn the_full_reproduction_shows_the_papers_observations() {
+    let dir = scratch("reproduce-full");
+    let out = dir.join("out");
+    confine_ok(&["reproduce", "--out", out.to_str().unwrap()], &dir);
+    for name in RECORDED.iter().chain(&COMPARISONS) {
+        assert_verifies(&out.join(format!("{name}.rrd")));
+    }
+    check_observations(&observations(&out), &[188, 375, 750, 1500, 3000]);
 }
 
 #[test]
