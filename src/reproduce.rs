@@ -1005,19 +1005,22 @@ mod tests {
 
     #[test]
     fn separated_colours_have_few_mixed_neighbours_and_a_checkerboard_has_all() {
+        // Columns 1 apart, rows 1.01 apart: nearest neighbours lie along x. The blue half
+        // (x ≥ 5) is shifted by −0.1, so the columns either side of the interface are each
+        // other's nearest: those 20 of the 100 particles have the other colour next to them.
         let grid: Vec<Vec2> = (0..10)
-            .flat_map(|i| (0..10).map(move |j| Vec2::new(i as f64, j as f64 * 1.01)))
+            .flat_map(|i| {
+                let x = if i < 5 { i as f64 } else { i as f64 - 0.1 };
+                (0..10).map(move |j| Vec2::new(x, j as f64 * 1.01))
+            })
             .collect();
         let halves: Vec<u16> = grid
             .iter()
-            .map(|p| if p.x < 5.0 { RED } else { BLUE })
+            .map(|p| if p.x < 4.5 { RED } else { BLUE })
             .collect();
-        // Nearest neighbours lie along x (spacing 1 < 1.01): only the two columns at x = 4, 5
-        // have theirs across the interface.
         assert_eq!(other_colour_neighbours(&grid, &halves), 0.2);
-        let checker: Vec<u16> = grid
-            .iter()
-            .map(|p| if (p.x as i64) % 2 == 0 { RED } else { BLUE })
+        let checker: Vec<u16> = (0..100)
+            .map(|k| if (k / 10) % 2 == 0 { RED } else { BLUE })
             .collect();
         assert_eq!(other_colour_neighbours(&grid, &checker), 1.0);
     }
