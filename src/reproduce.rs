@@ -523,6 +523,38 @@ pub fn run(
         write_file(&path, &energy_figure(&finished, k, c))?;
         report.figures.push(path);
     }
+    if let Some(plain) = finished.iter().find(|f| f.plan.key == "channel") {
+        // The drive's term dominates the channels' energies (they fall almost linearly and lie
+        // on top of each other): the difference to the plain channel shows what an obstacle
+        // costs.
+        let series: Vec<Series> = ["channel-bump", "channel-horseshoe"]
+            .iter()
+            .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
+            .enumerate()
+            .map(|(k, f)| Series {
+                label: format!("{} − channel", f.plan.key),
+                colour: SERIES_COLOURS[k + 1],
+                points: f
+                    .data
+                    .energy
+                    .iter()
+                    .zip(&plain.data.energy)
+                    .map(|(&(t, e), &(_, e_plain))| (t, e - e_plain))
+                    .collect(),
+            })
+            .collect();
+        let path = out.join("energy-channels-difference.svg");
+        write_file(
+            &path,
+            &svg::line_plot(
+                "Channels with an obstacle: E minus E of the plain channel",
+                "t",
+                "E − E(channel)",
+                &series,
+            ),
+        )?;
+        report.figures.push(path);
+    }
     if let Some(case2) = finished.iter().find(|f| f.plan.key == "circle-case2") {
         let path = out.join("energy-case2.svg");
         let series = vec![Series {

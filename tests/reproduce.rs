@@ -48,7 +48,9 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
         let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
         assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
     }
-    assert!(out.join("energy-case2.svg").is_file());
+    for figure in ["energy-case2.svg", "energy-channels-difference.svg"] {
+        assert!(out.join(figure).is_file(), "{figure}");
+    }
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     assert!(
         printed.contains(table.trim_end()),
