@@ -19,6 +19,8 @@ pub mod integrator;
 pub mod kernel;
 pub mod observer;
 pub mod recording;
+pub mod reproduce;
 pub mod scene;
 pub mod simulation;
+pub mod svg;
 pub mod tree;

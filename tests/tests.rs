@@ -17,3 +17,8 @@ mod integrators;
 mod physics;
 /// The tree code against the direct sum, and a run at n = 10⁵.
 mod scale;
+/// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.
+mod reproduce;
+/// Against the theory: a closed-form solution through a contact, the penalty approximation
+/// theorem, energy decay and tangential detachment in every scene, reproducibility.
+mod verification;
