@@ -134,14 +134,18 @@ pub struct TreeRow {
     /// Seconds per evaluation of all forces and potentials by the tree.
     pub seconds: f64,
     pub particles_per_second: f64,
-    /// Seconds per evaluation by the fastest direct kernel: measured on a sample of targets and
-    /// scaled to all n (the direct sum costs the same for every target).
+    /// Seconds per evaluation by the fastest direct summation: measured in full up to
+    /// [`DIRECT_MEASURED_UP_TO`] particles, above that on 2000 targets and scaled to all n (the
+    /// direct sum costs the same for every target).
     pub direct_seconds: f64,
     /// rms-normalised force error on the sampled targets.
     pub rms_error: f64,
     /// Largest relative force error on a sampled target.
     pub max_error: f64,
 }
+
+/// Largest n at which the tree table times the whole direct evaluation.
+pub const DIRECT_MEASURED_UP_TO: usize = 50_000;
 
 /// Targets the tree's error is measured on: evenly spaced through the particle list, which is
 /// in random order.
@@ -166,7 +170,14 @@ pub fn tree_code(
         let sampled = best_time(budget / 4, || {
             reference = crate::tree::direct_sums_for(&pos, &targets, kernel)
         });
-        let direct_seconds = sampled * n as f64 / targets.len() as f64;
+        let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
+            let mut force = Positions::zeros(n);
+            best_time(budget, || {
+                Energy::default().evaluate_with(KernelChoice::Best, &pos, &mut force, true);
+            })
+        } else {
+            sampled * n as f64 / targets.len() as f64
+        };
         for &theta in thetas {
             let params = crate::tree::TreeParams { theta, leaf_size };
             let mut sums = crate::tree::TargetSums::default();
