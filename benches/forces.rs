@@ -12,7 +12,9 @@ use std::time::Duration;
 
 fn direct(c: &mut Criterion) {
     let mut group = c.benchmark_group("direct pair interactions");
-    group.sample_size(10).measurement_time(Duration::from_secs(3));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(3));
     let energy = Energy::default();
     for n in [3000usize, 16384] {
         let pos = uniform_disk(n, 1);
@@ -37,7 +39,9 @@ fn direct(c: &mut Criterion) {
 
 fn tree_code(c: &mut Criterion) {
     let mut group = c.benchmark_group("tree particles");
-    group.sample_size(10).measurement_time(Duration::from_secs(5));
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
     let kernel = Kernel::best();
     for n in [10_000usize, 100_000, 1_000_000] {
         let pos = uniform_disk(n, 2);

@@ -204,16 +204,16 @@ pub fn tree_code(
 /// The tree rows as a Markdown table.
 pub fn tree_table(rows: &[TreeRow]) -> String {
     let mut out = String::from(
-        "| n | θ | tree time per evaluation | particles/s | direct kernel time | speed-up | rms force error | max rel. error |\n|---|---|---|---|---|---|---|---|\n",
+        "| n | θ | tree time per evaluation | particles/s | direct sum time | speed-up | rms force error | max rel. error |\n|---|---|---|---|---|---|---|---|\n",
     );
     for row in rows {
         out.push_str(&format!(
-            "| {} | {} | {:.3} s | {:.2} M | {:.3} s | {:.1}× | {:.1e} | {:.1e} |\n",
+            "| {} | {} | {:.2} ms | {:.2} M | {:.2} ms | {:.1}× | {:.1e} | {:.1e} |\n",
             row.n,
             row.theta,
-            row.seconds,
+            row.seconds * 1e3,
             row.particles_per_second / 1e6,
-            row.direct_seconds,
+            row.direct_seconds * 1e3,
             row.direct_seconds / row.seconds,
             row.rms_error,
             row.max_error

@@ -166,7 +166,11 @@ const TILE: usize = 256;
 
 /// Tile pairs are dealt round-robin to this many accumulators, fixed whatever the thread count,
 /// and the accumulators are added in order: the result is the same on any number of threads.
-const CHUNKS: usize = 16;
+const CHUNKS: usize = 8;
+
+/// The accumulators' memory, kept between evaluations: freshly allocated pages would be faulted
+/// in and zeroed by the kernel on every call, which cost 8 % of a run at n = 3000.
+static ACCUMULATORS: std::sync::Mutex<Vec<f64>> = std::sync::Mutex::new(Vec::new());
 
 /// The sums for every particle, each pair computed once, when `kernel` has a pairwise version
 /// (AVX-512); `None` otherwise. `stats` adds Σ 1/r and max 1/r.
@@ -182,30 +186,42 @@ pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<Pa
         let pairs: Vec<(usize, usize)> = (0..tiles)
             .flat_map(|i| (i..tiles).map(move |j| (i, j)))
             .collect();
-        let partials: Vec<PairSums> = (0..CHUNKS.min(pairs.len()))
-            .into_par_iter()
-            .map(|chunk| {
-                let mut acc = PairSums::zeros(n);
+        // Per chunk: x and y sums, then with `stats` potential and nearest, n each.
+        let width = if stats { 4 * n } else { 2 * n };
+        let chunks = CHUNKS.min(pairs.len());
+        // A concurrent evaluation (parallel comparison runs) gets memory of its own.
+        let mut pooled = ACCUMULATORS.try_lock().ok();
+        let mut own = Vec::new();
+        let buffer = pooled.as_deref_mut().unwrap_or(&mut own);
+        buffer.clear();
+        buffer.resize(chunks * width, 0.0);
+        buffer
+            .par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(chunk, acc)| {
                 for &(ti, tj) in pairs.iter().skip(chunk).step_by(CHUNKS) {
-                    // SAFETY: `supported` checked that the CPU has AVX-512F.
+                    // SAFETY: `supported` checked that the CPU has AVX-512F, and `acc` holds
+                    // the arrays the kernel writes.
                     unsafe {
                         if stats {
-                            simd::avx512_tile::<true>(x, y, ti, tj, &mut acc);
+                            simd::avx512_tile::<true>(x, y, ti, tj, acc);
                         } else {
-                            simd::avx512_tile::<false>(x, y, ti, tj, &mut acc);
+                            simd::avx512_tile::<false>(x, y, ti, tj, acc);
                         }
                     }
                 }
-                acc
-            })
-            .collect();
+            });
         let mut total = PairSums::zeros(n);
-        for part in &partials {
+        for acc in buffer.chunks_exact(width) {
             for i in 0..n {
-                total.x[i] += part.x[i];
-                total.y[i] += part.y[i];
-                total.potential[i] += part.potential[i];
-                total.nearest_inverse[i] = total.nearest_inverse[i].max(part.nearest_inverse[i]);
+                total.x[i] += acc[i];
+                total.y[i] += acc[n + i];
+            }
+            if stats {
+                for i in 0..n {
+                    total.potential[i] += acc[2 * n + i];
+                    total.nearest_inverse[i] = total.nearest_inverse[i].max(acc[3 * n + i]);
+                }
             }
         }
         Some(total)
@@ -293,19 +309,21 @@ mod simd {
     }
 
     /// Adds the pairs (i, j), i in tile `ti`, j in tile `tj` (j > i when they are the same tile),
-    /// to both particles' sums in `acc`.
+    /// to both particles' sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n], and with
+    /// STATS Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
     ///
     /// # Safety
-    /// The CPU must support AVX-512F.
+    /// The CPU must support AVX-512F; `acc` must hold 2n values, 4n with STATS.
     #[target_feature(enable = "avx512f")]
     pub unsafe fn avx512_tile<const STATS: bool>(
         x: &[f64],
         y: &[f64],
         ti: usize,
         tj: usize,
-        acc: &mut super::PairSums,
+        acc: &mut [f64],
     ) {
         let n = x.len();
+        debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
         let (i0, i1) = (ti * super::TILE, ((ti + 1) * super::TILE).min(n));
         let j1 = ((tj + 1) * super::TILE).min(n);
         let (half, three_halves, zero) = (
@@ -313,8 +331,15 @@ mod simd {
             _mm512_set1_pd(1.5),
             _mm512_setzero_pd(),
         );
-        let (ax_ptr, ay_ptr) = (acc.x.as_mut_ptr(), acc.y.as_mut_ptr());
-        let (phi_ptr, near_ptr) = (acc.potential.as_mut_ptr(), acc.nearest_inverse.as_mut_ptr());
+        let base = acc.as_mut_ptr();
+        // SAFETY: `acc` holds 2n values, 4n with STATS.
+        let (ax_ptr, ay_ptr) = unsafe { (base, base.add(n)) };
+        let (phi_ptr, near_ptr) = if STATS {
+            // SAFETY: as above.
+            unsafe { (base.add(2 * n), base.add(3 * n)) }
+        } else {
+            (base, base)
+        };
         for i in i0..i1 {
             let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
             // Per chain k: Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r.

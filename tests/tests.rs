@@ -15,10 +15,10 @@ mod geometry;
 mod integrators;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
-/// The tree code against the direct sum, and a run at n = 10⁵.
-mod scale;
 /// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.
 mod reproduce;
+/// The tree code against the direct sum, and a run at n = 10⁵.
+mod scale;
 /// Against the theory: a closed-form solution through a contact, the penalty approximation
 /// theorem, energy decay and tangential detachment in every scene, reproducibility.
 mod verification;
