@@ -52,6 +52,14 @@ pub enum PlacementError {
     },
     #[error("initial particle {index} at ({:.6}, {:.6}) lies outside the domain", at[0], at[1])]
     OutsideDomain { index: usize, at: [f64; 2] },
+    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy 1/|x_i − x_j| is infinite; move one of them", at[0], at[1])]
+    Coincident {
+        first: usize,
+        second: usize,
+        at: [f64; 2],
+    },
+    #[error("the region to place particles in has no usable extent (bounding box {lo:?} to {hi:?}); give it a positive, finite size")]
+    DegenerateRegion { lo: [f64; 2], hi: [f64; 2] },
 }
 
 /// Uniform random points in `region ∩ Ω`, pairwise at least `separation` apart, by random
@@ -68,6 +76,14 @@ pub fn uniform_separated(
 ) -> Result<Vec<Vec2>, PlacementError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = region.bounding_box();
+    // Drawing from an empty or infinite range has no meaning (and the sampler would panic).
+    let width = hi - lo;
+    if !(width.x > 0.0 && width.y > 0.0 && width.x.is_finite() && width.y.is_finite()) {
+        return Err(PlacementError::DegenerateRegion {
+            lo: [lo.x, lo.y],
+            hi: [hi.x, hi.y],
+        });
+    }
     let cell = |p: Vec2| -> (i64, i64) {
         (
             ((p.x - lo.x) / separation).floor() as i64,
@@ -139,6 +155,27 @@ pub fn square_grid(
         .collect();
     check_inside(domain, &points)?;
     Ok(points)
+}
+
+/// Explicit initial positions must be admissible: strictly inside Ω (see [`check_inside`]) and
+/// pairwise distinct, since two particles on one point have infinite energy (the pair kernels
+/// would silently skip the pair, as they skip a particle's interaction with itself).
+pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<(), PlacementError> {
+    check_inside(domain, points)?;
+    let mut seen = HashMap::with_capacity(points.len());
+    for (i, p) in points.iter().enumerate() {
+        // Adding 0.0 turns −0.0 into 0.0, so that the bit patterns of equal points agree.
+        let key = ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
+        if let Some(&first) = seen.get(&key) {
+            return Err(PlacementError::Coincident {
+                first,
+                second: i,
+                at: [p.x, p.y],
+            });
+        }
+        seen.insert(key, i);
+    }
+    Ok(())
 }
 
 /// Every point must lie strictly inside Ω: on the wall the initial velocity would already be a
@@ -216,6 +253,38 @@ mod tests {
         assert_eq!((xs.len(), ys.len()), (60, 15));
         assert!((pts[0].y - 0.04).abs() < 1e-12);
         assert!((pts[0].x - (3.1 - 0.04)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn coincident_points_are_named_with_their_indices() {
+        let points = [
+            Vec2::new(0.1, 0.0),
+            Vec2::new(-0.0, 0.2),
+            Vec2::new(0.3, 0.3),
+            Vec2::new(0.0, 0.2),
+        ];
+        let err = check_points(&unit_disk(), &points).unwrap_err();
+        assert_eq!(
+            err,
+            PlacementError::Coincident {
+                first: 1,
+                second: 3,
+                at: [0.0, 0.2]
+            }
+        );
+        assert!(check_points(&unit_disk(), &points[..3]).is_ok());
+    }
+
+    #[test]
+    fn a_region_without_extent_is_an_error_not_a_panic() {
+        for radius in [1e-300, 1e308] {
+            let region = Region::Disk {
+                center: Vec2::new(0.5, 0.0),
+                radius,
+            };
+            let err = uniform_separated(&unit_disk(), region, 5, 0.01, 1, 100).unwrap_err();
+            assert!(matches!(err, PlacementError::DegenerateRegion { .. }), "{err}");
+        }
     }
 
     #[test]

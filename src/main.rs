@@ -8,7 +8,8 @@ use confine::compare;
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use confine::recording::{
-    self, CompareRecorder, RecorderOptions, RerunRecorder, SinkSpec, DEFAULT_CONNECT_URL,
+    self, CompareRecorder, RecorderOptions, RerunRecorder, SinkSpec, WarningSink,
+    DEFAULT_CONNECT_URL,
 };
 use confine::scene::Overrides;
 use confine::simulation;
@@ -36,9 +37,14 @@ struct Cli {
     #[arg(long)]
     list_scenes: bool,
 
-    /// Save the recording to this .rrd file (open it with `rerun FILE.rrd`).
+    /// Save the recording to this .rrd file (open it with `rerun FILE.rrd`). An existing file
+    /// is kept unless --force is given.
     #[arg(long, value_name = "FILE.rrd")]
     save: Option<PathBuf>,
+
+    /// Replace an existing --save file.
+    #[arg(long)]
+    force: bool,
 
     /// Stream live to a Rerun viewer or server, possibly on another machine.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL)]
@@ -170,6 +176,12 @@ struct Progress {
 }
 
 impl Progress {
+    /// Prints warnings above the bar instead of through it.
+    fn warnings(&self) -> WarningSink {
+        let bar = self.bar.clone();
+        Box::new(move |warning| bar.suspend(|| eprintln!("warning: {warning}")))
+    }
+
     fn new(visible: bool) -> Progress {
         let bar = ProgressBar::with_draw_target(
             None,
@@ -255,6 +267,12 @@ fn run(cli: Cli) -> Result<bool> {
         .clone()
         .into_scene(&overrides)
         .with_context(|| format!("scene {:?}", cli.scene))?;
+    // Placing the initial data before any file is created: a scene whose particles cannot be
+    // placed fails without leaving an empty recording behind (which a rerun would refuse to
+    // replace).
+    scene
+        .initial_positions()
+        .with_context(|| format!("scene {:?}", cli.scene))?;
 
     if let Some(&id) = cli.track.iter().find(|&&id| id >= scene.run.n) {
         bail!(
@@ -291,28 +309,42 @@ fn run(cli: Cli) -> Result<bool> {
             cli.tolerance,
         )?;
         let title = format!("Energy E(X) by {}", comparison.parameter);
-        let rec = recording::open_stream(
+        // Every variant is checked before the recording is opened, as a single run is.
+        let variant_scenes = comparison
+            .variants
+            .iter()
+            .map(|variant| -> Result<_, confine::scene::SceneError> {
+                let variant_scene = file.clone().into_scene(&variant.overrides)?;
+                variant_scene.initial_positions()?;
+                Ok(variant_scene)
+            })
+            .zip(&comparison.variants)
+            .map(|(checked, variant)| {
+                checked.with_context(|| format!("scene {:?} with {}", cli.scene, variant.label))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let (rec, watch) = recording::open_stream(
             &default_name,
             &sinks,
             recording::compare_blueprint(&title, comparison.timeline),
         )
         .context("opening the recording")?;
-        for (k, variant) in comparison.variants.iter().enumerate() {
-            let variant_scene = file
-                .clone()
-                .into_scene(&variant.overrides)
-                .with_context(|| format!("scene {:?} with {}", cli.scene, variant.label))?;
+        for (k, (variant, variant_scene)) in
+            comparison.variants.iter().zip(&variant_scenes).enumerate()
+        {
+            let progress_visible = !cli.quiet && std::io::stderr().is_terminal();
+            let mut progress = Progress::new(progress_visible);
             let mut recorder = CompareRecorder::new(
                 rec.clone(),
                 &variant.label,
                 comparison.timeline,
                 variant.time_scale,
                 recording::COMPARE_COLOURS[k % recording::COMPARE_COLOURS.len()],
-            );
-            let mut progress = Progress::new(!cli.quiet && std::io::stderr().is_terminal());
+            )
+            .watching(watch.clone(), progress.warnings());
             let started = Instant::now();
             let summary =
-                simulation::run_until(&variant_scene, (&mut recorder, &mut progress), stop)
+                simulation::run_until(variant_scene, (&mut recorder, &mut progress), stop)
                     .with_context(|| format!("simulating {} with {}", scene.name, variant.label))?;
             println!(
                 "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
@@ -343,20 +375,22 @@ fn run(cli: Cli) -> Result<bool> {
 
     let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
     let follow = cli.follow || live;
-    let rec = recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
-        .context("opening the recording")?;
+    let (rec, watch) =
+        recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
+            .context("opening the recording")?;
     if let Some(url) = &serving {
         eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
     }
+    let visible = !cli.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
     let mut recorder = RerunRecorder::new(
         rec,
         RecorderOptions {
             arrows: cli.arrows,
             track: cli.track.clone(),
         },
-    );
-    let visible = !cli.quiet && std::io::stderr().is_terminal();
-    let mut progress = Progress::new(visible);
+    )
+    .watching(watch, progress.warnings());
     let started = Instant::now();
     let summary = simulation::run_until(&scene, (&mut recorder, &mut progress), stop)
         .with_context(|| format!("simulating {}", scene.name))?;
@@ -418,7 +452,10 @@ fn sinks_from(cli: &Cli, default_name: &str) -> Result<Sinks> {
         if path.extension().is_none_or(|e| e != "rrd") {
             bail!("--save {}: recordings are .rrd files", path.display());
         }
-        sinks.push(SinkSpec::Save(path.clone()));
+        sinks.push(SinkSpec::Save {
+            path: path.clone(),
+            replace: cli.force,
+        });
     }
     if let Some(url) = &cli.connect {
         sinks.push(SinkSpec::Connect(url.clone()));
@@ -439,12 +476,17 @@ fn sinks_from(cli: &Cli, default_name: &str) -> Result<Sinks> {
         None => None,
     };
     if sinks.is_empty() {
-        sinks.push(SinkSpec::Save(PathBuf::from(format!("{default_name}.rrd"))));
+        // The default file is the simulator's own output, named after the scene: a rerun
+        // replaces it. Files named with --save are the user's and are kept unless --force.
+        sinks.push(SinkSpec::Save {
+            path: PathBuf::from(format!("{default_name}.rrd")),
+            replace: true,
+        });
     }
     let saved = sinks
         .iter()
         .filter_map(|s| match s {
-            SinkSpec::Save(p) => Some(p.clone()),
+            SinkSpec::Save { path, .. } => Some(path.clone()),
             _ => None,
         })
         .collect();

@@ -13,10 +13,15 @@ use rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
-use rerun::sink::{FileSink, GrpcSink, LogSink};
+use rerun::log::{ChunkBatcherConfig, LogMsg};
+use rerun::sink::{
+    FileSink, GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError,
+};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 use std::time::Duration;
 
 pub const APP_ID: &str = "confine";
@@ -66,7 +71,8 @@ pub mod paths {
 /// Where a recording goes.
 #[derive(Debug, Clone, PartialEq)]
 pub enum SinkSpec {
-    Save(PathBuf),
+    /// Write an .rrd file; an existing file is an error unless `replace` is set.
+    Save { path: PathBuf, replace: bool },
     /// Stream to a viewer or server at this `rerun+http://HOST:PORT/proxy` URL.
     Connect(String),
     /// Start a local viewer and stream to it.
@@ -91,6 +97,10 @@ pub enum RecordingError {
     },
     #[error("cannot write the recording to {path}: {reason}")]
     File { path: String, reason: String },
+    #[error("{path} already exists; pass --force to replace it, or choose another --save file")]
+    Exists { path: String },
+    #[error("the Rerun viewer at {url} went away mid-run ({reason}), and nothing else records this run, so it stops here; add --save FILE.rrd to keep a copy while streaming")]
+    ViewerLost { url: String, reason: String },
     #[error("cannot serve on {addr}: {reason}")]
     Serve { addr: String, reason: String },
     #[error("invalid --serve-memory-limit {limit:?}: {reason}")]
@@ -147,25 +157,48 @@ pub fn check_listener(url: &str, timeout: Duration) -> Result<(), RecordingError
     Err(no_listener(last_error))
 }
 
-fn file_sink(path: &PathBuf) -> Result<FileSink, RecordingError> {
+fn file_sink(path: &PathBuf, replace: bool) -> Result<FileSink, RecordingError> {
     let fail = |reason: String| RecordingError::File {
         path: path.display().to_string(),
         reason,
     };
+    if path.is_dir() {
+        return Err(fail("it is a folder; name a file in it".to_string()));
+    }
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if !parent.is_dir() {
+        if parent.exists() && !parent.is_dir() {
+            return Err(fail(format!("{} is not a folder", parent.display())));
+        }
+        if !parent.exists() {
             return Err(fail(format!(
                 "the folder {} does not exist",
                 parent.display()
             )));
         }
     }
-    // Opening the file here turns permission problems into an error now, not a lost recording.
-    std::fs::File::create(path).map_err(|e| fail(e.to_string()))?;
+    // Opening the file here turns permission problems into an error now, not a lost recording;
+    // `create_new` refuses an existing file in the same system call that would create it.
+    let opened = if replace {
+        std::fs::File::create(path)
+    } else {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(path)
+    };
+    match opened {
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+            return Err(RecordingError::Exists {
+                path: path.display().to_string(),
+            })
+        }
+        Err(e) => return Err(fail(e.to_string())),
+    }
     FileSink::new(path).map_err(|e| fail(e.to_string()))
 }
 
-fn grpc_sink(url: &str) -> Result<GrpcSink, RecordingError> {
+fn grpc_sink(url: &str) -> Result<Connection, RecordingError> {
     check_listener(url, Duration::from_secs(3))?;
     let uri = url
         .parse::<rerun::external::re_uri::ProxyUri>()
@@ -173,27 +206,301 @@ fn grpc_sink(url: &str) -> Result<GrpcSink, RecordingError> {
             url: url.to_string(),
             reason: e.to_string(),
         })?;
-    Ok(GrpcSink::new(uri))
+    Ok(Connection::open(url, GrpcSink::new(uri)))
 }
 
-/// Opens a recording stream writing to every sink in `sinks`, with the given blueprint.
+/// How long the end of a run waits for a live viewer to take the last data before giving up on it.
+const EXIT_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// A viewer that takes none of the data for this long is treated as gone: it stopped responding
+/// (a suspended or overloaded process, a network that drops packets silently) and the run would
+/// otherwise wait for it for ever.
+const STALL_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// Messages queued for a viewer beyond those the gRPC client itself buffers.
+const QUEUE_LENGTH: usize = 256;
+
+enum Forward {
+    Message(LogMsg),
+    /// The recording is closing: everything has been flushed.
+    Close,
+    Flush {
+        timeout: Duration,
+        done: crossbeam_channel::Sender<Result<(), SinkFlushError>>,
+    },
+}
+
+/// A live stream to a viewer or server (`--connect`, `--spawn`). The gRPC client behind it gives
+/// up on a severed connection without telling anyone and drops the data, and blocks the run for
+/// ever on a viewer that stopped responding; this handle lets the run notice either at its next
+/// step and say so.
+#[derive(Clone)]
+pub struct Connection(Arc<ConnectionState>);
+
+struct ConnectionState {
+    url: String,
+    sink: Arc<GrpcSink>,
+    /// To the thread that hands messages to the gRPC client, which may block.
+    queue: crossbeam_channel::Sender<Forward>,
+    forwarder: std::sync::Mutex<Option<std::thread::JoinHandle<()>>>,
+    /// Why the stream ended, once it has.
+    lost: OnceLock<String>,
+    /// Whether the loss has been reported to the user (it is reported once).
+    reported: AtomicBool,
+}
+
+impl Connection {
+    fn open(url: &str, sink: GrpcSink) -> Connection {
+        let sink = Arc::new(sink);
+        let (queue, messages) = crossbeam_channel::bounded(QUEUE_LENGTH);
+        let forwarded = Arc::clone(&sink);
+        let forwarder = std::thread::Builder::new()
+            .name("viewer-forwarder".to_string())
+            .spawn(move || {
+                for command in messages {
+                    match command {
+                        Forward::Message(msg) => forwarded.send(msg),
+                        Forward::Flush { timeout, done } => {
+                            let _ = done.send(forwarded.flush_blocking(timeout));
+                        }
+                        Forward::Close => break,
+                    }
+                }
+            })
+            .ok();
+        Connection(Arc::new(ConnectionState {
+            url: url.to_string(),
+            sink,
+            queue,
+            forwarder: std::sync::Mutex::new(forwarder),
+            lost: OnceLock::new(),
+            reported: AtomicBool::new(false),
+        }))
+    }
+
+    pub fn url(&self) -> &str {
+        &self.0.url
+    }
+
+    /// Why the stream to the viewer ended, if it has: the gRPC client's own account, or how
+    /// long the viewer has taken no data.
+    pub fn lost(&self) -> Option<&str> {
+        if self.0.lost.get().is_none() {
+            if let GrpcSinkConnectionState::Disconnected(result) = self.0.sink.status() {
+                self.mark_lost(match result {
+                    Ok(()) => "it closed the connection".to_string(),
+                    Err(failure) => format!("the connection broke: {failure}"),
+                });
+            }
+        }
+        self.0.lost.get().map(String::as_str)
+    }
+
+    fn mark_lost(&self, reason: String) {
+        // Only the first reason counts: later ones are consequences of it.
+        let _ = self.0.lost.set(reason);
+    }
+
+    /// Queues a command for the forwarder; a queue that stays full means the viewer stalled.
+    fn forward(&self, command: Forward) -> bool {
+        match self.0.queue.send_timeout(command, STALL_TIMEOUT) {
+            Ok(()) => true,
+            Err(crossbeam_channel::SendTimeoutError::Timeout(_)) => {
+                self.mark_lost(format!(
+                    "it took no data for {} s",
+                    STALL_TIMEOUT.as_secs()
+                ));
+                false
+            }
+            Err(crossbeam_channel::SendTimeoutError::Disconnected(_)) => {
+                self.mark_lost("the stream to it stopped".to_string());
+                false
+            }
+        }
+    }
+
+    fn flush(&self, timeout: Duration) {
+        if self.lost().is_some() {
+            return;
+        }
+        let (done, result) = crossbeam_channel::bounded(1);
+        if !self.forward(Forward::Flush { timeout, done }) {
+            return;
+        }
+        // The forwarder may be stuck in a send to a stalled viewer and never get to the flush.
+        match result.recv_timeout(timeout.saturating_add(STALL_TIMEOUT)) {
+            Ok(Ok(())) => {}
+            Ok(Err(SinkFlushError::Failed { message })) => self.mark_lost(message),
+            Ok(Err(SinkFlushError::Timeout)) | Err(_) => self.mark_lost(format!(
+                "it did not take the remaining data within {} s",
+                timeout.as_secs()
+            )),
+        }
+    }
+}
+
+/// The [`LogSink`] of a [`Connection`]: forwards while the viewer is there, and drops the data
+/// once it has gone (the watch reports that at the next step).
+struct ConnectionSink(Connection);
+
+impl LogSink for ConnectionSink {
+    fn send(&self, msg: LogMsg) {
+        if self.0.lost().is_none() {
+            self.0.forward(Forward::Message(msg));
+        }
+    }
+
+    fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
+        // A failed flush means the viewer is gone or stopped taking data; the watch decides
+        // whether the run can go on without it, so the other sinks' flushes are not failed.
+        self.0.flush(timeout);
+        Ok(())
+    }
+
+    fn default_batcher_config(&self) -> ChunkBatcherConfig {
+        self.0 .0.sink.default_batcher_config()
+    }
+}
+
+impl Drop for ConnectionSink {
+    fn drop(&mut self) {
+        // The gRPC client's own drop waits without a time limit for the viewer to take what is
+        // left: a viewer that stopped responding would keep the process from ever exiting. So
+        // flush with a limit first; if the viewer is gone, leak the connection (its threads end
+        // with the process) instead of dropping the client.
+        self.0.flush(EXIT_FLUSH_TIMEOUT);
+        if self.0.lost().is_some() {
+            std::mem::forget(self.0.clone());
+            return;
+        }
+        // Healthy: stop the forwarder, so that the last handle drops the client, which waits
+        // until the viewer has confirmed everything.
+        if self.0.forward(Forward::Close) {
+            let forwarder = self.0 .0.forwarder.lock().ok().and_then(|mut f| f.take());
+            if let Some(forwarder) = forwarder {
+                let _ = forwarder.join();
+            }
+        }
+    }
+}
+
+/// The live connections of a recording, and what else records it: a viewer that goes away is
+/// reported once, and the run goes on as long as some sink still takes the data.
+#[derive(Clone, Default)]
+pub struct ConnectionWatch {
+    connections: Vec<Connection>,
+    /// The sinks that cannot go away mid-run (files, a served stream), by name.
+    lasting: Vec<String>,
+}
+
+impl ConnectionWatch {
+    pub fn connections(&self) -> &[Connection] {
+        &self.connections
+    }
+
+    /// A warning for every connection lost since the last check; an error when the lost one was
+    /// the last sink that recorded the run.
+    pub fn check(&self) -> Result<Vec<String>, RecordingError> {
+        let mut warnings = Vec::new();
+        for connection in &self.connections {
+            let Some(reason) = connection.lost() else {
+                continue;
+            };
+            if connection.0.reported.swap(true, Ordering::SeqCst) {
+                continue;
+            }
+            let remaining: Vec<String> = self
+                .lasting
+                .iter()
+                .cloned()
+                .chain(
+                    self.connections
+                        .iter()
+                        .filter(|c| c.lost().is_none())
+                        .map(|c| c.url().to_string()),
+                )
+                .collect();
+            if remaining.is_empty() {
+                return Err(RecordingError::ViewerLost {
+                    url: connection.url().to_string(),
+                    reason: reason.to_string(),
+                });
+            }
+            warnings.push(format!(
+                "the Rerun viewer at {} went away mid-run ({reason}); the run goes on and keeps recording to {}",
+                connection.url(),
+                remaining.join(", ")
+            ));
+        }
+        Ok(warnings)
+    }
+}
+
+/// Receives the warnings of a recorder (the command line prints them).
+pub type WarningSink = Box<dyn FnMut(&str)>;
+
+/// What a recorder needs to notice a viewer that went away: the watch and where to warn.
+struct Watcher {
+    watch: ConnectionWatch,
+    warn: WarningSink,
+}
+
+impl Watcher {
+    fn none() -> Watcher {
+        Watcher {
+            watch: ConnectionWatch::default(),
+            warn: Box::new(|_| {}),
+        }
+    }
+
+    /// Warns about every newly lost viewer, in the terminal and in the recording's `log` entity;
+    /// an error when nothing records the run any more.
+    fn check(&mut self, rec: &RecordingStream, log: &str, step: u64) -> Result<(), ObserverError> {
+        for warning in self.watch.check()? {
+            (self.warn)(&warning);
+            rec.log(
+                log,
+                &rerun::TextLog::new(format!("step {step}: {warning}"))
+                    .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Opens a recording stream writing to every sink in `sinks`, with the given blueprint, and the
+/// watch over its live connections.
 pub fn open_stream(
     recording_name: &str,
     sinks: &[SinkSpec],
     blueprint: Blueprint,
-) -> Result<RecordingStream, RecordingError> {
+) -> Result<(RecordingStream, ConnectionWatch), RecordingError> {
     let mut boxed: Vec<Box<dyn LogSink>> = Vec::with_capacity(sinks.len());
+    let mut watch = ConnectionWatch::default();
+    let connect = |url: &str,
+                   boxed: &mut Vec<Box<dyn LogSink>>,
+                   watch: &mut ConnectionWatch|
+     -> Result<(), RecordingError> {
+        let connection = grpc_sink(url)?;
+        watch.connections.push(connection.clone());
+        boxed.push(Box::new(ConnectionSink(connection)));
+        Ok(())
+    };
     for sink in sinks {
         match sink {
-            SinkSpec::Save(path) => boxed.push(Box::new(file_sink(path)?)),
-            SinkSpec::Connect(url) => boxed.push(Box::new(grpc_sink(url)?)),
+            SinkSpec::Save { path, replace } => {
+                boxed.push(Box::new(file_sink(path, *replace)?));
+                watch.lasting.push(path.display().to_string());
+            }
+            SinkSpec::Connect(url) => connect(url, &mut boxed, &mut watch)?,
             SinkSpec::Spawn => {
                 let spawned = rerun::spawn(&rerun::SpawnOptions::default())
                     .map_err(|e| RecordingError::Spawn(e.to_string()))?;
-                boxed.push(Box::new(grpc_sink(&format!(
-                    "rerun+http://127.0.0.1:{}/proxy",
-                    spawned.port
-                ))?));
+                connect(
+                    &format!("rerun+http://127.0.0.1:{}/proxy", spawned.port),
+                    &mut boxed,
+                    &mut watch,
+                )?;
             }
             SinkSpec::Serve {
                 bind,
@@ -221,6 +528,9 @@ pub fn open_stream(
                 let server = rerun::grpc_server::GrpcServerSink::new(bind, *port, options)
                     .map_err(|e| serve_error(e.to_string()))?;
                 boxed.push(Box::new(server));
+                watch
+                    .lasting
+                    .push(format!("the served stream at rerun+http://{addr}/proxy"));
             }
         }
     }
@@ -230,7 +540,7 @@ pub fn open_stream(
         .set_sinks(boxed)?;
     // Wall-clock time would make two runs of the same scene and seed differ.
     rec.set_log_time_enabled(false);
-    Ok(rec)
+    Ok((rec, watch))
 }
 
 /// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
@@ -308,6 +618,7 @@ pub struct CompareRecorder {
     time_scale: f64,
     colour: [u8; 3],
     rises: usize,
+    watcher: Watcher,
 }
 
 /// Distinct colours for the runs of a comparison.
@@ -335,7 +646,15 @@ impl CompareRecorder {
             time_scale,
             colour,
             rises: 0,
+            watcher: Watcher::none(),
         }
+    }
+
+    /// Checks the live connections every step: a viewer that goes away is reported through
+    /// `warn`, and ends the run when it was the only sink.
+    pub fn watching(mut self, watch: ConnectionWatch, warn: WarningSink) -> CompareRecorder {
+        self.watcher = Watcher { watch, warn };
+        self
     }
 
     /// `compare/dt_0.5` for the run labelled `dt=0.5` ('=' would need escaping in a path).
@@ -357,6 +676,8 @@ impl Observer for CompareRecorder {
     }
 
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.watcher
+            .check(&self.rec, paths::COMPARE_LOG, frame.step)?;
         self.rec
             .set_duration_secs(self.timeline, frame.time * self.time_scale);
         self.rec
@@ -401,7 +722,8 @@ pub struct RecorderOptions {
     pub track: Vec<usize>,
 }
 
-/// Tracks are drawn from at most this many points (the whole history, thinned evenly).
+/// Tracks are drawn from between this many and twice this many points (the whole history,
+/// thinned evenly).
 const TRACK_POINTS: usize = 512;
 
 /// Observer that logs a run to a Rerun recording.
@@ -415,9 +737,49 @@ pub struct RerunRecorder {
     point_radius: f64,
     /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
     arrow_scale: Option<f64>,
-    /// Every position of every tracked particle, one per step.
-    tracks: Vec<Vec<[f32; 2]>>,
+    /// The trajectory of every tracked particle, thinned to a bounded number of points.
+    tracks: Vec<Trajectory>,
     flush_timeout: Duration,
+    watcher: Watcher,
+}
+
+/// A particle's path, kept evenly thinned so that a run of any length holds at most
+/// `2 × TRACK_POINTS` points per track: once full, every other point goes and only every
+/// second later step is kept.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trajectory {
+    points: Vec<[f32; 2]>,
+    /// Steps between kept points.
+    stride: usize,
+    /// Steps seen.
+    seen: usize,
+}
+
+impl Trajectory {
+    pub fn push(&mut self, p: [f32; 2]) {
+        let stride = self.stride.max(1);
+        if self.seen.is_multiple_of(stride) {
+            self.points.push(p);
+            if self.points.len() >= 2 * TRACK_POINTS {
+                self.points = self.points.iter().step_by(2).copied().collect();
+                self.stride = 2 * stride;
+            }
+        }
+        self.seen += 1;
+    }
+
+    /// The kept points, ending at `current` (the particle's position now).
+    pub fn strip(&self, current: [f32; 2]) -> Vec<[f32; 2]> {
+        let mut strip = self.points.clone();
+        if strip.last() != Some(&current) {
+            strip.push(current);
+        }
+        strip
+    }
+
+    pub fn kept(&self) -> usize {
+        self.points.len()
+    }
 }
 
 const RED_RGB: [u8; 3] = [214, 39, 40];
@@ -431,7 +793,7 @@ const DETACHING: u16 = 4;
 
 impl RerunRecorder {
     pub fn new(rec: RecordingStream, options: RecorderOptions) -> RerunRecorder {
-        let tracks = vec![Vec::new(); options.track.len()];
+        let tracks = vec![Trajectory::default(); options.track.len()];
         RerunRecorder {
             rec,
             options,
@@ -443,7 +805,15 @@ impl RerunRecorder {
             arrow_scale: None,
             tracks,
             flush_timeout: Duration::from_secs(20),
+            watcher: Watcher::none(),
         }
+    }
+
+    /// Checks the live connections every step: a viewer that goes away is reported through
+    /// `warn`, and ends the run when it was the only sink.
+    pub fn watching(mut self, watch: ConnectionWatch, warn: WarningSink) -> RerunRecorder {
+        self.watcher = Watcher { watch, warn };
+        self
     }
 
     /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
@@ -520,12 +890,7 @@ impl RerunRecorder {
                 &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
             )?;
             if frame.positions.is_some() {
-                let history = &self.tracks[k];
-                let stride = history.len().div_ceil(TRACK_POINTS).max(1);
-                let mut strip: Vec<[f32; 2]> = history.iter().step_by(stride).copied().collect();
-                if strip.last() != history.last() {
-                    strip.push(*history.last().expect("just pushed"));
-                }
+                let strip = self.tracks[k].strip([p.x as f32, p.y as f32]);
                 let path = format!("{}/{id}", paths::TRACKS);
                 self.rec.log(
                     path.as_str(),
@@ -662,6 +1027,7 @@ impl Observer for RerunRecorder {
 
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
         self.rec.set_time_sequence("step", frame.step as i64);
+        self.watcher.check(&self.rec, paths::EVENTS, frame.step)?;
         self.rec.set_duration_secs("sim_time", frame.time);
         self.rec
             .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
@@ -784,7 +1150,7 @@ impl Observer for RerunRecorder {
         Ok(())
     }
 
-    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
         // Unbounded walls were drawn over the scene's estimate of where the particles would go;
         // now that the run is over, draw them exactly over the visited range and the wall's
         // features (static data: the viewer shows the last version at every time).
@@ -798,7 +1164,48 @@ impl Observer for RerunRecorder {
             self.drawn_x_range = (lo - margin, hi + margin);
             self.log_boundary(self.drawn_x_range)?;
         }
+        self.watcher.check(&self.rec, paths::EVENTS, summary.steps)?;
         self.rec.flush_with_timeout(self.flush_timeout)?;
+        // A viewer that went away while the last data were sent is reported too.
+        self.watcher.check(&self.rec, paths::EVENTS, summary.steps)?;
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_trajectory_stays_bounded_and_evenly_thinned_over_a_long_run() {
+        let mut track = Trajectory::default();
+        let steps = 1_000_000;
+        for k in 0..steps {
+            track.push([k as f32, 0.0]);
+            assert!(track.kept() < 2 * TRACK_POINTS, "{k}: {}", track.kept());
+        }
+        assert!(track.kept() >= TRACK_POINTS / 2, "{}", track.kept());
+        let strip = track.strip([steps as f32, 0.0]);
+        // Starts at the first step, ends at the current position, equal gaps in between.
+        assert_eq!(strip[0], [0.0, 0.0]);
+        assert_eq!(*strip.last().unwrap(), [steps as f32, 0.0]);
+        let gap = strip[1][0] - strip[0][0];
+        assert!(strip[..strip.len() - 1]
+            .windows(2)
+            .all(|w| w[1][0] - w[0][0] == gap));
+    }
+
+    #[test]
+    fn an_existing_file_is_kept_unless_replacing_is_asked_for() {
+        let dir = std::env::temp_dir().join(format!("confine-file-sink-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("kept.rrd");
+        std::fs::write(&path, b"earlier run").unwrap();
+        let err = file_sink(&path, false).map(|_| ()).unwrap_err();
+        assert!(matches!(err, RecordingError::Exists { .. }), "{err}");
+        assert_eq!(std::fs::read(&path).unwrap(), b"earlier run");
+        let err = file_sink(&dir, true).map(|_| ()).unwrap_err();
+        assert!(err.to_string().contains("is a folder"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

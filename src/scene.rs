@@ -242,6 +242,11 @@ pub struct Overrides {
     pub method: Option<Method>,
 }
 
+/// More particles than this are refused: the all-pairs forces cost n² per evaluation (10¹² pair
+/// interactions, minutes per step at the measured 4.4 G/s), and larger counts would first of all
+/// exhaust memory while the initial data are placed.
+pub const MAX_PARTICLES: usize = 1_000_000;
+
 /// Class ids of the two colour groups (0 is left unused so an unset id shows as such).
 pub const RED: u16 = 1;
 pub const BLUE: u16 = 2;
@@ -502,6 +507,15 @@ impl SceneFile {
             }
             Method::Rk4Projection | Method::ProjectedEuler => {}
         }
+        if run.n > MAX_PARTICLES {
+            return Err(invalid(
+                "n",
+                format!(
+                    "{} particles are more than the {MAX_PARTICLES} the all-pairs forces can step in any reasonable time",
+                    run.n
+                ),
+            ));
+        }
         if run.n < 2 {
             return Err(invalid(
                 "n",
@@ -593,6 +607,17 @@ impl SceneFile {
                 if min.x >= max.x || min.y >= max.y {
                     return Err(invalid("initial", "min must lie below and left of max"));
                 }
+                // The grid has about extent/spacing cells per side; degenerate or astronomically
+                // stretched rectangles give no sensible count.
+                let (width, height) = (max.x - min.x, max.y - min.y);
+                let spacing = (width * height / run.n as f64).sqrt();
+                let cells = (width / spacing).max(height / spacing);
+                if !(spacing > 0.0 && spacing.is_finite() && cells < 1e9) {
+                    return Err(invalid(
+                        "initial",
+                        format!("a {width} × {height} rectangle gives no usable grid for {} particles", run.n),
+                    ));
+                }
                 Initial::Grid { min, max }
             }
             InitialSpec::Points { positions } => {
@@ -602,12 +627,12 @@ impl SceneFile {
                         format!("lists {} points but n = {}", positions.len(), run.n),
                     ));
                 }
-                Initial::Points(
-                    positions
-                        .iter()
-                        .map(|&p| finite_point("initial.positions", p))
-                        .collect::<Result<_, _>>()?,
-                )
+                let points = positions
+                    .iter()
+                    .map(|&p| finite_point("initial.positions", p))
+                    .collect::<Result<Vec<_>, _>>()?;
+                initial::check_points(&domain, &points)?;
+                Initial::Points(points)
             }
         };
 
@@ -688,7 +713,7 @@ impl Scene {
                 initial::square_grid(&self.domain, *min, *max, self.run.n)?
             }
             Initial::Points(points) => {
-                initial::check_inside(&self.domain, points)?;
+                initial::check_points(&self.domain, points)?;
                 points.clone()
             }
         };
