@@ -283,7 +283,10 @@ mod tests {
                 radius,
             };
             let err = uniform_separated(&unit_disk(), region, 5, 0.01, 1, 100).unwrap_err();
-            assert!(matches!(err, PlacementError::DegenerateRegion { .. }), "{err}");
+            assert!(
+                matches!(err, PlacementError::DegenerateRegion { .. }),
+                "{err}"
+            );
         }
     }
 

@@ -14,9 +14,7 @@ use rerun::blueprint::{
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::log::{ChunkBatcherConfig, LogMsg};
-use rerun::sink::{
-    FileSink, GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError,
-};
+use rerun::sink::{FileSink, GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
@@ -306,10 +304,7 @@ impl Connection {
         match self.0.queue.send_timeout(command, STALL_TIMEOUT) {
             Ok(()) => true,
             Err(crossbeam_channel::SendTimeoutError::Timeout(_)) => {
-                self.mark_lost(format!(
-                    "it took no data for {} s",
-                    STALL_TIMEOUT.as_secs()
-                ));
+                self.mark_lost(format!("it took no data for {} s", STALL_TIMEOUT.as_secs()));
                 false
             }
             Err(crossbeam_channel::SendTimeoutError::Disconnected(_)) => {
@@ -1164,10 +1159,12 @@ impl Observer for RerunRecorder {
             self.drawn_x_range = (lo - margin, hi + margin);
             self.log_boundary(self.drawn_x_range)?;
         }
-        self.watcher.check(&self.rec, paths::EVENTS, summary.steps)?;
+        self.watcher
+            .check(&self.rec, paths::EVENTS, summary.steps)?;
         self.rec.flush_with_timeout(self.flush_timeout)?;
         // A viewer that went away while the last data were sent is reported too.
-        self.watcher.check(&self.rec, paths::EVENTS, summary.steps)?;
+        self.watcher
+            .check(&self.rec, paths::EVENTS, summary.steps)?;
         Ok(())
     }
 }

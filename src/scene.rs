@@ -328,10 +328,55 @@ fn positive(field: &str, value: f64) -> Result<f64, SceneError> {
     }
 }
 
-fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+/// Coordinates beyond this are refused: the geometry's tolerances are absolute (1e-9 for joints,
+/// 1e-10 for being on the wall), and f64 has about 16 digits, so larger coordinates leave the
+/// walls without the digits those tolerances need (a unit circle centred at 1e17 is a point).
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Wall radii and fillets below this cannot be resolved next to the geometry's tolerances either.
+pub const MIN_WALL_LENGTH: f64 = 1e-6;
+
+fn finite_vector(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
     finite(field, p[0])?;
     finite(field, p[1])?;
     Ok(vec2(p))
+}
+
+/// A point of the plane: finite and within ±[`MAX_COORDINATE`].
+fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+    let v = finite_vector(field, p)?;
+    if v.x.abs().max(v.y.abs()) > MAX_COORDINATE {
+        return Err(invalid(
+            field,
+            format!(
+                "({}, {}) is farther out than ±{MAX_COORDINATE:e}, beyond the precision of the wall geometry",
+                v.x, v.y
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A length in the plane: positive and at most [`MAX_COORDINATE`].
+fn length(field: &str, value: f64) -> Result<f64, SceneError> {
+    if positive(field, value)? > MAX_COORDINATE {
+        return Err(invalid(
+            field,
+            format!("{value} is longer than {MAX_COORDINATE:e}, beyond the precision of the wall geometry"),
+        ));
+    }
+    Ok(value)
+}
+
+/// A wall radius or fillet: a [`length`] of at least [`MIN_WALL_LENGTH`].
+fn wall_length(field: &str, value: f64) -> Result<f64, SceneError> {
+    if length(field, value)? < MIN_WALL_LENGTH {
+        return Err(invalid(
+            field,
+            format!("{value} is shorter than {MIN_WALL_LENGTH:e}, below the precision of the wall geometry"),
+        ));
+    }
+    Ok(value)
 }
 
 fn closed_role(index: usize, role: RoleSpec) -> Result<Role, SceneError> {
@@ -354,7 +399,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
             role,
         } => {
             let center = finite_point(&field("center"), *center)?;
-            let radius = positive(&field("radius"), *radius)?;
+            let radius = wall_length(&field("radius"), *radius)?;
             Ok((Contour::circle(center, radius), closed_role(index, *role)?))
         }
         BoundarySpec::Polygon {
@@ -378,7 +423,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                     .iter()
                     .map(|&to| (Edge::Line { to }, None))
                     .collect(),
-                fillet: Some(positive(&field("fillet"), *fillet)?),
+                fillet: Some(wall_length(&field("fillet"), *fillet)?),
                 closure: Closure::Closed,
             };
             Ok((
@@ -399,7 +444,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                 let edge_field = |name: &str| format!("boundary #{index}.edges[{}].{name}", k + 1);
                 let corner = edge
                     .fillet
-                    .map(|r| positive(&edge_field("fillet"), r))
+                    .map(|r| wall_length(&edge_field("fillet"), r))
                     .transpose()?;
                 let parsed = match (edge.line_to, edge.arc_to) {
                     (Some(to), None) => {
@@ -435,7 +480,17 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                 };
                 path_edges.push((parsed, corner));
             }
-            let fillet = fillet.map(|r| positive(&field("fillet"), r)).transpose()?;
+            let fillet = fillet
+                .map(|r| wall_length(&field("fillet"), r))
+                .transpose()?;
+            // One straight edge and the closing edge back along it enclose nothing; said plainly
+            // rather than as the cusp the geometry would find.
+            if *ends == EndsSpec::Closed
+                && edges.len() < 2
+                && edges.iter().all(|e| e.arc_to.is_none())
+            {
+                return Err(GeometryError::TooFewEdges { contour: index }.into());
+            }
             let closure = match ends {
                 EndsSpec::Closed => Closure::Closed,
                 EndsSpec::Infinite => Closure::InfiniteEnds,
@@ -558,7 +613,7 @@ impl SceneFile {
                 .drive
                 .map(|d| -> Result<Drive, SceneError> {
                     Ok(Drive {
-                        force: finite_point("drive.force", d.force)?,
+                        force: finite_vector("drive.force", d.force)?,
                         weight: match d.normalisation {
                             Normalisation::PerParticle => 1.0,
                             Normalisation::Paper => 1.0 / run.n as f64,
@@ -577,7 +632,7 @@ impl SceneFile {
                 let region = match region {
                     RegionSpec::Disk { center, radius } => Region::Disk {
                         center: finite_point("initial.region.center", center)?,
-                        radius: positive("initial.region.radius", radius)?,
+                        radius: length("initial.region.radius", radius)?,
                     },
                     RegionSpec::Rectangle { min, max } => {
                         let (min, max) = (
@@ -595,7 +650,7 @@ impl SceneFile {
                 };
                 Initial::Uniform {
                     region,
-                    separation: positive("initial.separation", separation)?,
+                    separation: length("initial.separation", separation)?,
                     max_attempts: max_attempts.unwrap_or(2000 * run.n as u64),
                 }
             }
@@ -615,7 +670,10 @@ impl SceneFile {
                 if !(spacing > 0.0 && spacing.is_finite() && cells < 1e9) {
                     return Err(invalid(
                         "initial",
-                        format!("a {width} × {height} rectangle gives no usable grid for {} particles", run.n),
+                        format!(
+                            "a {width} × {height} rectangle gives no usable grid for {} particles",
+                            run.n
+                        ),
                     ));
                 }
                 Initial::Grid { min, max }
@@ -639,7 +697,7 @@ impl SceneFile {
         let colours = match self.colour {
             ColourSpec::Disk { center, radius } => ColourRule::Disk {
                 center: finite_point("colour.center", center)?,
-                radius: positive("colour.radius", radius)?,
+                radius: length("colour.radius", radius)?,
             },
             ColourSpec::Above { height } => ColourRule::Above {
                 height: finite("colour.height", height)?,
@@ -664,7 +722,7 @@ impl SceneFile {
             .max(0.0)
             / run.n as f64;
         let point_radius = match self.view.point_radius {
-            Some(r) => positive("view.point_radius", r)?,
+            Some(r) => length("view.point_radius", r)?,
             None => 0.3 * area_per_particle.sqrt(),
         };
         let (lo, hi) = domain.finite_bounding_box();

@@ -490,3 +490,295 @@ fn ctrl_c_and_sigterm_stop_after_the_current_step_with_a_complete_recording() {
         assert!(stopped < 6000, "{signal}: the run was not interrupted");
     }
 }
+
+/// A small valid scene; the bad-input cases below break one thing in it at a time. Line numbers
+/// matter: `dt` is on line 4, `n` on line 3.
+const DISK: &str = r#"description = "unit disk"
+[run]
+n = 20
+dt = 0.5
+t_end = 2.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[initial]
+kind = "uniform"
+region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
+separation = 0.05
+[colour]
+rule = "disk"
+center = [0.0, 0.0]
+radius = 0.5
+"#;
+
+/// `DISK` with its boundary replaced and three explicit initial points.
+fn disk_with(boundary: &str, initial: &str) -> String {
+    let head = DISK
+        .split("[[boundary]]")
+        .next()
+        .unwrap()
+        .replace("n = 20", "n = 3");
+    let colour = &DISK[DISK.find("[colour]").unwrap()..];
+    format!("{head}{boundary}\n{initial}\n{colour}")
+}
+
+const THREE_POINTS: &str =
+    "[initial]\nkind = \"points\"\npositions = [[0.1, 0.2], [0.3, 0.0], [0.0, -0.3]]";
+
+#[test]
+fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
+    let dir = scratch("bad-input-table");
+    let circle = "[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0";
+    let files: Vec<(&str, String)> = vec![
+        ("syntax", DISK.replace("dt = 0.5", "dt = = 0.5")),
+        ("type", DISK.replace("n = 20", "n = \"many\"")),
+        ("unknown", DISK.replace("dt = 0.5", "dt = 0.5\nseperation = 3")),
+        ("missing", DISK.replace("t_end = 2.0\n", "")),
+        ("inf", DISK.replace("radius = 1.0\n[initial]", "radius = inf\n[initial]")),
+        ("nan", DISK.replace("separation = 0.05", "separation = nan")),
+        ("crowded", DISK.replace("separation = 0.05", "separation = 0.9")),
+        (
+            "outside",
+            disk_with(circle, &THREE_POINTS.replace("[0.3, 0.0]", "[2.0, 0.0]")),
+        ),
+        (
+            "coinciding",
+            disk_with(circle, &THREE_POINTS.replace("[0.0, -0.3]", "[0.1, 0.2]")),
+        ),
+        (
+            "open",
+            disk_with(
+                "[[boundary]]\nshape = \"path\"\nstart = [0.0, 0.0]\nedges = [{ line_to = [1.0, 0.0] }]",
+                THREE_POINTS,
+            ),
+        ),
+        (
+            "two-vertices",
+            disk_with(
+                "[[boundary]]\nshape = \"polygon\"\nvertices = [[0.0, 0.0], [1.0, 0.0]]\nfillet = 0.1",
+                THREE_POINTS,
+            ),
+        ),
+        (
+            "bow-tie",
+            disk_with(
+                "[[boundary]]\nshape = \"polygon\"\nvertices = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]\nfillet = 0.05",
+                THREE_POINTS,
+            ),
+        ),
+        (
+            "sharp",
+            disk_with(
+                "[[boundary]]\nshape = \"path\"\nstart = [-1.0, -1.0]\nedges = [{ line_to = [1.0, -1.0] }, { line_to = [1.0, 1.0] }, { line_to = [-1.0, 1.0] }]",
+                THREE_POINTS,
+            ),
+        ),
+        (
+            "hole-outside",
+            disk_with(
+                &format!("{circle}\n[[boundary]]\nshape = \"circle\"\ncenter = [3.0, 0.0]\nradius = 0.5\nrole = \"hole\""),
+                THREE_POINTS,
+            ),
+        ),
+    ];
+    for (name, text) in &files {
+        std::fs::write(dir.join(format!("{name}.toml")), text).unwrap();
+    }
+    std::fs::write(dir.join("existing.rrd"), b"an earlier run").unwrap();
+    std::fs::create_dir_all(dir.join("folder.rrd")).unwrap();
+    let scene = |name: &str| vec!["--scene".to_string(), format!("{name}.toml")];
+    let with = |mut args: Vec<String>, more: &[&str]| {
+        args.extend(more.iter().map(|s| s.to_string()));
+        args
+    };
+    let disk = || with(vec![], &["--scene", "circle-case1", "--n", "20"]);
+    let cases: Vec<(Vec<String>, Vec<&str>)> = vec![
+        (
+            scene("syntax"),
+            vec!["syntax.toml", "line 4, column 6", "extra `=`"],
+        ),
+        (
+            scene("type"),
+            vec![
+                "type.toml",
+                "line 3, column 5",
+                "invalid type: string \"many\"",
+            ],
+        ),
+        (
+            scene("unknown"),
+            vec!["line 5", "unknown field `seperation`", "expected one of"],
+        ),
+        (
+            scene("missing"),
+            vec!["missing.toml", "missing field `t_end`"],
+        ),
+        (
+            with(vec![], &["--scene", "horsehoe"]),
+            vec![
+                "no scene named \"horsehoe\"",
+                "available: circle-case1",
+                "dumbbell",
+            ],
+        ),
+        (
+            with(vec![], &["--scene", "nowhere/x.toml"]),
+            vec!["no scene file at nowhere/x.toml"],
+        ),
+        (
+            with(vec![], &["--scene", "circle-case1", "--n", "0"]),
+            vec!["n:", "need at least 2 particles", "got 0"],
+        ),
+        (
+            with(vec![], &["--scene", "circle-case1", "--n", "1"]),
+            vec!["n:", "need at least 2 particles", "got 1"],
+        ),
+        (
+            with(disk(), &["--dt=-1"]),
+            vec!["dt:", "must be positive, got -1"],
+        ),
+        (
+            with(disk(), &["--dt", "0"]),
+            vec!["dt:", "must be positive, got 0"],
+        ),
+        (
+            with(disk(), &["--t-end", "0"]),
+            vec!["t_end:", "must be positive, got 0"],
+        ),
+        (
+            with(disk(), &["--t-end=-5"]),
+            vec!["t_end:", "must be positive, got -5"],
+        ),
+        (
+            with(disk(), &["--dt", "5", "--t-end", "2"]),
+            vec!["time step 5 is longer than the whole run t_end = 2"],
+        ),
+        (
+            with(disk(), &["--log-every", "0"]),
+            vec!["log_every:", "at least 1"],
+        ),
+        (
+            with(disk(), &["--dt", "NaN"]),
+            vec!["dt:", "NaN is not a finite number"],
+        ),
+        (
+            with(disk(), &["--t-end", "inf"]),
+            vec!["t_end:", "inf is not a finite number"],
+        ),
+        (
+            scene("inf"),
+            vec!["boundary #1.radius", "inf is not a finite number"],
+        ),
+        (
+            scene("nan"),
+            vec!["initial.separation", "NaN is not a finite number"],
+        ),
+        (
+            scene("crowded"),
+            vec!["could place only", "of 20 particles with separation 0.9"],
+        ),
+        (
+            scene("outside"),
+            vec!["initial particle 1 at (2.000000, 0.000000) lies outside the domain"],
+        ),
+        (
+            scene("coinciding"),
+            vec![
+                "initial particles 0 and 2 are both at (0.1, 0.2)",
+                "infinite",
+            ],
+        ),
+        (scene("open"), vec!["boundary #1", "not a closed curve"]),
+        (
+            scene("two-vertices"),
+            vec!["boundary #1.vertices", "at least 3 vertices"],
+        ),
+        (
+            scene("bow-tie"),
+            vec!["boundary #1 crosses itself at (0.500000, 0.500000)"],
+        ),
+        (scene("sharp"), vec!["boundary #1: sharp corner", "fillet"]),
+        (
+            scene("hole-outside"),
+            vec!["boundary #2 is a hole but lies outside"],
+        ),
+        (
+            with(disk(), &["--save", "/nonexistent/dir/x.rrd"]),
+            vec![
+                "/nonexistent/dir/x.rrd",
+                "the folder /nonexistent/dir does not exist",
+            ],
+        ),
+        (
+            with(disk(), &["--save", "folder.rrd"]),
+            vec!["cannot write the recording to folder.rrd", "is a folder"],
+        ),
+        // Not even root may create files in /proc.
+        (
+            with(disk(), &["--save", "/proc/confine-test.rrd"]),
+            vec!["cannot write the recording to /proc/confine-test.rrd"],
+        ),
+        (
+            with(disk(), &["--save", "existing.rrd"]),
+            vec!["existing.rrd already exists", "--force"],
+        ),
+        (
+            with(disk(), &["--save", "x.txt"]),
+            vec!["recordings are .rrd files"],
+        ),
+    ];
+    // Every case is checked before failing, so that one run lists every wrong message.
+    let mut wrong = Vec::new();
+    for (args, expected) in cases {
+        let argv: Vec<&str> = args.iter().map(String::as_str).collect();
+        let output = confine(&argv, &dir);
+        let message = text(&output);
+        let missing: Vec<&str> = expected
+            .into_iter()
+            .filter(|words| !message.contains(words))
+            .collect();
+        if output.status.code() != Some(1)
+            || !message.starts_with("error: ")
+            || message.matches("error:").count() != 1
+            || message.contains("panicked")
+            || !missing.is_empty()
+        {
+            wrong.push(format!("{args:?} (missing {missing:?}): {message}"));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    // Nothing ran: no recording appeared, and the existing file is untouched.
+    let mut recordings: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".rrd"))
+        .collect();
+    recordings.sort();
+    assert_eq!(recordings, ["existing.rrd", "folder.rrd"]);
+    assert_eq!(
+        std::fs::read(dir.join("existing.rrd")).unwrap(),
+        b"an earlier run"
+    );
+}
+
+#[test]
+fn force_replaces_an_existing_file_and_the_default_file_is_replaced_on_a_rerun() {
+    let dir = scratch("force");
+    let file = dir.join("run.rrd");
+    std::fs::write(&file, b"an earlier run").unwrap();
+    let args = ["--scene", "channel", "--n", "20", "--t-end", "1", "--quiet"];
+    let mut forced = args.to_vec();
+    forced.extend(["--save", "run.rrd", "--force"]);
+    confine_ok(&forced, &dir);
+    assert_verifies(&file);
+    // Without a sink the scene's own file is written, and a second run replaces it.
+    confine_ok(&args, &dir);
+    let first = std::fs::read(dir.join("channel.rrd")).unwrap();
+    let mut longer = args.to_vec();
+    longer[5] = "3";
+    confine_ok(&longer, &dir);
+    let second = std::fs::read(dir.join("channel.rrd")).unwrap();
+    assert_ne!(first, second);
+    assert_verifies(&dir.join("channel.rrd"));
+}

@@ -1,6 +1,9 @@
 use crate::common::*;
+use std::io::BufRead;
 use std::net::{TcpListener, TcpStream};
-use std::process::{Child, Command, Stdio};
+use std::os::unix::process::CommandExt;
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 fn free_port() -> u16 {
@@ -18,11 +21,14 @@ struct Listener {
 
 impl Listener {
     fn start(port: u16, save: &std::path::Path) -> Listener {
+        // Its own process group: `.venv/bin/rerun` is a wrapper that runs the real viewer as a
+        // child, and a viewer that goes away must take both with it.
         let child = Command::new(rerun_cli())
             .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
             .arg(save)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
+            .process_group(0)
             .spawn()
             .expect("rerun starts");
         let listener = Listener { child };
@@ -42,11 +48,29 @@ impl Listener {
             .status();
         let _ = self.child.wait();
     }
+
+    /// Sends `signal` to the viewer and its wrapper: KILL for a viewer that dies, STOP for one
+    /// that stops responding.
+    fn signal(&self, signal: &str) {
+        let status = Command::new("kill")
+            .args([
+                &format!("-{signal}"),
+                "--",
+                &format!("-{}", self.child.id()),
+            ])
+            .status()
+            .unwrap();
+        assert!(status.success(), "kill -{signal} failed");
+    }
 }
 
 impl Drop for Listener {
     fn drop(&mut self) {
-        let _ = self.child.kill();
+        // The group may be gone already; then there is nothing to end.
+        let _ = Command::new("kill")
+            .args(["-KILL", "--", &format!("-{}", self.child.id())])
+            .stderr(Stdio::null())
+            .status();
         let _ = self.child.wait();
     }
 }
@@ -128,4 +152,180 @@ fn connect_to_a_port_where_nothing_listens_fails_fast_and_clearly() {
         "took {:?}",
         started.elapsed()
     );
+}
+
+/// A run that takes several seconds: long enough for its viewer to go away in the middle.
+fn long_run(url: &str) -> Vec<String> {
+    [
+        "--scene",
+        "circle-case1",
+        "--n",
+        "600",
+        "--t-end",
+        "3000",
+        "--log-every",
+        "5",
+        "--quiet",
+        "--connect",
+        url,
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// Starts the binary with piped output; its stderr lines arrive with the time they were read.
+fn spawn_confine(
+    args: &[String],
+    cwd: &std::path::Path,
+) -> (Child, mpsc::Receiver<(Instant, String)>) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_confine"))
+        .args(args)
+        .current_dir(cwd)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (lines, received) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            let _ = lines.send((Instant::now(), line));
+        }
+    });
+    (child, received)
+}
+
+/// Waits for the condition "the child exited", polling, with a deadline.
+fn wait_for_exit(child: &mut Child, limit: Duration) -> ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("confine did not exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// Waits for the condition "the viewer has received the first frames", with a deadline.
+fn wait_until_received(received: &std::path::Path) {
+    let deadline = Instant::now() + Duration::from_secs(60);
+    while std::fs::metadata(received).map_or(0, |m| m.len()) < 100_000 {
+        assert!(Instant::now() < deadline, "the viewer never received data");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+fn stdout_of(child: &mut Child) -> String {
+    let mut out = String::new();
+    std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
+    out
+}
+
+#[test]
+fn a_viewer_that_dies_mid_run_is_reported_once_and_the_saved_file_is_completed() {
+    let dir = scratch("viewer-dies-save");
+    let port = free_port();
+    let received = dir.join("received.rrd");
+    let listener = Listener::start(port, &received);
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let file = dir.join("run.rrd");
+    let mut args = long_run(&url);
+    args.extend(["--save".to_string(), file.display().to_string()]);
+    let (mut child, lines) = spawn_confine(&args, &dir);
+    wait_until_received(&received);
+    listener.signal("KILL");
+    let killed = Instant::now();
+    // The loss is noticed within seconds, while the run is still going.
+    let (noticed, warning) = lines
+        .iter()
+        .find(|(_, line)| line.contains("went away"))
+        .expect("a warning about the lost viewer");
+    assert!(
+        noticed.duration_since(killed) < Duration::from_secs(5),
+        "noticed after {:?}",
+        noticed.duration_since(killed)
+    );
+    assert!(warning.starts_with("warning:"), "{warning}");
+    assert!(
+        warning.contains(&url) && warning.contains(file.to_str().unwrap()),
+        "{warning}"
+    );
+    let status = wait_for_exit(&mut child, Duration::from_secs(300));
+    let out = stdout_of(&mut child);
+    let rest: Vec<String> = lines.try_iter().map(|(_, line)| line).collect();
+    assert!(status.success(), "{status}: {out}\n{rest:?}");
+    assert!(
+        !rest.iter().any(|line| line.contains("went away")),
+        "warned twice: {rest:?}"
+    );
+    assert!(out.contains("6000 rk4 steps"), "{out}");
+    // The file holds the whole run, after the loss too, and says when the viewer went away.
+    assert_verifies(&file);
+    let recording = read_recording(&file);
+    assert_eq!(series(&recording, "/energy").len(), 6001);
+    let events = recording["texts"]["/events"].to_string();
+    assert!(events.contains("went away"), "{events}");
+    drop(listener);
+}
+
+#[test]
+fn a_viewer_that_dies_mid_run_without_save_stops_the_run_with_an_error() {
+    let dir = scratch("viewer-dies");
+    let port = free_port();
+    let received = dir.join("received.rrd");
+    let listener = Listener::start(port, &received);
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let (mut child, lines) = spawn_confine(&long_run(&url), &dir);
+    wait_until_received(&received);
+    listener.signal("KILL");
+    let killed = Instant::now();
+    let status = wait_for_exit(&mut child, Duration::from_secs(30));
+    assert!(
+        killed.elapsed() < Duration::from_secs(10),
+        "exited {:?} after the viewer died",
+        killed.elapsed()
+    );
+    let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
+    let message = message.join("\n");
+    assert_eq!(status.code(), Some(1), "{message}");
+    assert!(
+        message.starts_with("error:")
+            && message.contains(&url)
+            && message.contains("went away mid-run")
+            && message.contains("--save"),
+        "{message}"
+    );
+    assert!(!message.contains("panicked"), "{message}");
+    drop(listener);
+}
+
+#[test]
+fn a_viewer_that_stops_responding_stops_a_run_without_save_instead_of_hanging_it() {
+    let dir = scratch("viewer-stalls");
+    let port = free_port();
+    let received = dir.join("received.rrd");
+    let listener = Listener::start(port, &received);
+    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
+    let (mut child, lines) = spawn_confine(&long_run(&url), &dir);
+    wait_until_received(&received);
+    // A stopped process keeps its connection open and takes nothing: only the missing progress
+    // shows that it is gone.
+    listener.signal("STOP");
+    let status = wait_for_exit(&mut child, Duration::from_secs(60));
+    let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
+    let message = message.join("\n");
+    assert_eq!(status.code(), Some(1), "{message}");
+    assert!(
+        message.contains(&url) && message.contains("took no data for 10 s"),
+        "{message}"
+    );
+    drop(listener);
 }

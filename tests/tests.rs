@@ -9,6 +9,8 @@ mod cli;
 mod connect;
 /// Wall contact states and events against the physics; energy-rise warnings.
 mod contact;
+/// Mutated scene files through parser, validator and placement: an error or a scene, no panic.
+mod fuzz_scenes;
 /// Geometry of every scene's domain, checked as properties on random points.
 mod geometry;
 /// Convergence orders of the integrators, in the interior and sliding along the wall.

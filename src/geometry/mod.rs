@@ -49,7 +49,7 @@ pub enum GeometryError {
     },
     #[error("boundary #{contour}: a wall that runs off to infinity must start and end with straight edges")]
     InfiniteEndsNeedLines { contour: usize },
-    #[error("boundary #{contour}: needs at least one edge (two for a closed path)")]
+    #[error("boundary #{contour}: the path is not a closed curve: a closed path needs at least two edges (one edge and the closing edge back to its start enclose nothing), a wall at least one")]
     TooFewEdges { contour: usize },
     #[error("boundary #{contour}: pieces do not meet at ({:.6}, {:.6}) (gap {gap:e})", at[0], at[1])]
     NotClosed {
@@ -59,7 +59,7 @@ pub enum GeometryError {
     },
     #[error("boundary #{contour}: radius must be a positive finite number, got {radius}")]
     BadRadius { contour: usize, radius: f64 },
-    #[error("boundary #{contour} crosses boundary #{other} at ({:.6}, {:.6}); walls may touch nothing but themselves at their own joints", at[0], at[1])]
+    #[error("boundary #{contour} crosses {} at ({:.6}, {:.6}); walls may touch nothing but themselves at their own joints", crossed(*contour, *other), at[0], at[1])]
     Crossing {
         contour: usize,
         other: usize,
@@ -71,6 +71,15 @@ pub enum GeometryError {
     NoBoundary,
     #[error("the domain has no outer boundary and no walls, so it is not bounded by anything")]
     NoOuterBoundary,
+}
+
+/// "itself" or "boundary #k", for the crossing message.
+fn crossed(contour: usize, other: usize) -> String {
+    if contour == other {
+        "itself".to_string()
+    } else {
+        format!("boundary #{other}")
+    }
 }
 
 /// The nearest boundary point to a query point, with everything the dynamics needs from it.

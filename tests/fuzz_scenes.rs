@@ -1,0 +1,299 @@
+//! Mutated scene files through the parser, the validator and the initial placement: whatever the
+//! text, the answer is a scene whose particles lie in Ω or an error with a message, never a
+//! panic. The cases are mutations of the shipped scenes (lines deleted, duplicated or truncated,
+//! values swapped, numbers replaced by NaN, infinities, huge, tiny, negative or random values,
+//! keys added); `CONFINE_FUZZ_CASES` sets how many (default 300, a few seconds).
+
+use confine::catalog;
+use confine::scene::{Initial, InitialSpec, Overrides, SceneFile};
+use proptest::prelude::*;
+use proptest::test_runner::{Config, TestRunner};
+
+/// Particle cap for placement, so that every case is fast (explicit point lists keep their n).
+const MAX_FUZZ_N: usize = 40;
+/// Placement attempts cap, for the same reason (the files' own default is 2000 n).
+const MAX_FUZZ_ATTEMPTS: u64 = 20_000;
+
+fn fuzz_cases() -> u32 {
+    std::env::var("CONFINE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(300)
+}
+
+#[derive(Debug, Clone)]
+enum Mutation {
+    DeleteLine(usize),
+    DuplicateLine(usize),
+    /// Exchange the values of two `key = value` lines.
+    SwapValues(usize, usize),
+    /// Replace the k-th number in the text.
+    SetNumber(usize, String),
+    /// Insert `key = value` before a line.
+    InsertKey(usize, String, String),
+    /// Cut the text at this fraction (per mille) of its length.
+    Truncate(usize),
+}
+
+fn number() -> impl Strategy<Value = String> {
+    prop_oneof![
+        prop::sample::select(vec![
+            "nan",
+            "inf",
+            "-inf",
+            "+inf",
+            "0",
+            "-0.0",
+            "0.0",
+            "-1",
+            "1",
+            "2",
+            "1e308",
+            "-1e308",
+            "1e-308",
+            "5e-324",
+            "1e300",
+            "99999999999999999999",
+            "18446744073709551615",
+            "9007199254740993",
+            "1e6",
+            "1000001",
+        ])
+        .prop_map(str::to_string),
+        any::<f64>()
+            .prop_filter("finite TOML floats", |v| v.is_finite())
+            .prop_map(|v| format!("{v:?}")),
+        (-1000i64..1000).prop_map(|v| v.to_string()),
+        (-10.0f64..10.0).prop_map(|v| format!("{v:?}")),
+    ]
+}
+
+fn value() -> impl Strategy<Value = String> {
+    prop_oneof![
+        number(),
+        prop::sample::select(vec![
+            "\"hole\"",
+            "\"wall\"",
+            "\"outer\"",
+            "\"infinite\"",
+            "\"left\"",
+            "\"points\"",
+            "\"grid\"",
+            "\"paper\"",
+            "true",
+            "[]",
+            "[0.0]",
+            "[0.0, 0.0]",
+            "[[0.0, 0.0]]",
+            "{ shape = \"disk\", center = [0.0, 0.0], radius = 0.1 }",
+            "\"\"",
+        ])
+        .prop_map(str::to_string),
+    ]
+}
+
+fn key() -> impl Strategy<Value = String> {
+    prop::sample::select(vec![
+        "n",
+        "dt",
+        "t_end",
+        "seed",
+        "log_every",
+        "shape",
+        "radius",
+        "center",
+        "fillet",
+        "role",
+        "ends",
+        "interior",
+        "kind",
+        "separation",
+        "max_attempts",
+        "positions",
+        "rule",
+        "height",
+        "point_radius",
+        "x_range",
+        "force",
+        "normalisation",
+        "vertices",
+        "start",
+        "min",
+        "max",
+        "seperation",
+        "name",
+    ])
+    .prop_map(str::to_string)
+}
+
+fn mutation() -> impl Strategy<Value = Mutation> {
+    prop_oneof![
+        1 => any::<usize>().prop_map(Mutation::DeleteLine),
+        1 => any::<usize>().prop_map(Mutation::DuplicateLine),
+        1 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapValues(a, b)),
+        4 => (any::<usize>(), number()).prop_map(|(k, v)| Mutation::SetNumber(k, v)),
+        1 => (any::<usize>(), key(), value()).prop_map(|(at, k, v)| Mutation::InsertKey(at, k, v)),
+        1 => (0usize..1000).prop_map(Mutation::Truncate),
+    ]
+}
+
+/// Byte ranges of the numbers in `text` (a digit run with its sign, fraction and exponent).
+fn numbers(text: &str) -> Vec<(usize, usize)> {
+    let bytes = text.as_bytes();
+    let mut found = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let starts_number = bytes[i].is_ascii_digit()
+            && (i == 0 || !(bytes[i - 1].is_ascii_alphanumeric() || bytes[i - 1] == b'_'));
+        if !starts_number {
+            i += 1;
+            continue;
+        }
+        let start = if i > 0 && bytes[i - 1] == b'-' {
+            i - 1
+        } else {
+            i
+        };
+        let mut end = i;
+        while end < bytes.len()
+            && (bytes[end].is_ascii_digit()
+                || bytes[end] == b'.'
+                || bytes[end] == b'e'
+                || (matches!(bytes[end], b'-' | b'+') && bytes[end - 1] == b'e'))
+        {
+            end += 1;
+        }
+        found.push((start, end));
+        i = end;
+    }
+    found
+}
+
+fn apply(text: &str, mutations: &[Mutation]) -> String {
+    let mut text = text.to_string();
+    for mutation in mutations {
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        if lines.is_empty() {
+            break;
+        }
+        let len = lines.len();
+        match mutation {
+            Mutation::DeleteLine(k) => {
+                lines.remove(k % len);
+            }
+            Mutation::DuplicateLine(k) => {
+                let line = lines[k % len].clone();
+                lines.insert(k % len, line);
+            }
+            Mutation::SwapValues(a, b) => {
+                let assignments: Vec<usize> =
+                    (0..len).filter(|&i| lines[i].contains(" = ")).collect();
+                if !assignments.is_empty() {
+                    let (a, b) = (
+                        assignments[a % assignments.len()],
+                        assignments[b % assignments.len()],
+                    );
+                    let split = |line: &str| {
+                        let (k, v) = line.split_once(" = ").unwrap();
+                        (k.to_string(), v.to_string())
+                    };
+                    let ((ka, va), (kb, vb)) = (split(&lines[a]), split(&lines[b]));
+                    lines[a] = format!("{ka} = {vb}");
+                    lines[b] = format!("{kb} = {va}");
+                }
+            }
+            Mutation::SetNumber(k, value) => {
+                let joined = lines.join("\n");
+                let spans = numbers(&joined);
+                if !spans.is_empty() {
+                    let (start, end) = spans[k % spans.len()];
+                    text = format!("{}{value}{}", &joined[..start], &joined[end..]);
+                    continue;
+                }
+            }
+            Mutation::InsertKey(at, key, value) => {
+                lines.insert(at % (len + 1), format!("{key} = {value}"));
+            }
+            Mutation::Truncate(per_mille) => {
+                let joined = lines.join("\n");
+                let mut cut = joined.len() * per_mille / 1000;
+                while !joined.is_char_boundary(cut) {
+                    cut -= 1;
+                }
+                text = joined[..cut].to_string();
+                continue;
+            }
+        }
+        text = lines.join("\n");
+    }
+    text
+}
+
+/// Parse, validate and place: every outcome is a valid scene or an error that says something.
+fn check(text: &str) -> Result<(), TestCaseError> {
+    let file = match SceneFile::parse(text, "fuzz.toml") {
+        Ok(file) => file,
+        Err(err) => {
+            prop_assert!(!err.to_string().trim().is_empty());
+            return Ok(());
+        }
+    };
+    let explicit = matches!(file.initial, InitialSpec::Points { .. });
+    let overrides = Overrides {
+        n: (!explicit).then(|| file.run.n.min(MAX_FUZZ_N)),
+        ..Default::default()
+    };
+    let mut scene = match file.into_scene(&overrides) {
+        Ok(scene) => scene,
+        Err(err) => {
+            prop_assert!(!err.to_string().trim().is_empty());
+            return Ok(());
+        }
+    };
+    if let Initial::Uniform { max_attempts, .. } = &mut scene.initial {
+        *max_attempts = (*max_attempts).min(MAX_FUZZ_ATTEMPTS);
+    }
+    match scene.initial_positions() {
+        Ok(points) => {
+            prop_assert_eq!(points.len(), scene.run.n);
+            for p in &points {
+                prop_assert!(scene.domain.signed_distance(*p) < 0.0, "{} outside Ω", p);
+            }
+            prop_assert!(scene.run.steps() >= 1);
+            prop_assert!(scene.point_radius.is_finite() && scene.point_radius > 0.0);
+        }
+        Err(err) => prop_assert!(!err.to_string().trim().is_empty()),
+    }
+    Ok(())
+}
+
+#[test]
+fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
+    let mut runner = TestRunner::new(Config {
+        cases: fuzz_cases(),
+        failure_persistence: None,
+        ..Config::default()
+    });
+    let scenes: Vec<&str> = catalog::BUILTIN.iter().map(|(_, text)| *text).collect();
+    let strategy = (
+        prop::sample::select(scenes),
+        prop::collection::vec(mutation(), 1..6),
+    );
+    runner
+        .run(&strategy, |(scene, mutations)| {
+            check(&apply(scene, &mutations))
+        })
+        .unwrap();
+}
+
+#[test]
+fn the_shipped_scenes_pass_the_same_checks_unmutated() {
+    for (name, text) in catalog::BUILTIN {
+        check(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        // And they are real scenes, not errors.
+        SceneFile::parse(text, name)
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
