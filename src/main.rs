@@ -43,7 +43,7 @@ struct Cli {
     save: Option<PathBuf>,
 
     /// Replace an existing --save file.
-    #[arg(long)]
+    #[arg(long, requires = "save")]
     force: bool,
 
     /// Stream live to a Rerun viewer or server, possibly on another machine.
@@ -313,14 +313,14 @@ fn run(cli: Cli) -> Result<bool> {
         let variant_scenes = comparison
             .variants
             .iter()
-            .map(|variant| -> Result<_, confine::scene::SceneError> {
-                let variant_scene = file.clone().into_scene(&variant.overrides)?;
-                variant_scene.initial_positions()?;
+            .map(|variant| {
+                let context = || format!("scene {:?} with {}", cli.scene, variant.label);
+                let variant_scene = file
+                    .clone()
+                    .into_scene(&variant.overrides)
+                    .with_context(context)?;
+                variant_scene.initial_positions().with_context(context)?;
                 Ok(variant_scene)
-            })
-            .zip(&comparison.variants)
-            .map(|(checked, variant)| {
-                checked.with_context(|| format!("scene {:?} with {}", cli.scene, variant.label))
             })
             .collect::<Result<Vec<_>>>()?;
         let (rec, watch) = recording::open_stream(

@@ -389,10 +389,6 @@ pub struct ConnectionWatch {
 }
 
 impl ConnectionWatch {
-    pub fn connections(&self) -> &[Connection] {
-        &self.connections
-    }
-
     /// A warning for every connection lost since the last check; an error when the lost one was
     /// the last sink that recorded the run.
     pub fn check(&self) -> Result<Vec<String>, RecordingError> {
