@@ -2,7 +2,7 @@
 //! text, the answer is a scene whose particles lie in Ω or an error with a message, never a
 //! panic. The cases are mutations of the shipped scenes (lines deleted, duplicated or truncated,
 //! values swapped, numbers replaced by NaN, infinities, huge, tiny, negative or random values,
-//! keys added); `CONFINE_FUZZ_CASES` sets how many (default 300, a few seconds).
+//! keys added); `CONFINE_FUZZ_CASES` sets how many (default 500, under a second here).
 
 use confine::catalog;
 use confine::scene::{Initial, InitialSpec, Overrides, SceneFile};
@@ -18,7 +18,7 @@ fn fuzz_cases() -> u32 {
     std::env::var("CONFINE_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(300)
+        .unwrap_or(500)
 }
 
 #[derive(Debug, Clone)]
@@ -27,7 +27,8 @@ enum Mutation {
     DuplicateLine(usize),
     /// Exchange the values of two `key = value` lines.
     SwapValues(usize, usize),
-    /// Replace the k-th number in the text.
+    /// Replace the k-th number in the text (the most frequent mutation: most others make files
+    /// that do not parse, and the validator and placement should see many cases too).
     SetNumber(usize, String),
     /// Insert `key = value` before a line.
     InsertKey(usize, String, String),
@@ -131,7 +132,7 @@ fn mutation() -> impl Strategy<Value = Mutation> {
         1 => any::<usize>().prop_map(Mutation::DeleteLine),
         1 => any::<usize>().prop_map(Mutation::DuplicateLine),
         1 => (any::<usize>(), any::<usize>()).prop_map(|(a, b)| Mutation::SwapValues(a, b)),
-        4 => (any::<usize>(), number()).prop_map(|(k, v)| Mutation::SetNumber(k, v)),
+        8 => (any::<usize>(), number()).prop_map(|(k, v)| Mutation::SetNumber(k, v)),
         1 => (any::<usize>(), key(), value()).prop_map(|(at, k, v)| Mutation::InsertKey(at, k, v)),
         1 => (0usize..1000).prop_map(Mutation::Truncate),
     ]
@@ -277,7 +278,7 @@ fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
     let scenes: Vec<&str> = catalog::BUILTIN.iter().map(|(_, text)| *text).collect();
     let strategy = (
         prop::sample::select(scenes),
-        prop::collection::vec(mutation(), 1..6),
+        prop::collection::vec(mutation(), 1..4),
     );
     runner
         .run(&strategy, |(scene, mutations)| {
