@@ -398,9 +398,13 @@ pub fn run(
     let mut streams = Vec::with_capacity(comparisons.len());
     for c in &comparisons {
         let path = out.join(format!("{}.rrd", c.key));
-        let stream = recording::open_stream(
+        let (stream, _file_only) = recording::open_stream(
             c.key,
-            &[SinkSpec::Save(path.clone())],
+            &[SinkSpec::Save {
+                path: path.clone(),
+                // Rerunning the reproduction replaces its own earlier results.
+                replace: true,
+            }],
             recording::compare_blueprint(&c.title, c.timeline),
         )
         .map_err(|source| ReproduceError::Recording {
@@ -444,9 +448,13 @@ pub fn run(
             .collect();
         let mut own = if plan.record {
             let path = out.join(format!("{}.rrd", plan.key));
-            let stream = recording::open_stream(
+            let (stream, _file_only) = recording::open_stream(
                 &plan.key,
-                &[SinkSpec::Save(path.clone())],
+                &[SinkSpec::Save {
+                    path: path.clone(),
+                    // Rerunning the reproduction replaces its own earlier results.
+                    replace: true,
+                }],
                 recording::blueprint(&scene, false),
             )
             .map_err(|source| ReproduceError::Recording {

@@ -252,6 +252,11 @@ pub struct Overrides {
     pub theta: Option<f64>,
 }
 
+/// More particles than this are refused: 10⁶ is the largest n the tree code is measured and
+/// tested at (about a second per force evaluation on 2 cores), and a typo such as n = 1e9 would
+/// otherwise first exhaust memory while the initial data are placed.
+pub const MAX_PARTICLES: usize = 1_000_000;
+
 /// Class ids of the two colour groups (0 is left unused so an unset id shows as such).
 pub const RED: u16 = 1;
 pub const BLUE: u16 = 2;
@@ -333,10 +338,55 @@ fn positive(field: &str, value: f64) -> Result<f64, SceneError> {
     }
 }
 
-fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+/// Coordinates beyond this are refused: the geometry's tolerances are absolute (1e-9 for joints,
+/// 1e-10 for being on the wall), and f64 has about 16 digits, so larger coordinates leave the
+/// walls without the digits those tolerances need (a unit circle centred at 1e17 is a point).
+pub const MAX_COORDINATE: f64 = 1e6;
+
+/// Wall radii and fillets below this cannot be resolved next to the geometry's tolerances either.
+pub const MIN_WALL_LENGTH: f64 = 1e-6;
+
+fn finite_vector(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
     finite(field, p[0])?;
     finite(field, p[1])?;
     Ok(vec2(p))
+}
+
+/// A point of the plane: finite and within ±[`MAX_COORDINATE`].
+fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+    let v = finite_vector(field, p)?;
+    if v.x.abs().max(v.y.abs()) > MAX_COORDINATE {
+        return Err(invalid(
+            field,
+            format!(
+                "({}, {}) is farther out than ±{MAX_COORDINATE:e}, beyond the precision of the wall geometry",
+                v.x, v.y
+            ),
+        ));
+    }
+    Ok(v)
+}
+
+/// A length in the plane: positive and at most [`MAX_COORDINATE`].
+fn length(field: &str, value: f64) -> Result<f64, SceneError> {
+    if positive(field, value)? > MAX_COORDINATE {
+        return Err(invalid(
+            field,
+            format!("{value} is longer than {MAX_COORDINATE:e}, beyond the precision of the wall geometry"),
+        ));
+    }
+    Ok(value)
+}
+
+/// A wall radius or fillet: a [`length`] of at least [`MIN_WALL_LENGTH`].
+fn wall_length(field: &str, value: f64) -> Result<f64, SceneError> {
+    if length(field, value)? < MIN_WALL_LENGTH {
+        return Err(invalid(
+            field,
+            format!("{value} is shorter than {MIN_WALL_LENGTH:e}, below the precision of the wall geometry"),
+        ));
+    }
+    Ok(value)
 }
 
 fn closed_role(index: usize, role: RoleSpec) -> Result<Role, SceneError> {
@@ -359,7 +409,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
             role,
         } => {
             let center = finite_point(&field("center"), *center)?;
-            let radius = positive(&field("radius"), *radius)?;
+            let radius = wall_length(&field("radius"), *radius)?;
             Ok((Contour::circle(center, radius), closed_role(index, *role)?))
         }
         BoundarySpec::Polygon {
@@ -383,7 +433,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                     .iter()
                     .map(|&to| (Edge::Line { to }, None))
                     .collect(),
-                fillet: Some(positive(&field("fillet"), *fillet)?),
+                fillet: Some(wall_length(&field("fillet"), *fillet)?),
                 closure: Closure::Closed,
             };
             Ok((
@@ -404,7 +454,7 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                 let edge_field = |name: &str| format!("boundary #{index}.edges[{}].{name}", k + 1);
                 let corner = edge
                     .fillet
-                    .map(|r| positive(&edge_field("fillet"), r))
+                    .map(|r| wall_length(&edge_field("fillet"), r))
                     .transpose()?;
                 let parsed = match (edge.line_to, edge.arc_to) {
                     (Some(to), None) => {
@@ -440,7 +490,17 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
                 };
                 path_edges.push((parsed, corner));
             }
-            let fillet = fillet.map(|r| positive(&field("fillet"), r)).transpose()?;
+            let fillet = fillet
+                .map(|r| wall_length(&field("fillet"), r))
+                .transpose()?;
+            // One straight edge and the closing edge back along it enclose nothing; said plainly
+            // rather than as the cusp the geometry would find.
+            if *ends == EndsSpec::Closed
+                && edges.len() < 2
+                && edges.iter().all(|e| e.arc_to.is_none())
+            {
+                return Err(GeometryError::TooFewEdges { contour: index }.into());
+            }
             let closure = match ends {
                 EndsSpec::Closed => Closure::Closed,
                 EndsSpec::Infinite => Closure::InfiniteEnds,
@@ -512,6 +572,15 @@ impl SceneFile {
             }
             Method::Rk4Projection | Method::ProjectedEuler => {}
         }
+        if run.n > MAX_PARTICLES {
+            return Err(invalid(
+                "n",
+                format!(
+                    "{} particles are more than the {MAX_PARTICLES} the all-pairs forces can step in any reasonable time",
+                    run.n
+                ),
+            ));
+        }
         if run.n < 2 {
             return Err(invalid(
                 "n",
@@ -572,7 +641,7 @@ impl SceneFile {
                 .drive
                 .map(|d| -> Result<Drive, SceneError> {
                     Ok(Drive {
-                        force: finite_point("drive.force", d.force)?,
+                        force: finite_vector("drive.force", d.force)?,
                         weight: match d.normalisation {
                             Normalisation::PerParticle => 1.0,
                             Normalisation::Paper => 1.0 / run.n as f64,
@@ -592,7 +661,7 @@ impl SceneFile {
                 let region = match region {
                     RegionSpec::Disk { center, radius } => Region::Disk {
                         center: finite_point("initial.region.center", center)?,
-                        radius: positive("initial.region.radius", radius)?,
+                        radius: length("initial.region.radius", radius)?,
                     },
                     RegionSpec::Rectangle { min, max } => {
                         let (min, max) = (
@@ -609,7 +678,7 @@ impl SceneFile {
                     }
                 };
                 let separation = match (separation, separation_per_spacing) {
-                    (Some(separation), None) => positive("initial.separation", separation)?,
+                    (Some(separation), None) => length("initial.separation", separation)?,
                     (None, Some(fraction)) => {
                         positive("initial.separation_per_spacing", fraction)?
                             * (region.area() / run.n as f64).sqrt()
@@ -635,6 +704,20 @@ impl SceneFile {
                 if min.x >= max.x || min.y >= max.y {
                     return Err(invalid("initial", "min must lie below and left of max"));
                 }
+                // The grid has about extent/spacing cells per side; degenerate or astronomically
+                // stretched rectangles give no sensible count.
+                let (width, height) = (max.x - min.x, max.y - min.y);
+                let spacing = (width * height / run.n as f64).sqrt();
+                let cells = (width / spacing).max(height / spacing);
+                if !(spacing > 0.0 && spacing.is_finite() && cells < 1e9) {
+                    return Err(invalid(
+                        "initial",
+                        format!(
+                            "a {width} × {height} rectangle gives no usable grid for {} particles",
+                            run.n
+                        ),
+                    ));
+                }
                 Initial::Grid { min, max }
             }
             InitialSpec::Points { positions } => {
@@ -644,19 +727,19 @@ impl SceneFile {
                         format!("lists {} points but n = {}", positions.len(), run.n),
                     ));
                 }
-                Initial::Points(
-                    positions
-                        .iter()
-                        .map(|&p| finite_point("initial.positions", p))
-                        .collect::<Result<_, _>>()?,
-                )
+                let points = positions
+                    .iter()
+                    .map(|&p| finite_point("initial.positions", p))
+                    .collect::<Result<Vec<_>, _>>()?;
+                initial::check_points(&domain, &points)?;
+                Initial::Points(points)
             }
         };
 
         let colours = match self.colour {
             ColourSpec::Disk { center, radius } => ColourRule::Disk {
                 center: finite_point("colour.center", center)?,
-                radius: positive("colour.radius", radius)?,
+                radius: length("colour.radius", radius)?,
             },
             ColourSpec::Above { height } => ColourRule::Above {
                 height: finite("colour.height", height)?,
@@ -681,7 +764,7 @@ impl SceneFile {
             .max(0.0)
             / run.n as f64;
         let point_radius = match self.view.point_radius {
-            Some(r) => positive("view.point_radius", r)?,
+            Some(r) => length("view.point_radius", r)?,
             None => 0.3 * area_per_particle.sqrt(),
         };
         let (lo, hi) = domain.finite_bounding_box();
@@ -730,7 +813,7 @@ impl Scene {
                 initial::square_grid(&self.domain, *min, *max, self.run.n)?
             }
             Initial::Points(points) => {
-                initial::check_inside(&self.domain, points)?;
+                initial::check_points(&self.domain, points)?;
                 points.clone()
             }
         };
