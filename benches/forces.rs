@@ -48,7 +48,11 @@ fn tree_code(c: &mut Criterion) {
         let params = TreeParams::default();
         let targets = sample_targets(n, 2000);
         let reference = tree::direct_sums_for(&pos, &targets, kernel);
-        let error = tree::rms_force_error(&tree::sums(&pos, params, kernel), &targets, &reference);
+        let error = tree::rms_force_error(
+            &tree::sums(&pos, params, kernel, false),
+            &targets,
+            &reference,
+        );
         eprintln!(
             "tree n = {n}, θ = {}: rms force error {error:.2e} on {} sampled targets",
             params.theta,
@@ -56,7 +60,7 @@ fn tree_code(c: &mut Criterion) {
         );
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::new("tree", n), &pos, |b, pos| {
-            b.iter(|| black_box(tree::sums(pos, params, kernel)))
+            b.iter(|| black_box(tree::sums(pos, params, kernel, false)))
         });
         if n <= 10_000 {
             // The naive loop at the same n, in particles per second, for the ratio.

@@ -131,7 +131,7 @@ pub fn table(rows: &[Row]) -> String {
 pub struct TreeRow {
     pub n: usize,
     pub theta: f64,
-    /// Seconds per evaluation of all forces and potentials by the tree.
+    /// Seconds per evaluation of all forces by the tree.
     pub seconds: f64,
     pub particles_per_second: f64,
     /// Seconds per evaluation by the fastest direct summation: measured in full up to
@@ -181,7 +181,10 @@ pub fn tree_code(
         for &theta in thetas {
             let params = crate::tree::TreeParams { theta, leaf_size };
             let mut sums = crate::tree::TargetSums::default();
-            let seconds = best_time(budget, || sums = crate::tree::sums(&pos, params, kernel));
+            // Forces alone, as in three of the four RK4 stages; the error is that of the forces.
+            let seconds = best_time(budget, || {
+                sums = crate::tree::sums(&pos, params, kernel, false)
+            });
             let max_error = targets
                 .iter()
                 .zip(&reference)

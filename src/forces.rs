@@ -276,7 +276,7 @@ impl Energy {
             .map(|d| d.weight * d.force)
             .unwrap_or_else(Vec2::zeros);
         if let Summation::Tree(params) = self.summation {
-            let sums = tree::sums(pos, params, kernel);
+            let sums = tree::sums(pos, params, kernel, per_target.is_some());
             for i in 0..pos.len() {
                 force.x[i] = scale * sums.x[i] + drive.x;
                 force.y[i] = scale * sums.y[i] + drive.y;

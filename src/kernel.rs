@@ -86,10 +86,31 @@ impl Kernel {
             #[cfg(target_arch = "x86_64")]
             Kernel::Avx2 => unsafe { simd::avx2_sums(xi, yi, x, y) },
             #[cfg(target_arch = "x86_64")]
-            Kernel::Avx512 => unsafe { simd::avx512_sums(xi, yi, x, y) },
+            Kernel::Avx512 => unsafe { simd::avx512_sums::<true, true>(xi, yi, x, y) },
             #[cfg(not(target_arch = "x86_64"))]
             Kernel::Avx2 | Kernel::Avx512 => exact(xi, yi, x, y),
         }
+    }
+}
+
+impl Kernel {
+    /// The tree code's near field: [`Kernel::sums`] to a relative error of 4e-9 per pair, far
+    /// below the tree's own truncation error; the AVX-512 kernel then takes one Newton step
+    /// instead of two (2⁻¹⁴ squared once), and skips Σ 1/r and max 1/r without `stats`.
+    pub fn near_field_sums(&self, xi: f64, yi: f64, x: &[f64], y: &[f64], stats: bool) -> Sums {
+        #[cfg(target_arch = "x86_64")]
+        if *self == Kernel::Avx512 && self.supported() {
+            assert_eq!(x.len(), y.len());
+            // SAFETY: `supported` checked that the CPU has AVX-512F.
+            return unsafe {
+                if stats {
+                    simd::avx512_sums::<true, false>(xi, yi, x, y)
+                } else {
+                    simd::avx512_sums::<false, false>(xi, yi, x, y)
+                }
+            };
+        }
+        self.sums(xi, yi, x, y)
     }
 }
 
@@ -415,7 +436,12 @@ mod simd {
     /// # Safety
     /// The CPU must support AVX-512F.
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn avx512_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
+    pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
+        xi: f64,
+        yi: f64,
+        x: &[f64],
+        y: &[f64],
+    ) -> Sums {
         let n = x.len();
         let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
         let (half, three_halves, zero) = (
@@ -435,17 +461,21 @@ mod simd {
                 inv,
                 _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
             );
-            inv = _mm512_mul_pd(
-                inv,
-                _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
-            );
+            if PRECISE {
+                inv = _mm512_mul_pd(
+                    inv,
+                    _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
+                );
+            }
             // r2 = 0 (the target itself) gives an infinite estimate: zero it.
             let inv = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero), inv);
             let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
             acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
             acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
-            acc[2] = _mm512_add_pd(acc[2], inv);
-            acc[3] = _mm512_max_pd(acc[3], inv);
+            if STATS {
+                acc[2] = _mm512_add_pd(acc[2], inv);
+                acc[3] = _mm512_max_pd(acc[3], inv);
+            }
         };
         let pairs = n / 16;
         for c in 0..pairs {

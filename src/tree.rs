@@ -17,7 +17,8 @@
 //! (Lindsay and Krasny, J. Comput. Phys. 172, 2001), which holds in any dimension.
 //!
 //! Every target leaf is evaluated independently in a fixed order, so the result does not depend
-//! on the number of threads. θ → 0 opens every node and gives the direct sum.
+//! on the number of threads. θ → 0 opens every node and gives the direct sum, to the 4e-9 per
+//! pair of the near-field kernel (one Newton step: far below the expansions' error).
 
 use crate::forces::Positions;
 use crate::kernel::{Kernel, Sums};
@@ -44,14 +45,14 @@ pub struct TreeParams {
     pub leaf_size: usize,
 }
 
-/// θ = 0.4 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
-/// a regular grid, whose forces nearly cancel (3e-5; a uniform disk: 3e-7), at about 1.4 × 10⁶
+/// θ = 0.45 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
+/// a regular grid, whose forces nearly cancel (7.2e-5; a uniform disk: 6e-7), at about 1.2 × 10⁶
 /// particles/s for n = 10⁶ on 2 cores. Error and speed for other θ: `confine bench`.
-pub const DEFAULT_THETA: f64 = 0.4;
+pub const DEFAULT_THETA: f64 = 0.45;
 
-/// A bound on the relative energy error at [`DEFAULT_THETA`] (measured: at most 3.8e-7 on the
+/// A bound on the relative energy error at [`DEFAULT_THETA`] (measured: at most 7.3e-7 on the
 /// distributions of tests/scale.rs, which checks it).
-pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 1e-6;
+pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 2e-6;
 
 /// Leaves of up to 128 particles balance the direct near-field work against the expansions.
 pub const DEFAULT_LEAF_SIZE: usize = 128;
@@ -505,8 +506,15 @@ fn interact(
     }
 }
 
-/// The per-target sums by the tree code, with the pair kernel `kernel` for the near field.
-pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel) -> TargetSums {
+/// The per-target sums by the tree code, with the pair kernel `kernel` for the near field;
+/// without `with_potential` the potential and the nearest neighbour are left at zero, which
+/// saves a tenth of the near-field work.
+pub fn sums(
+    pos: &Positions,
+    params: TreeParams,
+    kernel: Kernel,
+    with_potential: bool,
+) -> TargetSums {
     let n = pos.len();
     let tree = Tree::build(pos, params.leaf_size);
     let mut sorted = vec![(0.0, 0.0, 0.0, 0.0); n];
@@ -535,7 +543,7 @@ pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel) -> TargetSums {
     }
     let theta2 = params.theta * params.theta;
     pieces.par_iter_mut().for_each(|(piece, out)| {
-        evaluate_subtree(&tree, piece, theta2, kernel, out);
+        evaluate_subtree(&tree, piece, theta2, kernel, with_potential, out);
     });
     let mut result = TargetSums::zeros(n);
     for (k, s) in sorted.into_iter().enumerate() {
@@ -553,6 +561,7 @@ fn evaluate_subtree(
     piece: &mut Subtree,
     theta2: f64,
     kernel: Kernel,
+    with_potential: bool,
     out: &mut [Sums],
 ) {
     let mut near = Vec::new();
@@ -591,13 +600,16 @@ fn evaluate_subtree(
         let (tx, ty) = target.centre;
         for k in target.start..target.end {
             let (xi, yi) = (tree.x[k], tree.y[k]);
-            let (sx, sy, phi, nearest) = kernel.sums(xi, yi, &near_x, &near_y);
+            let (sx, sy, phi, nearest) =
+                kernel.near_field_sums(xi, yi, &near_x, &near_y, with_potential);
             // The local expansion φ(v) = Σ L_β v^β and its gradient at v = x_i − c_T.
             let powers = monomials(xi - tx, yi - ty);
             let (mut far_phi, mut far_gx, mut far_gy) = (0.0, 0.0, 0.0);
             for (beta, &(a, b)) in exps.iter().enumerate() {
                 let l = local[beta];
-                far_phi += l * powers[beta];
+                if with_potential {
+                    far_phi += l * powers[beta];
+                }
                 if a > 0 {
                     far_gx += l * a as f64 * powers[index(a - 1, b)];
                 }

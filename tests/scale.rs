@@ -55,7 +55,7 @@ fn distributions() -> [(&'static str, Positions); 3] {
 fn tree_errors(pos: &Positions, params: TreeParams) -> (f64, f64) {
     let targets: Vec<usize> = (0..pos.len()).collect();
     let reference = tree::direct_sums_for(pos, &targets, Kernel::best());
-    let sums = tree::sums(pos, params, Kernel::best());
+    let sums = tree::sums(pos, params, Kernel::best(), true);
     let potential = (reference
         .iter()
         .zip(&sums.potential)
@@ -101,12 +101,22 @@ fn tightening_the_opening_angle_converges_to_the_direct_sum() {
                 )
             })
             .collect();
-        eprintln!("{name}: (force, potential) errors at θ = 0.8, 0.6, 0.4, 0.2: {errors:?}");
+        eprintln!("{name}: (force, potential) errors at θ = 0.8, 0.6, 0.5, 0.4, 0.2: {errors:?}");
+        // Each tightening at least halves the error, down to the near-field kernel's floor
+        // (reached first where close neighbours dominate the forces).
+        let floor = 1e-8;
         for pair in errors.windows(2) {
-            assert!(pair[1].0 < 0.5 * pair[0].0, "{name}: {errors:?}");
-            assert!(pair[1].1 < 0.5 * pair[0].1, "{name}: {errors:?}");
+            assert!(
+                pair[1].0 < 0.5 * pair[0].0 || pair[1].0 <= floor,
+                "{name}: {errors:?}"
+            );
+            assert!(
+                pair[1].1 < 0.5 * pair[0].1 || pair[1].1 <= floor,
+                "{name}: {errors:?}"
+            );
         }
-        // θ = 0 opens every node: only the direct kernel is left, summed in another order.
+        // θ = 0 opens every node: only the near-field kernel is left, whose single Newton step
+        // leaves a relative error of about 4e-9 per pair.
         let (force, potential) = tree_errors(
             &pos,
             TreeParams {
@@ -115,7 +125,7 @@ fn tightening_the_opening_angle_converges_to_the_direct_sum() {
             },
         );
         assert!(
-            force <= 1e-13 && potential <= 1e-13,
+            force <= 1e-8 && potential <= 1e-8,
             "{name}, θ = 0: {force:.2e}, {potential:.2e}"
         );
     }
@@ -129,7 +139,7 @@ fn tree_gives_bit_identical_results_on_one_and_two_threads() {
             .num_threads(threads)
             .build()
             .unwrap()
-            .install(|| tree::sums(&pos, TreeParams::default(), Kernel::best()))
+            .install(|| tree::sums(&pos, TreeParams::default(), Kernel::best(), true))
     };
     assert_eq!(run(1), run(2));
 }
@@ -161,8 +171,13 @@ fn tree_energy_and_closest_pair_agree_with_the_direct_evaluation() {
             relative <= tolerance,
             "{name}: {relative:.2e} > {tolerance:.2e}"
         );
-        // The closest pair lies in neighbouring leaves, so the tree finds it exactly.
-        assert_eq!(by_tree.closest_distance, direct.closest_distance, "{name}");
+        // The closest pair lies in neighbouring leaves, so the tree finds it, to the near-field
+        // kernel's precision.
+        let closest = (by_tree.closest_distance - direct.closest_distance).abs();
+        assert!(
+            closest <= 1e-8 * direct.closest_distance,
+            "{name}: {closest:.2e}"
+        );
         assert_eq!(by_tree.closest_particle, direct.closest_particle, "{name}");
     }
 }
