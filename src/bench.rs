@@ -134,7 +134,7 @@ pub struct TreeRow {
     /// Seconds per evaluation of all forces by the tree.
     pub seconds: f64,
     pub particles_per_second: f64,
-    /// Seconds per evaluation by the fastest direct summation: measured in full up to
+    /// Seconds per evaluation of the forces by the fastest direct summation: measured in full up to
     /// [`DIRECT_MEASURED_UP_TO`] particles, above that on 2000 targets and scaled to all n (the
     /// direct sum costs the same for every target).
     pub direct_seconds: f64,
@@ -173,7 +173,7 @@ pub fn tree_code(
         let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
             let mut force = Positions::zeros(n);
             best_time(budget, || {
-                Energy::default().evaluate_with(KernelChoice::Best, &pos, &mut force, true);
+                Energy::default().evaluate_with(KernelChoice::Best, &pos, &mut force, false);
             })
         } else {
             sampled * n as f64 / targets.len() as f64

@@ -112,7 +112,7 @@ struct Cli {
     forces: Option<ForcesArg>,
 
     /// Opening angle θ of the tree code, in [0, 1): smaller is more accurate and slower
-    /// (default 0.4: rms force error at most 3e-5 on the distributions tested).
+    /// (default 0.45: rms force error at most 7.2e-5 on the distributions tested).
     #[arg(long)]
     theta: Option<f64>,
 
