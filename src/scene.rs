@@ -767,6 +767,16 @@ impl SceneFile {
             Some(r) => length("view.point_radius", r)?,
             None => 0.3 * area_per_particle.sqrt(),
         };
+        // A region so small that its area underflows has no room for particles.
+        if !(point_radius.is_finite() && point_radius > 0.0) {
+            return Err(invalid(
+                "initial",
+                format!(
+                    "the particles' region has no area to place {} particles in",
+                    run.n
+                ),
+            ));
+        }
         let (lo, hi) = domain.finite_bounding_box();
         let wall_x_range = match self.view.x_range {
             Some([a, b]) if finite("view.x_range", a)? < finite("view.x_range", b)? => (a, b),
