@@ -180,7 +180,7 @@ pub fn tree_code(
         };
         for &theta in thetas {
             let params = crate::tree::TreeParams { theta, leaf_size };
-            let mut sums = crate::tree::TargetSums::default();
+            let mut sums = crate::kernel::PairSums::default();
             // Forces alone, as in three of the four RK4 stages; the error is that of the forces.
             let seconds = best_time(budget, || {
                 sums = crate::tree::sums(&pos, params, kernel, false)

@@ -275,23 +275,15 @@ impl Energy {
             .drive
             .map(|d| d.weight * d.force)
             .unwrap_or_else(Vec2::zeros);
-        if let Summation::Tree(params) = self.summation {
-            let sums = tree::sums(pos, params, kernel, per_target.is_some());
-            for i in 0..pos.len() {
-                force.x[i] = scale * sums.x[i] + drive.x;
-                force.y[i] = scale * sums.y[i] + drive.y;
-            }
-            if let Some((potential, nearest)) = per_target {
-                potential.copy_from_slice(&sums.potential);
-                nearest.copy_from_slice(&sums.nearest_inverse);
-            }
-            return;
-        }
-        let pairwise = choice
-            .pairwise_allowed()
-            .then(|| crate::kernel::all_pairs(kernel, &pos.x, &pos.y, per_target.is_some()))
-            .flatten();
-        if let Some(sums) = pairwise {
+        let stats = per_target.is_some();
+        let whole = match self.summation {
+            Summation::Tree(params) => Some(tree::sums(pos, params, kernel, stats)),
+            Summation::Direct => choice
+                .pairwise_allowed()
+                .then(|| crate::kernel::all_pairs(kernel, &pos.x, &pos.y, stats))
+                .flatten(),
+        };
+        if let Some(sums) = whole {
             for i in 0..pos.len() {
                 force.x[i] = scale * sums.x[i] + drive.x;
                 force.y[i] = scale * sums.y[i] + drive.y;

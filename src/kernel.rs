@@ -157,7 +157,8 @@ fn exact(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> Sums {
     )
 }
 
-/// Sums of every target over all others, accumulated pair by pair.
+/// Sums of every target over all others (by the pairwise kernel or the tree code), in the
+/// particles' order.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct PairSums {
     /// Σ_j (x_i − x_j)/r³.
@@ -166,12 +167,13 @@ pub struct PairSums {
     pub y: Vec<f64>,
     /// Σ_j 1/r (zero unless asked for).
     pub potential: Vec<f64>,
-    /// max_j 1/r (zero unless asked for).
+    /// max_j 1/r (zero unless asked for); from the tree, over the neighbouring leaves, where the
+    /// nearest neighbour lies unless a particle is far from every other one.
     pub nearest_inverse: Vec<f64>,
 }
 
 impl PairSums {
-    fn zeros(n: usize) -> PairSums {
+    pub(crate) fn zeros(n: usize) -> PairSums {
         PairSums {
             x: vec![0.0; n],
             y: vec![0.0; n],

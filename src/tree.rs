@@ -21,7 +21,7 @@
 //! pair of the near-field kernel (one Newton step: far below the expansions' error).
 
 use crate::forces::Positions;
-use crate::kernel::{Kernel, Sums};
+use crate::kernel::{Kernel, PairSums, Sums};
 use rayon::prelude::*;
 use std::sync::OnceLock;
 
@@ -62,31 +62,6 @@ impl Default for TreeParams {
         TreeParams {
             theta: DEFAULT_THETA,
             leaf_size: DEFAULT_LEAF_SIZE,
-        }
-    }
-}
-
-/// Per-target sums in the original particle order.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct TargetSums {
-    /// Σ_j (x_i − x_j)/r³.
-    pub x: Vec<f64>,
-    /// Σ_j (y_i − y_j)/r³.
-    pub y: Vec<f64>,
-    /// Σ_j 1/r.
-    pub potential: Vec<f64>,
-    /// The largest 1/r over the particles of the neighbouring leaves: the nearest neighbour,
-    /// which always lies there unless a particle is far from every other one.
-    pub nearest_inverse: Vec<f64>,
-}
-
-impl TargetSums {
-    fn zeros(n: usize) -> TargetSums {
-        TargetSums {
-            x: vec![0.0; n],
-            y: vec![0.0; n],
-            potential: vec![0.0; n],
-            nearest_inverse: vec![0.0; n],
         }
     }
 }
@@ -509,17 +484,12 @@ fn interact(
 /// The per-target sums by the tree code, with the pair kernel `kernel` for the near field;
 /// without `with_potential` the potential and the nearest neighbour are left at zero, which
 /// saves a tenth of the near-field work.
-pub fn sums(
-    pos: &Positions,
-    params: TreeParams,
-    kernel: Kernel,
-    with_potential: bool,
-) -> TargetSums {
+pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel, with_potential: bool) -> PairSums {
     let n = pos.len();
     let tree = Tree::build(pos, params.leaf_size);
     let mut sorted = vec![(0.0, 0.0, 0.0, 0.0); n];
     if n == 0 {
-        return TargetSums::default();
+        return PairSums::default();
     }
     let roots = tree.work_roots();
     // Split the locals and the sorted output into one disjoint piece per work root (each
@@ -545,7 +515,7 @@ pub fn sums(
     pieces.par_iter_mut().for_each(|(piece, out)| {
         evaluate_subtree(&tree, piece, theta2, kernel, with_potential, out);
     });
-    let mut result = TargetSums::zeros(n);
+    let mut result = PairSums::zeros(n);
     for (k, s) in sorted.into_iter().enumerate() {
         let i = tree.order[k];
         result.x[i] = s.0;
@@ -633,7 +603,7 @@ pub fn direct_sums_for(pos: &Positions, targets: &[usize], kernel: Kernel) -> Ve
 }
 
 /// rms-normalised force error sqrt(Σ|F − F_ref|² / Σ|F_ref|²) of `sums` on `targets`.
-pub fn rms_force_error(sums: &TargetSums, targets: &[usize], reference: &[Sums]) -> f64 {
+pub fn rms_force_error(sums: &PairSums, targets: &[usize], reference: &[Sums]) -> f64 {
     let (mut error, mut norm) = (0.0, 0.0);
     for (&i, r) in targets.iter().zip(reference) {
         error += (sums.x[i] - r.0).powi(2) + (sums.y[i] - r.1).powi(2);

@@ -1,38 +1,25 @@
+use crate::common::points_scene;
 use confine::contact::{ContactState, EventKind};
-use confine::forces::{Drive, Energy};
 use confine::geometry::{Contour, Domain, Role};
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError};
-use confine::scene::{ColourRule, Initial, Overrides, RunParams, Scene};
+use confine::scene::{Overrides, Scene};
 use confine::simulation;
 use confine::{catalog, Vec2};
 
 /// One particle (no pairs, so the drive is the whole force) in `domain`.
 fn lone_particle(domain: Domain, start: Vec2, drive: Vec2, dt: f64, t_end: f64) -> Scene {
-    Scene {
-        name: "lone particle".into(),
-        description: String::new(),
+    let mut scene = points_scene(
+        "lone particle",
         domain,
-        energy: Energy {
-            drive: Some(Drive {
-                force: drive,
-                weight: 1.0,
-            }),
-            ..Default::default()
-        },
-        run: RunParams {
-            n: 1,
-            dt,
-            t_end,
-            seed: 0,
-            log_every: 1,
-            method: Method::Rk4Projection,
-        },
-        initial: Initial::Points(vec![start]),
-        colours: ColourRule::Above { height: 0.0 },
-        point_radius: 0.01,
-        wall_x_range: (-1.0, 1.0),
-    }
+        vec![start],
+        Some(drive),
+        Method::Rk4Projection,
+        dt,
+        t_end,
+    );
+    scene.run.log_every = 1;
+    scene
 }
 
 /// Per step: the particle's position, state, F·ν at its nearest wall point, and the events.

@@ -1,8 +1,8 @@
-use confine::forces::{Drive, Energy};
+use crate::common::points_scene;
 use confine::geometry::{Contour, Domain, Role};
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, Summary};
-use confine::scene::{ColourRule, Initial, RunParams, Scene};
+use confine::scene::Scene;
 use confine::simulation;
 use confine::Vec2;
 
@@ -14,27 +14,7 @@ fn scene(
     dt: f64,
     t_end: f64,
 ) -> Scene {
-    Scene {
-        name: "convergence".into(),
-        description: String::new(),
-        domain,
-        energy: Energy {
-            drive: drive.map(|force| Drive { force, weight: 1.0 }),
-            ..Default::default()
-        },
-        run: RunParams {
-            n: start.len(),
-            dt,
-            t_end,
-            seed: 0,
-            log_every: u64::MAX,
-            method,
-        },
-        initial: Initial::Points(start),
-        colours: ColourRule::Above { height: 0.0 },
-        point_radius: 0.01,
-        wall_x_range: (-1.0, 1.0),
-    }
+    points_scene("convergence", domain, start, drive, method, dt, t_end)
 }
 
 /// Final positions and the number of steps taken.

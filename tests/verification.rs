@@ -2,17 +2,17 @@
 //! approximation theorem in the sup norm, energy decay and tangential detachment along every
 //! scene at the paper's Δt, and reproducibility across runs and thread counts.
 
+use crate::common::points_scene;
 use confine::catalog;
 use confine::contact::EventKind;
-use confine::forces::{Drive, Energy};
 use confine::geometry::{Contour, Domain, Role};
 use confine::integrator::Method;
 use confine::observer::{Frame, Observer, ObserverError, Summary};
-use confine::scene::{ColourRule, Initial, Overrides, RunParams, Scene};
+use confine::scene::{Overrides, Scene};
 use confine::simulation;
 use confine::Vec2;
 
-fn points_scene(
+fn scene(
     domain: Domain,
     start: Vec<Vec2>,
     drive: Vec2,
@@ -20,30 +20,15 @@ fn points_scene(
     dt: f64,
     t_end: f64,
 ) -> Scene {
-    Scene {
-        name: "verification".into(),
-        description: String::new(),
+    points_scene(
+        "verification",
         domain,
-        energy: Energy {
-            drive: Some(Drive {
-                force: drive,
-                weight: 1.0,
-            }),
-            ..Default::default()
-        },
-        run: RunParams {
-            n: start.len(),
-            dt,
-            t_end,
-            seed: 0,
-            log_every: u64::MAX,
-            method,
-        },
-        initial: Initial::Points(start),
-        colours: ColourRule::Above { height: 0.0 },
-        point_radius: 0.01,
-        wall_x_range: (-1.0, 1.0),
-    }
+        start,
+        Some(drive),
+        method,
+        dt,
+        t_end,
+    )
 }
 
 /// Positions at every step, and the steps taken.
@@ -122,7 +107,7 @@ fn unit_disk() -> Domain {
 
 /// Error at t = END against the closed form, and the steps taken.
 fn analytic_error(method: Method, dt: f64) -> (f64, u64) {
-    let scene = points_scene(unit_disk(), vec![start()], drive(), method, dt, END);
+    let scene = scene(unit_disk(), vec![start()], drive(), method, dt, END);
     let run = trajectory(&scene);
     let end = run.states.last().unwrap()[0];
     ((end - closed_form(END).1).norm(), run.steps)
@@ -195,7 +180,7 @@ fn penalty_solutions_converge_uniformly_to_the_projected_one_like_one_over_k() {
     ];
     let drive = Vec2::new(0.4, 1.0);
     let (dt, t_end) = (1e-4, 1.5);
-    let projected = trajectory(&points_scene(
+    let projected = trajectory(&scene(
         domain.clone(),
         start.clone(),
         drive,
@@ -217,7 +202,7 @@ fn penalty_solutions_converge_uniformly_to_the_projected_one_like_one_over_k() {
     let distances: Vec<f64> = ks
         .iter()
         .map(|&k| {
-            let penalty = trajectory(&points_scene(
+            let penalty = trajectory(&scene(
                 domain.clone(),
                 start.clone(),
                 drive,

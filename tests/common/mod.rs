@@ -4,8 +4,47 @@
 
 #![allow(dead_code)]
 
+use confine::forces::{Drive, Energy};
+use confine::geometry::Domain;
+use confine::integrator::Method;
+use confine::scene::{ColourRule, Initial, RunParams, Scene};
+use confine::Vec2;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+
+/// A scene of explicit starting points in `domain`, with `drive` (weight 1) on every particle
+/// and positions logged only at the end.
+pub fn points_scene(
+    name: &str,
+    domain: Domain,
+    start: Vec<Vec2>,
+    drive: Option<Vec2>,
+    method: Method,
+    dt: f64,
+    t_end: f64,
+) -> Scene {
+    Scene {
+        name: name.into(),
+        description: String::new(),
+        domain,
+        energy: Energy {
+            drive: drive.map(|force| Drive { force, weight: 1.0 }),
+            ..Default::default()
+        },
+        run: RunParams {
+            n: start.len(),
+            dt,
+            t_end,
+            seed: 0,
+            log_every: u64::MAX,
+            method,
+        },
+        initial: Initial::Points(start),
+        colours: ColourRule::Above { height: 0.0 },
+        point_radius: 0.01,
+        wall_x_range: (-1.0, 1.0),
+    }
+}
 
 pub fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
