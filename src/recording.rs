@@ -19,7 +19,7 @@ use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 pub const APP_ID: &str = "confine";
 pub const DEFAULT_CONNECT_URL: &str = "rerun+http://127.0.0.1:9876/proxy";
@@ -313,22 +313,34 @@ impl Connection {
         }
     }
 
+    /// Waits until the viewer has taken everything sent so far, `timeout` at most in all: a
+    /// viewer that has not by then is lost. The gRPC client buffers more than the queue holds, so
+    /// a viewer that stalls near the end of a short run is only noticed here.
     fn flush(&self, timeout: Duration) {
         if self.lost().is_some() {
             return;
         }
+        let deadline = Instant::now() + timeout;
+        let stalled = || format!("it took no data for {} s", timeout.as_secs());
         let (done, result) = crossbeam_channel::bounded(1);
-        if !self.forward(Forward::Flush { timeout, done }) {
-            return;
+        match self
+            .0
+            .queue
+            .send_timeout(Forward::Flush { timeout, done }, timeout)
+        {
+            Ok(()) => {}
+            Err(crossbeam_channel::SendTimeoutError::Timeout(_)) => {
+                return self.mark_lost(stalled())
+            }
+            Err(crossbeam_channel::SendTimeoutError::Disconnected(_)) => {
+                return self.mark_lost("the stream to it stopped".to_string())
+            }
         }
         // The forwarder may be stuck in a send to a stalled viewer and never get to the flush.
-        match result.recv_timeout(timeout.saturating_add(STALL_TIMEOUT)) {
+        match result.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
             Ok(Ok(())) => {}
             Ok(Err(SinkFlushError::Failed { message })) => self.mark_lost(message),
-            Ok(Err(SinkFlushError::Timeout)) | Err(_) => self.mark_lost(format!(
-                "it did not take the remaining data within {} s",
-                timeout.as_secs()
-            )),
+            Ok(Err(SinkFlushError::Timeout)) | Err(_) => self.mark_lost(stalled()),
         }
     }
 }
@@ -347,7 +359,8 @@ impl LogSink for ConnectionSink {
     fn flush_blocking(&self, timeout: Duration) -> Result<(), SinkFlushError> {
         // A failed flush means the viewer is gone or stopped taking data; the watch decides
         // whether the run can go on without it, so the other sinks' flushes are not failed.
-        self.0.flush(timeout);
+        // Bounded by the exit limit, so that it ends before the recording's own flush gives up.
+        self.0.flush(timeout.min(EXIT_FLUSH_TIMEOUT));
         Ok(())
     }
 

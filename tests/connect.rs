@@ -229,18 +229,29 @@ fn stdout_of(child: &mut Child) -> String {
     out
 }
 
-#[test]
-fn a_viewer_that_dies_mid_run_is_reported_once_and_the_saved_file_is_completed() {
-    let dir = scratch("viewer-dies-save");
+/// A long run streaming to a fresh listener, with `extra` arguments, returned once the listener
+/// has received data: the listener, its URL, the run and its stderr lines.
+fn streaming_run(
+    dir: &std::path::Path,
+    extra: &[String],
+) -> (Listener, String, Child, mpsc::Receiver<(Instant, String)>) {
     let port = free_port();
     let received = dir.join("received.rrd");
     let listener = Listener::start(port, &received);
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let file = dir.join("run.rrd");
     let mut args = long_run(&url);
-    args.extend(["--save".to_string(), file.display().to_string()]);
-    let (mut child, lines) = spawn_confine(&args, &dir);
+    args.extend(extra.iter().cloned());
+    let (child, lines) = spawn_confine(&args, dir);
     wait_until_received(&received);
+    (listener, url, child, lines)
+}
+
+#[test]
+fn a_viewer_that_dies_mid_run_is_reported_once_and_the_saved_file_is_completed() {
+    let dir = scratch("viewer-dies-save");
+    let file = dir.join("run.rrd");
+    let (listener, url, mut child, lines) =
+        streaming_run(&dir, &["--save".to_string(), file.display().to_string()]);
     listener.signal("KILL");
     let killed = Instant::now();
     // The loss is noticed within seconds, while the run is still going.
@@ -279,12 +290,7 @@ fn a_viewer_that_dies_mid_run_is_reported_once_and_the_saved_file_is_completed()
 #[test]
 fn a_viewer_that_dies_mid_run_without_save_stops_the_run_with_an_error() {
     let dir = scratch("viewer-dies");
-    let port = free_port();
-    let received = dir.join("received.rrd");
-    let listener = Listener::start(port, &received);
-    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let (mut child, lines) = spawn_confine(&long_run(&url), &dir);
-    wait_until_received(&received);
+    let (listener, url, mut child, lines) = streaming_run(&dir, &[]);
     listener.signal("KILL");
     let killed = Instant::now();
     let status = wait_for_exit(&mut child, Duration::from_secs(30));
@@ -310,12 +316,7 @@ fn a_viewer_that_dies_mid_run_without_save_stops_the_run_with_an_error() {
 #[test]
 fn a_viewer_that_stops_responding_stops_a_run_without_save_instead_of_hanging_it() {
     let dir = scratch("viewer-stalls");
-    let port = free_port();
-    let received = dir.join("received.rrd");
-    let listener = Listener::start(port, &received);
-    let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let (mut child, lines) = spawn_confine(&long_run(&url), &dir);
-    wait_until_received(&received);
+    let (listener, url, mut child, lines) = streaming_run(&dir, &[]);
     // A stopped process keeps its connection open and takes nothing: only the missing progress
     // shows that it is gone.
     listener.signal("STOP");
