@@ -331,6 +331,26 @@ mod simd {
         )
     }
 
+    /// 1/√r² by the `rsqrt14` estimate (2⁻¹⁴) refined by Newton steps y ← y (3 − r² y²)/2: two
+    /// reach f64 round-off, one (`PRECISE = false`) 4e-9. Zero where r² = 0 (the target itself),
+    /// whose estimate is infinite.
+    #[target_feature(enable = "avx512f")]
+    #[inline]
+    fn avx512_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
+        let h = _mm512_mul_pd(_mm512_set1_pd(0.5), r2);
+        let three_halves = _mm512_set1_pd(1.5);
+        let newton =
+            |y: __m512d| _mm512_mul_pd(y, _mm512_fnmadd_pd(h, _mm512_mul_pd(y, y), three_halves));
+        let mut inv = newton(_mm512_rsqrt14_pd(r2));
+        if PRECISE {
+            inv = newton(inv);
+        }
+        _mm512_maskz_mov_pd(
+            _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd()),
+            inv,
+        )
+    }
+
     /// Adds the pairs (i, j), i in tile `ti`, j in tile `tj` (j > i when they are the same tile),
     /// to both particles' sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n], and with
     /// STATS Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
@@ -349,11 +369,7 @@ mod simd {
         debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
         let (i0, i1) = (ti * super::TILE, ((ti + 1) * super::TILE).min(n));
         let j1 = ((tj + 1) * super::TILE).min(n);
-        let (half, three_halves, zero) = (
-            _mm512_set1_pd(0.5),
-            _mm512_set1_pd(1.5),
-            _mm512_setzero_pd(),
-        );
+        let zero = _mm512_setzero_pd();
         let base = acc.as_mut_ptr();
         // SAFETY: `acc` holds 2n values, 4n with STATS.
         let (ax_ptr, ay_ptr) = unsafe { (base, base.add(n)) };
@@ -378,17 +394,7 @@ mod simd {
                     let dx = _mm512_sub_pd(vxi, xj);
                     let dy = _mm512_sub_pd(vyi, yj);
                     let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-                    let h = _mm512_mul_pd(half, r2);
-                    let mut inv = _mm512_rsqrt14_pd(r2);
-                    inv = _mm512_mul_pd(
-                        inv,
-                        _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
-                    );
-                    inv = _mm512_mul_pd(
-                        inv,
-                        _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
-                    );
-                    let inv = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero), inv);
+                    let inv = avx512_inverse_distance::<true>(r2);
                     let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
                     let fx = _mm512_mul_pd(dx, inv3);
                     let fy = _mm512_mul_pd(dy, inv3);
@@ -446,31 +452,14 @@ mod simd {
     ) -> Sums {
         let n = x.len();
         let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
-        let (half, three_halves, zero) = (
-            _mm512_set1_pd(0.5),
-            _mm512_set1_pd(1.5),
-            _mm512_setzero_pd(),
-        );
+        let zero = _mm512_setzero_pd();
         // Two sets of accumulators hide the latency of the dependent adds.
         let mut acc = [[zero; 4]; 2];
         let step = |acc: &mut [__m512d; 4], xj: __m512d, yj: __m512d| {
             let dx = _mm512_sub_pd(vxi, xj);
             let dy = _mm512_sub_pd(vyi, yj);
             let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-            let h = _mm512_mul_pd(half, r2);
-            let mut inv = _mm512_rsqrt14_pd(r2);
-            inv = _mm512_mul_pd(
-                inv,
-                _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
-            );
-            if PRECISE {
-                inv = _mm512_mul_pd(
-                    inv,
-                    _mm512_fnmadd_pd(h, _mm512_mul_pd(inv, inv), three_halves),
-                );
-            }
-            // r2 = 0 (the target itself) gives an infinite estimate: zero it.
-            let inv = _mm512_maskz_mov_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero), inv);
+            let inv = avx512_inverse_distance::<PRECISE>(r2);
             let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
             acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
             acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
