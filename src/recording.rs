@@ -214,6 +214,11 @@ const EXIT_FLUSH_TIMEOUT: Duration = Duration::from_secs(10);
 /// otherwise wait for it for ever.
 const STALL_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// Why a viewer that took nothing for `time` counts as gone.
+fn stalled_for(time: Duration) -> String {
+    format!("it took no data for {} s", time.as_secs())
+}
+
 /// Messages queued for a viewer beyond those the gRPC client itself buffers.
 const QUEUE_LENGTH: usize = 256;
 
@@ -298,12 +303,13 @@ impl Connection {
         let _ = self.0.lost.set(reason);
     }
 
-    /// Queues a command for the forwarder; a queue that stays full means the viewer stalled.
-    fn forward(&self, command: Forward) -> bool {
-        match self.0.queue.send_timeout(command, STALL_TIMEOUT) {
+    /// Queues a command for the forwarder; a queue that stays full for `within` means the viewer
+    /// stalled.
+    fn forward(&self, command: Forward, within: Duration) -> bool {
+        match self.0.queue.send_timeout(command, within) {
             Ok(()) => true,
             Err(crossbeam_channel::SendTimeoutError::Timeout(_)) => {
-                self.mark_lost(format!("it took no data for {} s", STALL_TIMEOUT.as_secs()));
+                self.mark_lost(stalled_for(within));
                 false
             }
             Err(crossbeam_channel::SendTimeoutError::Disconnected(_)) => {
@@ -321,26 +327,15 @@ impl Connection {
             return;
         }
         let deadline = Instant::now() + timeout;
-        let stalled = || format!("it took no data for {} s", timeout.as_secs());
         let (done, result) = crossbeam_channel::bounded(1);
-        match self
-            .0
-            .queue
-            .send_timeout(Forward::Flush { timeout, done }, timeout)
-        {
-            Ok(()) => {}
-            Err(crossbeam_channel::SendTimeoutError::Timeout(_)) => {
-                return self.mark_lost(stalled())
-            }
-            Err(crossbeam_channel::SendTimeoutError::Disconnected(_)) => {
-                return self.mark_lost("the stream to it stopped".to_string())
-            }
+        if !self.forward(Forward::Flush { timeout, done }, timeout) {
+            return;
         }
         // The forwarder may be stuck in a send to a stalled viewer and never get to the flush.
         match result.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
             Ok(Ok(())) => {}
             Ok(Err(SinkFlushError::Failed { message })) => self.mark_lost(message),
-            Ok(Err(SinkFlushError::Timeout)) | Err(_) => self.mark_lost(stalled()),
+            Ok(Err(SinkFlushError::Timeout)) | Err(_) => self.mark_lost(stalled_for(timeout)),
         }
     }
 }
@@ -352,7 +347,7 @@ struct ConnectionSink(Connection);
 impl LogSink for ConnectionSink {
     fn send(&self, msg: LogMsg) {
         if self.0.lost().is_none() {
-            self.0.forward(Forward::Message(msg));
+            self.0.forward(Forward::Message(msg), STALL_TIMEOUT);
         }
     }
 
@@ -382,7 +377,7 @@ impl Drop for ConnectionSink {
         }
         // Healthy: stop the forwarder, so that the last handle drops the client, which waits
         // until the viewer has confirmed everything.
-        if self.0.forward(Forward::Close) {
+        if self.0.forward(Forward::Close, STALL_TIMEOUT) {
             let forwarder = self.0 .0.forwarder.lock().ok().and_then(|mut f| f.take());
             if let Some(forwarder) = forwarder {
                 let _ = forwarder.join();
