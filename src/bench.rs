@@ -166,16 +166,16 @@ pub fn tree_code(
     for &n in sizes {
         let pos = uniform_disk(n, 2);
         let targets = sample_targets(n, 2000);
-        let mut reference = Vec::new();
-        let sampled = best_time(budget / 4, || {
-            reference = crate::tree::direct_sums_for(&pos, &targets, kernel)
-        });
+        let mut reference = crate::tree::direct_sums_for(&pos, &targets, kernel);
         let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
             let mut force = Positions::zeros(n);
             best_time(budget, || {
                 Energy::default().evaluate_with(KernelChoice::Best, &pos, &mut force, false);
             })
         } else {
+            let sampled = best_time(budget / 4, || {
+                reference = crate::tree::direct_sums_for(&pos, &targets, kernel)
+            });
             sampled * n as f64 / targets.len() as f64
         };
         for &theta in thetas {
