@@ -2,7 +2,7 @@
 //! disk and the dumbbell at 10⁵ to 10⁶ particles), and
 //! how a `--scene` argument is resolved: a path to a TOML file, or a name of a file in `scenes/`.
 
-use crate::scene::{SceneError, SceneFile};
+use crate::scene::{clipped, SceneError, SceneFile};
 use std::path::{Path, PathBuf};
 
 /// Built into the binary so that names resolve from any working directory.
@@ -34,6 +34,8 @@ pub const SCENE_DIR: &str = "scenes";
 pub enum CatalogError {
     #[error("no scene file at {0}")]
     NoSuchFile(String),
+    #[error("{path} is {what}, not a scene file")]
+    NotAFile { path: String, what: &'static str },
     #[error("no scene named {name:?}; available: {available}")]
     UnknownName { name: String, available: String },
     #[error(transparent)]
@@ -62,11 +64,28 @@ fn looks_like_path(arg: &str) -> bool {
 /// Resolves `--scene`: an existing file, else `scenes/<name>.toml`, else a built-in scene.
 pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
     let as_path = Path::new(arg);
-    if as_path.is_file() {
-        return Ok(SceneFile::read(as_path)?);
+    if let Ok(metadata) = std::fs::metadata(as_path) {
+        use std::os::unix::fs::FileTypeExt;
+        let kind = metadata.file_type();
+        // Pipes are read like files (`--scene <(generate-scene)`); folders and devices are not
+        // scene files, whatever their name.
+        if kind.is_file() || kind.is_fifo() {
+            return Ok(SceneFile::read(as_path)?);
+        }
+        let what = if kind.is_dir() {
+            "a folder"
+        } else if kind.is_char_device() || kind.is_block_device() {
+            "a device"
+        } else {
+            "a socket"
+        };
+        return Err(CatalogError::NotAFile {
+            path: clipped(arg, 200),
+            what,
+        });
     }
     if looks_like_path(arg) {
-        return Err(CatalogError::NoSuchFile(arg.to_string()));
+        return Err(CatalogError::NoSuchFile(clipped(arg, 200)));
     }
     let name = canonical_name(arg);
     let local: PathBuf = Path::new(SCENE_DIR).join(format!("{name}.toml"));
@@ -80,7 +99,7 @@ pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
             Ok(file)
         }
         None => Err(CatalogError::UnknownName {
-            name: arg.to_string(),
+            name: clipped(arg, 200),
             available: list()
                 .iter()
                 .map(|l| l.name.clone())

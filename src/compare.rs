@@ -42,7 +42,7 @@ pub fn parse(
     tolerance: f64,
 ) -> Result<Comparison, CompareError> {
     let syntax = |reason: &str| CompareError::Syntax {
-        spec: spec.to_string(),
+        spec: crate::scene::clipped(spec, 200),
         reason: reason.to_string(),
     };
     let (parameter, values) = spec.split_once('=').ok_or_else(|| syntax("no '='"))?;

@@ -8,13 +8,10 @@
 //! one points at a time step too large for the local geometry or forces.
 
 use crate::forces::Positions;
+pub use crate::geometry::ON_WALL_TOLERANCE;
 use crate::geometry::Domain;
 use crate::Vec2;
 use rayon::prelude::*;
-
-/// A particle counts as on ∂Ω within this distance of it. Projected particles sit on the wall to
-/// round-off (about 1e-16 for unit-sized domains); anything further in has left it.
-pub const ON_WALL_TOLERANCE: f64 = 1e-10;
 
 /// Detach angles above this many degrees are reported as warnings.
 pub const DETACH_ANGLE_WARNING_DEGREES: f64 = 10.0;

@@ -1,7 +1,8 @@
 //! Initial particle positions: the paper's random configurations with a minimum separation
 //! (its sets G₁ and G₂) and the regular square grid of the channel experiments.
 
-use crate::geometry::Domain;
+use crate::geometry::{Domain, ON_WALL_TOLERANCE};
+use crate::num::Num;
 use crate::Vec2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -43,16 +44,16 @@ impl Region {
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum PlacementError {
-    #[error("could place only {placed} of {requested} particles with separation {separation} in {attempts} random attempts; lower n or the separation, or enlarge the region")]
+    #[error("could place only {placed} of {requested} particles with separation {} in {attempts} random attempts; lower n or the separation, or enlarge the region", Num(*separation))]
     TooCrowded {
         placed: usize,
         requested: usize,
         separation: f64,
         attempts: u64,
     },
-    #[error("initial particle {index} at ({:.6}, {:.6}) lies outside the domain", at[0], at[1])]
+    #[error("initial particle {index} at ({:.6}, {:.6}) lies outside the domain (more than {ON_WALL_TOLERANCE:e} beyond its wall)", at[0], at[1])]
     OutsideDomain { index: usize, at: [f64; 2] },
-    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy 1/|x_i − x_j| is infinite; move one of them", at[0], at[1])]
+    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy 1/|x_i − x_j| is infinite; move one of them", Num(at[0]), Num(at[1]))]
     Coincident {
         first: usize,
         second: usize,
@@ -153,15 +154,17 @@ pub fn square_grid(
         })
         .take(n)
         .collect();
-    check_inside(domain, &points)?;
+    let mut points = points;
+    admit(domain, &mut points)?;
     Ok(points)
 }
 
-/// Explicit initial positions must be admissible: strictly inside Ω (see [`check_inside`]) and
-/// pairwise distinct, since two particles on one point have infinite energy (the pair kernels
-/// would silently skip the pair, as they skip a particle's interaction with itself).
-pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<(), PlacementError> {
-    check_inside(domain, points)?;
+/// Explicit initial positions must be admissible: in Ω̄ (see [`admit`]) and pairwise distinct,
+/// since two particles on one point have infinite energy (the pair kernels would silently skip
+/// the pair, as they skip a particle's interaction with itself). Returns them as admitted.
+pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<Vec<Vec2>, PlacementError> {
+    let mut points = points.to_vec();
+    admit(domain, &mut points)?;
     let mut seen = HashMap::with_capacity(points.len());
     for (i, p) in points.iter().enumerate() {
         // Adding 0.0 turns −0.0 into 0.0, so that the bit patterns of equal points agree.
@@ -175,22 +178,26 @@ pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<(), PlacementErr
         }
         seen.insert(key, i);
     }
-    Ok(())
+    Ok(points)
 }
 
-/// Every point must lie strictly inside Ω: on the wall the initial velocity would already be a
-/// projection, and outside the state is not admissible at all.
-pub fn check_inside(domain: &Domain, points: &[Vec2]) -> Result<(), PlacementError> {
-    match points
-        .iter()
-        .position(|&p| domain.signed_distance(p) >= 0.0)
-    {
-        Some(index) => Err(PlacementError::OutsideDomain {
-            index,
-            at: [points[index].x, points[index].y],
-        }),
-        None => Ok(()),
+/// Every point must lie in Ω̄, the paper's admissible set G = Ω̄ⁿ: inside Ω, or on ∂Ω to within
+/// [`ON_WALL_TOLERANCE`]; a point that far outside the wall is put exactly on it, where the
+/// contact tracking counts it anyway.
+pub fn admit(domain: &Domain, points: &mut [Vec2]) -> Result<(), PlacementError> {
+    for (index, p) in points.iter_mut().enumerate() {
+        let nearest = domain.nearest(*p);
+        if nearest.signed_distance > ON_WALL_TOLERANCE {
+            return Err(PlacementError::OutsideDomain {
+                index,
+                at: [p.x, p.y],
+            });
+        }
+        if nearest.signed_distance > 0.0 {
+            *p = nearest.point;
+        }
     }
+    Ok(())
 }
 
 #[cfg(test)]

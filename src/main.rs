@@ -7,18 +7,21 @@ use confine::catalog;
 use confine::compare;
 use confine::forces::ForcesChoice;
 use confine::integrator::Method;
+use confine::num::Num;
 use confine::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use confine::recording::{
-    self, CompareRecorder, RecorderOptions, RerunRecorder, SinkSpec, WarningSink,
+    self, CompareRecorder, Output, RecorderOptions, RerunRecorder, SinkSpec, WarningSink,
     DEFAULT_CONNECT_URL,
 };
-use confine::scene::Overrides;
+use confine::recording_file::{self, Placed, ProgressEntities};
+use confine::scene::{Overrides, Scene};
 use confine::simulation;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::io::{IsTerminal, Write};
+use std::path::{Component, Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Condvar, Mutex};
 use std::time::Instant;
 
 /// Particles confined by impenetrable walls (Kimura, van Meurs, Yang), recorded for Rerun.
@@ -130,6 +133,16 @@ struct Cli {
     #[arg(long, value_name = "ID,ID,...", value_delimiter = ',')]
     track: Vec<usize>,
 
+    /// The most steps a run may take (t_end/Δt for the fixed-step integrators); runs beyond it
+    /// are refused before they start, adaptive ones stop there.
+    #[arg(long, value_name = "N", default_value_t = confine::scene::DEFAULT_MAX_STEPS)]
+    max_steps: u64,
+
+    /// The largest recording a run may write, e.g. "50GB" or "800MB"; a run whose recording
+    /// would be larger, or would not fit in the free space of its folder, is refused.
+    #[arg(long, value_name = "SIZE", default_value = "50GB")]
+    max_recording: String,
+
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -172,6 +185,20 @@ enum Command {
         #[arg(long, default_value_t = confine::tree::DEFAULT_LEAF_SIZE)]
         leaf_size: usize,
     },
+    /// Turn the partial recording of a run that was killed (or whose disk filled up) into a
+    /// complete one: every whole message it holds, then a footer.
+    Recover {
+        /// The partial file, e.g. out.rrd.partial.
+        #[arg(value_name = "FILE.partial")]
+        file: PathBuf,
+        /// Where the complete recording goes (default: the partial file's name without
+        /// `.partial`).
+        #[arg(long, value_name = "FILE.rrd")]
+        save: Option<PathBuf>,
+        /// Replace an existing file there.
+        #[arg(long)]
+        force: bool,
+    },
     /// Run every experiment of the paper's Section 4: one recording per experiment, snapshot
     /// and energy figures (SVG), and a table of the paper's observations, measured.
     Reproduce {
@@ -185,17 +212,31 @@ enum Command {
     },
 }
 
-fn print_scenes() {
+/// Writes one line to standard output; a closed or full output is an error that names it, not a
+/// panic.
+fn say(line: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")
+        .and_then(|()| out.flush())
+        .context("cannot write to standard output")
+}
+
+/// Writes one line to standard error; if even that is closed there is nobody left to tell.
+fn tell(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+fn print_scenes() -> Result<()> {
     let listings = catalog::list();
     let width = listings.iter().map(|l| l.name.len()).max().unwrap_or(0);
     for listing in listings {
-        println!("{:width$}  {}", listing.name, listing.description);
+        say(&format!("{:width$}  {}", listing.name, listing.description))?;
     }
     let aliases: Vec<String> = catalog::ALIASES
         .iter()
         .map(|(alias, target)| format!("{alias} = {target}"))
         .collect();
-    println!("\nshort names: {}", aliases.join(", "));
+    say(&format!("\nshort names: {}", aliases.join(", ")))
 }
 
 fn parse_serve(arg: &str) -> Result<(String, u16)> {
@@ -203,10 +244,54 @@ fn parse_serve(arg: &str) -> Result<(String, u16)> {
         Some((bind, port)) => (bind.trim_matches(['[', ']']).to_string(), port),
         None => ("127.0.0.1".to_string(), arg),
     };
-    let port = port
-        .parse::<u16>()
-        .with_context(|| format!("--serve {arg}: {port:?} is not a port number"))?;
+    let port = port.parse::<u16>().with_context(|| {
+        format!(
+            "--serve {}: {:?} is not a port number",
+            confine::scene::clipped(arg, 100),
+            confine::scene::clipped(port, 100)
+        )
+    })?;
     Ok((bind, port))
+}
+
+/// "50GB", "800MB", "1.5TiB", "123456" (bytes).
+fn parse_size(text: &str) -> Result<f64> {
+    let trimmed = text.trim();
+    let split = trimmed
+        .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .unwrap_or(trimmed.len());
+    let (number, unit) = trimmed.split_at(split);
+    let scale = match unit.trim().to_ascii_lowercase().as_str() {
+        "" | "b" => 1.0,
+        "kb" => 1e3,
+        "mb" => 1e6,
+        "gb" => 1e9,
+        "tb" => 1e12,
+        "kib" => 1024.0,
+        "mib" => 1024.0 * 1024.0,
+        "gib" => 1024.0 * 1024.0 * 1024.0,
+        "tib" => 1024.0 * 1024.0 * 1024.0 * 1024.0,
+        _ => bail!(
+            "--max-recording {}: unknown unit; give e.g. 50GB, 800MB or 2TiB",
+            confine::scene::clipped(text, 100)
+        ),
+    };
+    match number.parse::<f64>() {
+        Ok(value) if value.is_finite() && value > 0.0 => Ok(value * scale),
+        _ => bail!(
+            "--max-recording {}: not a positive size; give e.g. 50GB, 800MB or 2TiB",
+            confine::scene::clipped(text, 100)
+        ),
+    }
+}
+
+/// "1.2 GB" for a message.
+fn bytes(n: f64) -> String {
+    match n {
+        n if n >= 1e9 => format!("{:.1} GB", n / 1e9),
+        n if n >= 1e6 => format!("{:.1} MB", n / 1e6),
+        n => format!("{:.0} kB", n / 1e3),
+    }
 }
 
 /// Shows steps and simulated time on a terminal; draws nothing otherwise.
@@ -218,7 +303,7 @@ impl Progress {
     /// Prints warnings above the bar instead of through it.
     fn warnings(&self) -> WarningSink {
         let bar = self.bar.clone();
-        Box::new(move |warning| bar.suspend(|| eprintln!("warning: {warning}")))
+        Box::new(move |warning| bar.suspend(|| tell(&format!("warning: {warning}"))))
     }
 
     fn new(visible: bool) -> Progress {
@@ -247,6 +332,9 @@ impl Observer for Progress {
     }
 
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        if let Some(warning) = frame.warning {
+            self.bar.suspend(|| tell(&format!("warning: step {}: {warning}", frame.step)));
+        }
         self.bar.set_position(frame.step);
         if frame.step.is_multiple_of(10) {
             self.bar.set_message(format!(
@@ -263,281 +351,100 @@ impl Observer for Progress {
     }
 }
 
-/// Set by Ctrl-C and SIGTERM: the run stops after its current step and closes its recording.
+/// Set by the first Ctrl-C or SIGTERM: the run stops after its current step and closes its
+/// recording, and a served stream stops serving.
 static STOP: AtomicBool = AtomicBool::new(false);
 
-/// Runs what the command line asks for; `Ok(true)` when a signal stopped the run early.
-fn run(cli: Cli) -> Result<bool> {
-    let stop = &STOP;
-    if cli.list_scenes || matches!(cli.command, Some(Command::Scenes)) {
-        print_scenes();
-        return Ok(false);
-    }
-    if let Some(Command::Bench {
-        sizes,
-        seconds,
-        tree_sizes,
-        thetas,
-        leaf_size,
-    }) = &cli.command
-    {
-        if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && *seconds > 0.0) {
-            bail!("bench needs sizes of at least 2 particles and a positive time budget");
-        }
-        eprintln!(
-            "timing each kernel for {seconds} s per size on {} threads...",
-            rayon::current_num_threads()
-        );
-        let rows =
-            confine::bench::direct_kernels(sizes, std::time::Duration::from_secs_f64(*seconds));
-        print!("{}", confine::bench::table(&rows));
-        if !tree_sizes.is_empty() {
-            if tree_sizes.iter().any(|&n| n < 2)
-                || thetas.iter().any(|t| !(0.0..1.0).contains(t))
-                || *leaf_size == 0
-            {
-                bail!("bench needs tree sizes of at least 2 particles, opening angles θ in [0, 1) and a leaf size of at least 1");
-            }
-            let rows = confine::bench::tree_code(
-                tree_sizes,
-                thetas,
-                *leaf_size,
-                std::time::Duration::from_secs_f64(*seconds),
-            );
-            println!();
-            print!("{}", confine::bench::tree_table(&rows));
-        }
-        return Ok(false);
-    }
-    if let Some(Command::Reproduce { out, quick }) = &cli.command {
-        return reproduce(out, *quick, stop);
-    }
-    let overrides = Overrides {
-        n: cli.n,
-        dt: cli.dt,
-        t_end: cli.t_end,
-        seed: cli.seed,
-        log_every: cli.log_every,
-        method: Some(match cli.integrator {
-            IntegratorArg::Rk4 => Method::Rk4Projection,
-            IntegratorArg::Euler => Method::ProjectedEuler,
-            IntegratorArg::Penalty => Method::Penalty { k: cli.penalty_k },
-            IntegratorArg::Adaptive => Method::Adaptive {
-                tolerance: cli.tolerance,
-            },
-        }),
-        forces: cli.forces.map(|f| match f {
-            ForcesArg::Auto => ForcesChoice::Auto,
-            ForcesArg::Direct => ForcesChoice::Direct,
-            ForcesArg::Tree => ForcesChoice::Tree,
-        }),
-        theta: cli.theta,
-    };
-    let file = catalog::load(&cli.scene).with_context(|| format!("scene {:?}", cli.scene))?;
-    let scene = file
-        .clone()
-        .into_scene(&overrides)
-        .with_context(|| format!("scene {:?}", cli.scene))?;
-    // Placing the initial data before any file is created: a scene whose particles cannot be
-    // placed fails without leaving an empty recording behind (which a rerun would refuse to
-    // replace).
-    scene
-        .initial_positions()
-        .with_context(|| format!("scene {:?}", cli.scene))?;
+/// Wakes whoever waits for [`STOP`] (a served stream waiting for late viewers).
+static STOPPED: (Mutex<()>, Condvar) = (Mutex::new(()), Condvar::new());
 
-    if let Some(&id) = cli.track.iter().find(|&&id| id >= scene.run.n) {
-        bail!(
-            "--track {id}: the scene has particles 0 to {} only",
-            scene.run.n - 1
-        );
+fn on_signal() {
+    if !STOP.swap(true, Ordering::SeqCst) {
+        tell("stopping after the current step; press Ctrl-C again to stop at once");
+        let _guard = STOPPED.0.lock();
+        STOPPED.1.notify_all();
+        return;
     }
-    let default_name = match &cli.compare {
-        Some(_) => format!("{}-compare", scene.name),
-        None => scene.name.clone(),
-    };
-    let Sinks {
-        sinks,
-        serving,
-        saved,
-    } = sinks_from(&cli, &default_name)?;
-    let written = if saved.is_empty() {
-        String::new()
-    } else {
-        let names: Vec<String> = saved.iter().map(|p| p.display().to_string()).collect();
+    // The second signal: users expect the process to end now. Every recording still being
+    // written gets its footer after its last whole message and goes into place first.
+    for placed in recording_file::finish_all_now() {
+        match placed {
+            Ok(Placed::Complete(path)) => tell(&format!(
+                "stopped at once; the recording {} is complete up to the last data written",
+                path.display()
+            )),
+            Ok(Placed::Failed { failure, at }) => tell(&placed_failure(&failure, &at)),
+            Err(error) => tell(&format!("error: {error}")),
+        }
+    }
+    std::process::exit(130);
+}
+
+/// Blocks until the first Ctrl-C or SIGTERM.
+fn wait_for_stop() {
+    let mut guard = STOPPED.0.lock().unwrap_or_else(|p| p.into_inner());
+    while !STOP.load(Ordering::SeqCst) {
+        guard = STOPPED.1.wait(guard).unwrap_or_else(|p| p.into_inner());
+    }
+}
+
+/// What a failed file holds and where, and how to complete it if it is not complete.
+fn placed_failure(failure: &recording_file::WriteFailure, at: &Path) -> String {
+    let holds = failure
+        .progress
+        .describe()
+        .map_or("the data written before the failure".to_string(), |steps| {
+            format!("{steps}")
+        });
+    if failure.complete {
         format!(
-            " Recording written to {}; open it with `rerun {}`.",
-            names.join(", "),
-            names[0]
+            "the recording holds {holds} and is complete in {}",
+            at.display()
         )
-    };
-    if let Some(spec) = &cli.compare {
-        let comparison = compare::parse(
-            spec,
-            &overrides,
-            scene.run.n,
-            scene.run.t_end,
-            cli.penalty_k,
-            cli.tolerance,
-        )?;
-        let title = format!("Energy E(X) by {}", comparison.parameter);
-        // Every variant is checked before the recording is opened, as a single run is.
-        let variant_scenes = comparison
-            .variants
-            .iter()
-            .map(|variant| {
-                let context = || format!("scene {:?} with {}", cli.scene, variant.label);
-                let variant_scene = file
-                    .clone()
-                    .into_scene(&variant.overrides)
-                    .with_context(context)?;
-                variant_scene.initial_positions().with_context(context)?;
-                Ok(variant_scene)
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let (rec, watch) = recording::open_stream(
-            &default_name,
-            &sinks,
-            recording::compare_blueprint(&title, comparison.timeline),
+    } else {
+        format!(
+            "the recording, {holds}, is kept in {}; free space, then run `confine recover {}` to complete it",
+            at.display(),
+            at.display()
         )
-        .context("opening the recording")?;
-        for (k, (variant, variant_scene)) in
-            comparison.variants.iter().zip(&variant_scenes).enumerate()
-        {
-            let progress_visible = !cli.quiet && std::io::stderr().is_terminal();
-            let mut progress = Progress::new(progress_visible);
-            let mut recorder = CompareRecorder::new(
-                rec.clone(),
-                &variant.label,
-                comparison.timeline,
-                variant.time_scale,
-                recording::COMPARE_COLOURS[k % recording::COMPARE_COLOURS.len()],
-            )
-            .watching(watch.clone(), progress.warnings());
-            let started = Instant::now();
-            let summary =
-                simulation::run_until(variant_scene, (&mut recorder, &mut progress), stop)
-                    .with_context(|| format!("simulating {} with {}", scene.name, variant.label))?;
-            println!(
-                "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
-                scene.name,
-                variant.label,
-                summary.steps,
-                summary.time,
-                started.elapsed().as_secs_f64(),
-                summary.final_energy,
-                summary.initial_energy
-            );
-            if summary.interrupted {
-                println!(
-                    "interrupted at t = {}; the remaining runs were skipped",
-                    summary.time
-                );
-                break;
+    }
+}
+
+/// Finishes every file of `output` and says where the recordings are: the files written, or one
+/// error naming what went wrong and where the data is.
+fn finish_files(output: &Output) -> (Vec<PathBuf>, Vec<String>) {
+    let mut written = Vec::new();
+    let mut problems = Vec::new();
+    for placed in output.finish_files() {
+        match placed {
+            Ok(Placed::Complete(path)) => written.push(path),
+            Ok(Placed::Failed { failure, at }) => {
+                problems.push(format!("{}; {}", failure.reason, placed_failure(&failure, &at)))
             }
+            Err(error) => problems.push(error.to_string()),
         }
-        rec.flush_with_timeout(std::time::Duration::from_secs(20))
-            .context("flushing the recording")?;
-        if !written.is_empty() {
-            println!("{}", written.trim_start());
-        }
-        drop(rec);
-        return wait_while_serving(serving).map(|()| stop.load(Ordering::SeqCst));
     }
-
-    let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
-    let follow = cli.follow || live;
-    let (rec, watch) =
-        recording::open_stream(&scene.name, &sinks, recording::blueprint(&scene, follow))
-            .context("opening the recording")?;
-    if let Some(url) = &serving {
-        eprintln!("serving the recording at {url}; connect with `rerun --connect {url}`");
-    }
-    let visible = !cli.quiet && std::io::stderr().is_terminal();
-    let mut progress = Progress::new(visible);
-    let mut recorder = RerunRecorder::new(
-        rec,
-        RecorderOptions {
-            arrows: cli.arrows,
-            track: cli.track.clone(),
-        },
-    )
-    .watching(watch, progress.warnings());
-    let started = Instant::now();
-    let summary = simulation::run_until(&scene, (&mut recorder, &mut progress), stop)
-        .with_context(|| format!("simulating {}", scene.name))?;
-    let wall = started.elapsed().as_secs_f64();
-
-    if summary.interrupted {
-        println!(
-            "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
-            scene.name, summary.steps, summary.time, scene.run.t_end
-        );
-    }
-    println!(
-        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
-        scene.name,
-        summary.steps,
-        scene.run.method.name(),
-        if scene.run.method.is_adaptive() {
-            format!("(first {})", scene.run.dt)
-        } else {
-            scene.run.dt.to_string()
-        },
-        summary.time,
-        wall,
-        summary.steps as f64 / wall.max(1e-9),
-        summary.final_energy,
-        summary.initial_energy,
-        summary.on_boundary,
-        summary.n,
-        written
-    );
-    // Dropping the stream writes the file footer.
-    drop(recorder);
-    wait_while_serving(serving)?;
-    Ok(summary.interrupted)
+    (written, problems)
 }
 
-/// `confine reproduce`: every experiment of Section 4, then the table of observations.
-fn reproduce(out: &std::path::Path, quick: bool, stop: &AtomicBool) -> Result<bool> {
-    let options = confine::reproduce::Options {
-        out: out.to_path_buf(),
-        quick,
-    };
-    let started = Instant::now();
-    let report = confine::reproduce::run(&options, stop, &mut |line| eprintln!("{line}"))
-        .context("reproducing Section 4")?;
-    if let Some(experiment) = &report.interrupted {
-        println!("interrupted during {experiment}; the recordings written so far are complete");
-        return Ok(true);
+/// The default recording of a scene: `<name>.rrd` in the working folder, one plain file name
+/// (scene names are checked when the scene is read; this holds whatever the name).
+fn default_recording(name: &str) -> Result<PathBuf> {
+    let file = PathBuf::from(format!("{name}.rrd"));
+    let mut components = file.components();
+    match (components.next(), components.next()) {
+        (Some(Component::Normal(_)), None) => Ok(file),
+        _ => bail!(
+            "the scene name {:?} does not make a plain file name; pass --save FILE.rrd",
+            confine::scene::clipped(name, 100)
+        ),
     }
-    print!("{}", report.markdown());
-    println!(
-        "{} recordings and {} figures in {} ({:.1} s wall); the table is also in table.md and observations.csv.",
-        report.recordings.len(),
-        report.figures.len(),
-        out.display(),
-        started.elapsed().as_secs_f64()
-    );
-    Ok(false)
-}
-
-/// A served recording stays available to late viewers until Ctrl-C.
-fn wait_while_serving(serving: Option<String>) -> Result<()> {
-    if let Some(url) = serving {
-        eprintln!("still serving at {url} for late viewers; press Ctrl-C to stop");
-        loop {
-            std::thread::park();
-        }
-    }
-    Ok(())
 }
 
 struct Sinks {
     sinks: Vec<SinkSpec>,
-    /// The URL viewers connect to, with --serve.
-    serving: Option<String>,
-    saved: Vec<PathBuf>,
+    /// Whether a live viewer watches (the recording then follows the newest step).
+    live: bool,
 }
 
 /// The sinks the flags ask for; with none, `<default_name>.rrd` in the working directory.
@@ -558,56 +465,477 @@ fn sinks_from(cli: &Cli, default_name: &str) -> Result<Sinks> {
     if cli.spawn {
         sinks.push(SinkSpec::Spawn);
     }
-    let serving = match &cli.serve {
-        Some(arg) => {
-            let (bind, port) = parse_serve(arg)?;
-            sinks.push(SinkSpec::Serve {
-                bind: bind.clone(),
-                port,
-                memory_limit: cli.serve_memory_limit.clone(),
-            });
-            Some(format!("rerun+http://{bind}:{port}/proxy"))
-        }
-        None => None,
-    };
+    if let Some(arg) = &cli.serve {
+        let (bind, port) = parse_serve(arg)?;
+        sinks.push(SinkSpec::Serve {
+            bind,
+            port,
+            memory_limit: cli.serve_memory_limit.clone(),
+        });
+    }
+    let live = cli.connect.is_some() || cli.spawn || cli.serve.is_some();
     if sinks.is_empty() {
         // The default file is the simulator's own output, named after the scene: a rerun
         // replaces it. Files named with --save are the user's and are kept unless --force.
         sinks.push(SinkSpec::Save {
-            path: PathBuf::from(format!("{default_name}.rrd")),
+            path: default_recording(default_name)?,
             replace: true,
         });
     }
-    let saved = sinks
-        .iter()
-        .filter_map(|s| match s {
-            SinkSpec::Save { path, .. } => Some(path.clone()),
-            _ => None,
-        })
-        .collect();
-    Ok(Sinks {
-        sinks,
-        serving,
-        saved,
+    Ok(Sinks { sinks, live })
+}
+
+/// The files among the sinks.
+fn saved(sinks: &[SinkSpec]) -> impl Iterator<Item = &Path> {
+    sinks.iter().filter_map(|s| match s {
+        SinkSpec::Save { path, .. } => Some(path.as_path()),
+        _ => None,
     })
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    // A second signal while stopping ends the process at once, as users expect of Ctrl-C.
-    if let Err(err) = ctrlc::set_handler(|| {
-        if STOP.swap(true, Ordering::SeqCst) {
-            std::process::exit(130);
+/// Refuses a run whose recording would not fit: beyond `--max-recording`, or beyond the free
+/// space of the folder it goes to.
+fn check_recording_size(cli: &Cli, sinks: &[SinkSpec], estimate: f64) -> Result<()> {
+    let limit = parse_size(&cli.max_recording)?;
+    for sink in sinks {
+        if let SinkSpec::Save { path, replace } = sink {
+            // A file that cannot be written at all says so first.
+            recording_file::check(path, *replace)?;
         }
-    }) {
-        eprintln!("warning: Ctrl-C will not stop the run cleanly: {err}");
+    }
+    for path in saved(sinks) {
+        if estimate > limit {
+            bail!(
+                "the recording {} would take about {}, more than --max-recording {}; log positions less often (--log-every), shorten the run, or raise the limit",
+                path.display(),
+                bytes(estimate),
+                cli.max_recording
+            );
+        }
+        if let Some(free) = recording_file::free_bytes(path) {
+            if estimate > free as f64 {
+                bail!(
+                    "the recording {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
+                    path.display(),
+                    bytes(estimate),
+                    bytes(free as f64)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn overrides(cli: &Cli) -> Overrides {
+    Overrides {
+        n: cli.n,
+        dt: cli.dt,
+        t_end: cli.t_end,
+        seed: cli.seed,
+        log_every: cli.log_every,
+        method: Some(match cli.integrator {
+            IntegratorArg::Rk4 => Method::Rk4Projection,
+            IntegratorArg::Euler => Method::ProjectedEuler,
+            IntegratorArg::Penalty => Method::Penalty { k: cli.penalty_k },
+            IntegratorArg::Adaptive => Method::Adaptive {
+                tolerance: cli.tolerance,
+            },
+        }),
+        forces: cli.forces.map(|f| match f {
+            ForcesArg::Auto => ForcesChoice::Auto,
+            ForcesArg::Direct => ForcesChoice::Direct,
+            ForcesArg::Tree => ForcesChoice::Tree,
+        }),
+        theta: cli.theta,
+        max_steps: Some(cli.max_steps),
+    }
+}
+
+/// A scene validated, its initial data placed and its first step checked, before any sink is
+/// touched: a scene that cannot run leaves nothing behind.
+fn ready_scene(file: confine::scene::SceneFile, overrides: &Overrides, context: &str) -> Result<Scene> {
+    let scene = file.into_scene(overrides).with_context(|| context.to_string())?;
+    let initial = scene
+        .initial_positions()
+        .with_context(|| context.to_string())?;
+    // A poorly resolved start is only a warning, which the run itself reports.
+    simulation::check_start(&scene, &initial).with_context(|| context.to_string())?;
+    Ok(scene)
+}
+
+/// Runs what the command line asks for; `Ok(true)` when a signal stopped the run early.
+fn run(cli: Cli) -> Result<bool> {
+    match &cli.command {
+        Some(Command::Scenes) => print_scenes().map(|()| false),
+        _ if cli.list_scenes => print_scenes().map(|()| false),
+        Some(Command::Bench {
+            sizes,
+            seconds,
+            tree_sizes,
+            thetas,
+            leaf_size,
+        }) => bench(sizes, *seconds, tree_sizes, thetas, *leaf_size).map(|()| false),
+        Some(Command::Reproduce { out, quick }) => reproduce(out, *quick, &STOP),
+        Some(Command::Recover { file, save, force }) => {
+            recover(file, save.as_deref(), *force).map(|()| false)
+        }
+        None if cli.compare.is_some() => compare_runs(&cli),
+        None => single_run(&cli),
+    }
+}
+
+fn bench(
+    sizes: &[usize],
+    seconds: f64,
+    tree_sizes: &[usize],
+    thetas: &[f64],
+    leaf_size: usize,
+) -> Result<()> {
+    if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && seconds > 0.0) {
+        bail!("bench needs sizes of at least 2 particles and a positive time budget");
+    }
+    if !tree_sizes.is_empty()
+        && (tree_sizes.iter().any(|&n| n < 2)
+            || thetas.iter().any(|t| !(0.0..1.0).contains(t))
+            || leaf_size == 0)
+    {
+        bail!("bench needs tree sizes of at least 2 particles, opening angles θ in [0, 1) and a leaf size of at least 1");
+    }
+    tell(&format!(
+        "timing each kernel for {seconds} s per size on {} threads...",
+        rayon::current_num_threads()
+    ));
+    let budget = std::time::Duration::from_secs_f64(seconds);
+    let rows = confine::bench::direct_kernels(sizes, budget);
+    say(confine::bench::table(&rows).trim_end())?;
+    if !tree_sizes.is_empty() {
+        let rows = confine::bench::tree_code(tree_sizes, thetas, leaf_size, budget);
+        say("")?;
+        say(confine::bench::tree_table(&rows).trim_end())?;
+    }
+    Ok(())
+}
+
+/// `confine recover FILE.partial`: a killed run's recording made complete.
+fn recover(partial: &Path, save: Option<&Path>, force: bool) -> Result<()> {
+    let target = match save {
+        Some(path) => path.to_path_buf(),
+        None => {
+            let name = partial.to_string_lossy();
+            match name.strip_suffix(recording_file::PARTIAL_SUFFIX) {
+                Some(stem) if !stem.is_empty() => PathBuf::from(stem),
+                _ => bail!(
+                    "{} does not end in {}; name the complete recording with --save FILE.rrd",
+                    partial.display(),
+                    recording_file::PARTIAL_SUFFIX
+                ),
+            }
+        }
+    };
+    let recovered = recording_file::recover(
+        partial,
+        &target,
+        force,
+        recording::run_progress(),
+    )?;
+    let holds = recovered
+        .progress
+        .describe()
+        .map_or(String::new(), |steps| format!(" ({steps})"));
+    say(&format!(
+        "recovered {} messages{holds} into {}{}; removed {}. Open it with `rerun {}`.",
+        recovered.messages,
+        recovered.written.display(),
+        if recovered.dropped_bytes > 0 {
+            format!(
+                ", leaving out the last {} bytes, a message cut off when the run was killed",
+                recovered.dropped_bytes
+            )
+        } else {
+            String::new()
+        },
+        partial.display(),
+        recovered.written.display()
+    ))
+}
+
+/// A single run of a scene, recorded to the sinks the flags name.
+fn single_run(cli: &Cli) -> Result<bool> {
+    let overrides = overrides(cli);
+    let context = format!("scene {:?}", confine::scene::clipped(&cli.scene, 200));
+    let file = catalog::load(&cli.scene).with_context(|| context.clone())?;
+    let scene = ready_scene(file, &overrides, &context)?;
+    if let Some(&id) = cli.track.iter().find(|&&id| id >= scene.run.n) {
+        bail!(
+            "--track {id}: the scene has particles 0 to {} only",
+            scene.run.n - 1
+        );
+    }
+    let options = RecorderOptions {
+        arrows: cli.arrows,
+        track: cli.track.clone(),
+    };
+    let Sinks { sinks, live } = sinks_from(cli, &scene.name)?;
+    if !scene.run.method.is_adaptive() {
+        let estimate =
+            recording::estimated_bytes(scene.run.steps(), scene.run.log_every, scene.run.n, &options);
+        check_recording_size(cli, &sinks, estimate)?;
+    }
+    let output = recording::open(
+        &scene.name,
+        &sinks,
+        recording::blueprint(&scene, cli.follow || live),
+        recording::run_progress(),
+    )
+    .context("opening the recording")?;
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "serving the recording at {url}; connect with `rerun --connect {url}`"
+        ));
+    }
+    let visible = !cli.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
+    let mut recorder = RerunRecorder::new(output.rec.clone(), options)
+        .watching(output.watch.clone(), progress.warnings());
+    let started = Instant::now();
+    let result = simulation::run_until(&scene, (&mut recorder, &mut progress), &STOP);
+    let wall = started.elapsed().as_secs_f64();
+    drop(recorder);
+    let (written, problems) = finish_files(&output);
+    let summary = match result {
+        Ok(summary) => summary,
+        Err(error) => {
+            let mut message = format!("simulating {}: {:#}", scene.name, anyhow::Error::new(error));
+            for problem in &problems {
+                message.push_str(&format!("; {problem}"));
+            }
+            bail!(message);
+        }
+    };
+    if !problems.is_empty() {
+        bail!(problems.join("; "));
+    }
+    if summary.interrupted {
+        say(&format!(
+            "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
+            scene.name,
+            summary.steps,
+            Num(summary.time),
+            Num(scene.run.t_end)
+        ))?;
+    }
+    say(&format!(
+        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        scene.name,
+        summary.steps,
+        scene.run.method.name(),
+        if scene.run.method.is_adaptive() {
+            format!("(first {})", Num(scene.run.dt))
+        } else {
+            Num(scene.run.dt).to_string()
+        },
+        Num(summary.time),
+        wall,
+        summary.steps as f64 / wall.max(1e-9),
+        summary.final_energy,
+        summary.initial_energy,
+        summary.on_boundary,
+        summary.n,
+        written_note(&written)
+    ))?;
+    keep_serving(&output);
+    Ok(summary.interrupted)
+}
+
+/// " Recording written to a.rrd; open it with `rerun a.rrd`." (empty without files).
+fn written_note(written: &[PathBuf]) -> String {
+    if written.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
+    format!(
+        " Recording written to {}; open it with `rerun {}`.",
+        names.join(", "),
+        names[0]
+    )
+}
+
+/// A served recording stays available to late viewers until the first Ctrl-C; the stream (and
+/// with it the server) lives as long as `output`.
+fn keep_serving(output: &Output) {
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "still serving at {url} for late viewers; press Ctrl-C to stop"
+        ));
+        wait_for_stop();
+    }
+}
+
+/// `--compare`: the scene once per value, every energy curve in one recording.
+fn compare_runs(cli: &Cli) -> Result<bool> {
+    let spec = cli.compare.as_deref().unwrap_or_default();
+    if cli.arrows || !cli.track.is_empty() {
+        bail!("--compare records the energy of every run side by side, not particles, so it takes no --track or --arrows; run the variant you want to inspect on its own with them (e.g. --dt 3 --track 17)");
+    }
+    let overrides = overrides(cli);
+    let context = format!("scene {:?}", confine::scene::clipped(&cli.scene, 200));
+    let file = catalog::load(&cli.scene).with_context(|| context.clone())?;
+    let scene = ready_scene(file.clone(), &overrides, &context)?;
+    let comparison = compare::parse(
+        spec,
+        &overrides,
+        scene.run.n,
+        scene.run.t_end,
+        cli.penalty_k,
+        cli.tolerance,
+    )?;
+    let title = format!("Energy E(X) by {}", comparison.parameter);
+    // Every variant is checked before the recording is opened, as a single run is.
+    let variant_scenes = comparison
+        .variants
+        .iter()
+        .map(|variant| {
+            ready_scene(
+                file.clone(),
+                &variant.overrides,
+                &format!("{context} with {}", variant.label),
+            )
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let default_name = format!("{}-compare", scene.name);
+    let Sinks { sinks, .. } = sinks_from(cli, &default_name)?;
+    let output = recording::open(
+        &default_name,
+        &sinks,
+        recording::compare_blueprint(&title, comparison.timeline),
+        ProgressEntities::default(),
+    )
+    .context("opening the recording")?;
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "serving the recording at {url}; connect with `rerun --connect {url}`"
+        ));
+    }
+    let mut interrupted = false;
+    let mut failure = None;
+    // A closed standard output must not keep the recording from being finished: the first
+    // error is kept and reported after it.
+    let mut unprinted = None;
+    let mut emit = |line: String| {
+        if unprinted.is_none() {
+            unprinted = say(&line).err();
+        }
+    };
+    for (k, (variant, variant_scene)) in comparison.variants.iter().zip(&variant_scenes).enumerate() {
+        let progress_visible = !cli.quiet && std::io::stderr().is_terminal();
+        let mut progress = Progress::new(progress_visible);
+        let mut recorder = CompareRecorder::new(
+            output.rec.clone(),
+            &variant.label,
+            comparison.timeline,
+            variant.time_scale,
+            recording::COMPARE_COLOURS[k % recording::COMPARE_COLOURS.len()],
+        )
+        .watching(output.watch.clone(), progress.warnings());
+        let started = Instant::now();
+        match simulation::run_until(variant_scene, (&mut recorder, &mut progress), &STOP) {
+            Ok(summary) => {
+                emit(format!(
+                    "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
+                    scene.name,
+                    variant.label,
+                    summary.steps,
+                    Num(summary.time),
+                    started.elapsed().as_secs_f64(),
+                    summary.final_energy,
+                    summary.initial_energy
+                ));
+                if summary.interrupted {
+                    emit(format!(
+                        "interrupted at t = {}; the remaining runs were skipped",
+                        Num(summary.time)
+                    ));
+                    interrupted = true;
+                    break;
+                }
+            }
+            Err(error) => {
+                failure = Some(format!(
+                    "simulating {} with {}: {:#}",
+                    scene.name,
+                    variant.label,
+                    anyhow::Error::new(error)
+                ));
+                break;
+            }
+        }
+    }
+    let (written, problems) = finish_files(&output);
+    if let Some(mut message) = failure {
+        for problem in &problems {
+            message.push_str(&format!("; {problem}"));
+        }
+        bail!(message);
+    }
+    if !problems.is_empty() {
+        bail!(problems.join("; "));
+    }
+    if let Some(error) = unprinted {
+        return Err(error);
+    }
+    let note = written_note(&written);
+    if !note.is_empty() {
+        say(note.trim_start())?;
+    }
+    keep_serving(&output);
+    Ok(interrupted)
+}
+
+/// `confine reproduce`: every experiment of Section 4, then the table of observations.
+fn reproduce(out: &Path, quick: bool, stop: &AtomicBool) -> Result<bool> {
+    let options = confine::reproduce::Options {
+        out: out.to_path_buf(),
+        quick,
+    };
+    let started = Instant::now();
+    let report = confine::reproduce::run(&options, stop, &mut |line| tell(line))
+        .context("reproducing Section 4")?;
+    if let Some(experiment) = &report.interrupted {
+        say(&format!(
+            "interrupted during {experiment}; the recordings written so far are complete"
+        ))?;
+        return Ok(true);
+    }
+    say(report.markdown().trim_end())?;
+    say(&format!(
+        "{} recordings and {} figures in {} ({:.1} s wall); the table is also in table.md and observations.csv.",
+        report.recordings.len(),
+        report.figures.len(),
+        out.display(),
+        started.elapsed().as_secs_f64()
+    ))?;
+    Ok(false)
+}
+
+fn main() -> ExitCode {
+    // A file size limit (`ulimit -f`) would otherwise kill the process by SIGXFSZ without a
+    // word; ignored, the write fails with EFBIG and the run says so like for a full disk.
+    // SAFETY: installing SIG_IGN for one signal before any thread starts.
+    unsafe {
+        libc::signal(libc::SIGXFSZ, libc::SIG_IGN);
+    }
+    let cli = Cli::parse();
+    if let Err(err) = ctrlc::set_handler(on_signal) {
+        tell(&format!(
+            "warning: Ctrl-C will not stop the run cleanly: {err}"
+        ));
     }
     match run(cli) {
         Ok(false) => ExitCode::SUCCESS,
         // The conventional status of a process stopped by SIGINT.
         Ok(true) => ExitCode::from(130),
         Err(err) => {
-            eprintln!("error: {err:#}");
+            tell(&format!("error: {err:#}"));
             ExitCode::FAILURE
         }
     }

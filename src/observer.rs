@@ -48,6 +48,9 @@ pub struct Frame<'a> {
     pub dt: f64,
     /// Attempts the adaptive integrator rejected before that step.
     pub rejected: usize,
+    /// Something the user should know about this step (at step 0: a start that the first step
+    /// resolves poorly).
+    pub warning: Option<&'a str>,
 }
 
 /// How a run ended.

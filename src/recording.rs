@@ -13,7 +13,8 @@ use rerun::blueprint::{
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::log::{ChunkBatcherConfig, LogMsg};
-use rerun::sink::{FileSink, GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
+use crate::recording_file::{self, FileError, Placed, ProgressEntities, RecordingFile};
+use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
 use std::path::PathBuf;
@@ -92,10 +93,10 @@ pub enum RecordingError {
         port: u16,
         reason: String,
     },
-    #[error("cannot write the recording to {path}: {reason}")]
-    File { path: String, reason: String },
-    #[error("{path} already exists; pass --force to replace it, or choose another --save file")]
-    Exists { path: String },
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("writing the recording to {path} failed: {reason}")]
+    FileFailed { path: String, reason: String },
     #[error("the Rerun viewer at {url} went away mid-run ({reason}), and nothing else records this run, so it stops here; add --save FILE.rrd to keep a copy while streaming")]
     ViewerLost { url: String, reason: String },
     #[error("cannot serve on {addr}: {reason}")]
@@ -104,6 +105,8 @@ pub enum RecordingError {
     MemoryLimit { limit: String, reason: String },
     #[error("cannot start a Rerun viewer: {0} (is `rerun` on PATH? It comes with `pip install rerun-sdk==0.36.3`)")]
     Spawn(String),
+    #[error("the Rerun viewer started by --spawn {0}")]
+    SpawnedViewerFailed(String),
     #[error("Rerun: {0}")]
     Rerun(#[from] rerun::RecordingStreamError),
 }
@@ -152,47 +155,6 @@ pub fn check_listener(url: &str, timeout: Duration) -> Result<(), RecordingError
         }
     }
     Err(no_listener(last_error))
-}
-
-fn file_sink(path: &PathBuf, replace: bool) -> Result<FileSink, RecordingError> {
-    let fail = |reason: String| RecordingError::File {
-        path: path.display().to_string(),
-        reason,
-    };
-    if path.is_dir() {
-        return Err(fail("it is a folder; name a file in it".to_string()));
-    }
-    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        if parent.exists() && !parent.is_dir() {
-            return Err(fail(format!("{} is not a folder", parent.display())));
-        }
-        if !parent.exists() {
-            return Err(fail(format!(
-                "the folder {} does not exist",
-                parent.display()
-            )));
-        }
-    }
-    // Opening the file here turns permission problems into an error now, not a lost recording;
-    // `create_new` refuses an existing file in the same system call that would create it.
-    let opened = if replace {
-        std::fs::File::create(path)
-    } else {
-        std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-    };
-    match opened {
-        Ok(_) => {}
-        Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-            return Err(RecordingError::Exists {
-                path: path.display().to_string(),
-            })
-        }
-        Err(e) => return Err(fail(e.to_string())),
-    }
-    FileSink::new(path).map_err(|e| fail(e.to_string()))
 }
 
 fn grpc_sink(url: &str) -> Result<Connection, RecordingError> {
@@ -393,12 +355,22 @@ pub struct ConnectionWatch {
     connections: Vec<Connection>,
     /// The sinks that cannot go away mid-run (files, a served stream), by name.
     lasting: Vec<String>,
+    /// Files, whose writing can fail (a full disk): then the run stops.
+    files: Vec<RecordingFile>,
 }
 
 impl ConnectionWatch {
     /// A warning for every connection lost since the last check; an error when the lost one was
-    /// the last sink that recorded the run.
+    /// the last sink that recorded the run, or when writing a file failed.
     pub fn check(&self) -> Result<Vec<String>, RecordingError> {
+        for file in &self.files {
+            if let Some(failure) = file.failure() {
+                return Err(RecordingError::FileFailed {
+                    path: file.partial().display().to_string(),
+                    reason: failure.reason,
+                });
+            }
+        }
         let mut warnings = Vec::new();
         for connection in &self.connections {
             let Some(reason) = connection.lost() else {
@@ -466,15 +438,165 @@ impl Watcher {
     }
 }
 
-/// Opens a recording stream writing to every sink in `sinks`, with the given blueprint, and the
-/// watch over its live connections.
-pub fn open_stream(
+/// How long `--spawn` waits for the viewer it started to listen: a cold start of the viewer
+/// (loading its libraries, a software renderer) takes seconds.
+const SPAWN_DEADLINE: Duration = Duration::from_secs(60);
+
+/// A viewer this process started, stopped again when the run cannot start after all.
+struct SpawnedViewer {
+    pid: Option<u32>,
+}
+
+impl SpawnedViewer {
+    fn stop(&self) {
+        if let Some(pid) = self.pid {
+            // The viewer runs in a session of its own, so its process group is its pid; the
+            // group takes the launcher and the viewer it started.
+            // SAFETY: kill takes plain integers; a group that has exited already is harmless.
+            unsafe {
+                libc::kill(-(pid as libc::pid_t), libc::SIGTERM);
+            }
+        }
+    }
+
+    /// `Some(status)` once the launched process has exited.
+    fn exit_status(&self) -> Option<i32> {
+        let pid = self.pid? as libc::pid_t;
+        let mut status = 0;
+        // SAFETY: waitpid on our own child with a valid pointer to a local.
+        let reaped = unsafe { libc::waitpid(pid, &mut status, libc::WNOHANG) };
+        (reaped == pid).then(|| {
+            if libc::WIFEXITED(status) {
+                libc::WEXITSTATUS(status)
+            } else {
+                128 + libc::WTERMSIG(status)
+            }
+        })
+    }
+}
+
+/// Starts a local viewer and waits, up to [`SPAWN_DEADLINE`], until it listens; a viewer that
+/// fails on the way is stopped and reported.
+fn spawn_viewer() -> Result<(String, SpawnedViewer), RecordingError> {
+    let spawned = rerun::spawn(&rerun::SpawnOptions::default())
+        .map_err(|e| RecordingError::Spawn(e.to_string()))?;
+    let viewer = SpawnedViewer {
+        pid: spawned.child_pid,
+    };
+    let url = format!("rerun+http://127.0.0.1:{}/proxy", spawned.port);
+    let address = SocketAddr::from(([127, 0, 0, 1], spawned.port));
+    let deadline = Instant::now() + SPAWN_DEADLINE;
+    let mut exited_cleanly = false;
+    loop {
+        if TcpStream::connect_timeout(&address, Duration::from_secs(1)).is_ok() {
+            return Ok((url, viewer));
+        }
+        match viewer.exit_status() {
+            // A launcher may hand over to the viewer and exit; the port tells when it is up.
+            Some(0) => exited_cleanly = true,
+            Some(status) => {
+                viewer.stop();
+                return Err(RecordingError::SpawnedViewerFailed(format!(
+                    "exited with status {status} before it listened on port {} (its own messages are above)",
+                    spawned.port
+                )));
+            }
+            None => {}
+        }
+        if Instant::now() >= deadline {
+            viewer.stop();
+            return Err(RecordingError::SpawnedViewerFailed(format!(
+                "did not listen on port {} within {} s{}; it was stopped",
+                spawned.port,
+                SPAWN_DEADLINE.as_secs(),
+                if exited_cleanly {
+                    " (its launcher exited)"
+                } else {
+                    ""
+                }
+            )));
+        }
+        // Polling for the condition "the viewer accepts connections"; it has no other signal.
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// The address a `--serve` server binds, with port 0 replaced by a free port so that the URL
+/// printed for viewers names the real one.
+fn serve_address(bind: &str, port: u16) -> Result<(String, u16), RecordingError> {
+    let addr = format!("{bind}:{port}");
+    let serve_error = |reason: String| RecordingError::Serve {
+        addr: addr.clone(),
+        reason,
+    };
+    // The server binds on its own thread and would only log a failure; binding once here
+    // reports a taken port or a bad address to the user instead.
+    let probe = TcpListener::bind(&addr).map_err(|e| serve_error(e.to_string()))?;
+    let bound = probe
+        .local_addr()
+        .map_err(|e| serve_error(e.to_string()))?
+        .port();
+    Ok((bind.to_string(), bound))
+}
+
+/// About how many bytes a run's recording takes (measured on the shipped scenes: about 350 bytes
+/// of series per step, and per logged frame 400 bytes and 12 per particle; arrows and tracks on
+/// top). Compressed positions leave no room for doing much better than this in advance.
+pub fn estimated_bytes(steps: u64, log_every: u64, n: usize, options: &RecorderOptions) -> f64 {
+    let steps = steps as f64;
+    let frames = steps / log_every as f64 + 1.0;
+    let per_frame_particle = 12.0 + if options.arrows { 16.0 } else { 0.0 };
+    let per_step = 350.0 + 150.0 * options.track.len() as f64;
+    50e3 + steps * per_step + frames * (400.0 + n as f64 * per_frame_particle)
+}
+
+/// What tells how far a single run's recording got: the energy (every step) and the positions.
+pub fn run_progress() -> ProgressEntities {
+    ProgressEntities {
+        every_step: Some(paths::ENERGY.to_string()),
+        positions: Some(paths::PARTICLES.to_string()),
+    }
+}
+
+/// A recording stream and everything it writes to.
+pub struct Output {
+    pub rec: RecordingStream,
+    /// The live connections and files, for the recorder to check every step.
+    pub watch: ConnectionWatch,
+    pub files: Vec<RecordingFile>,
+    /// The URL viewers connect to, with `--serve`.
+    pub serving: Option<String>,
+}
+
+impl Output {
+    /// Flushes the stream and finishes every file (footer, rename into place). The stream stays
+    /// open for live sinks (a served stream keeps serving).
+    pub fn finish_files(&self) -> Vec<Result<Placed, FileError>> {
+        // A flush that times out concerns a live viewer (files are written as messages arrive),
+        // and the connection watch reports that viewer itself.
+        let _ = self.rec.flush_with_timeout(Duration::from_secs(20));
+        self.files.iter().map(RecordingFile::finish).collect()
+    }
+}
+
+/// Opens a recording stream writing to every sink in `sinks`, with the given blueprint. Every
+/// sink is checked before any file is created: nothing is touched when a viewer is not there, a
+/// port is taken, or a file may not be written.
+pub fn open(
     recording_name: &str,
     sinks: &[SinkSpec],
     blueprint: Blueprint,
-) -> Result<(RecordingStream, ConnectionWatch), RecordingError> {
+    progress: ProgressEntities,
+) -> Result<Output, RecordingError> {
+    for sink in sinks {
+        if let SinkSpec::Save { path, replace } = sink {
+            recording_file::check(path, *replace)?;
+        }
+    }
     let mut boxed: Vec<Box<dyn LogSink>> = Vec::with_capacity(sinks.len());
     let mut watch = ConnectionWatch::default();
+    let mut serving = None;
+    let mut spawned: Option<SpawnedViewer> = None;
     let connect = |url: &str,
                    boxed: &mut Vec<Box<dyn LogSink>>,
                    watch: &mut ConnectionWatch|
@@ -484,51 +606,69 @@ pub fn open_stream(
         boxed.push(Box::new(ConnectionSink(connection)));
         Ok(())
     };
-    for sink in sinks {
-        match sink {
-            SinkSpec::Save { path, replace } => {
-                boxed.push(Box::new(file_sink(path, *replace)?));
-                watch.lasting.push(path.display().to_string());
-            }
-            SinkSpec::Connect(url) => connect(url, &mut boxed, &mut watch)?,
-            SinkSpec::Spawn => {
-                let spawned = rerun::spawn(&rerun::SpawnOptions::default())
-                    .map_err(|e| RecordingError::Spawn(e.to_string()))?;
-                connect(
-                    &format!("rerun+http://127.0.0.1:{}/proxy", spawned.port),
-                    &mut boxed,
-                    &mut watch,
-                )?;
-            }
-            SinkSpec::Serve {
-                bind,
-                port,
-                memory_limit,
-            } => {
-                let addr = format!("{bind}:{port}");
-                let serve_error = |reason: String| RecordingError::Serve {
-                    addr: addr.clone(),
-                    reason,
-                };
-                // The server binds on its own thread and would only log a failure; binding once
-                // here reports a taken port or a bad address to the user instead.
-                TcpListener::bind(&addr).map_err(|e| serve_error(e.to_string()))?;
-                let memory_limit = rerun::MemoryLimit::parse(memory_limit).map_err(|reason| {
-                    RecordingError::MemoryLimit {
-                        limit: memory_limit.clone(),
-                        reason,
-                    }
-                })?;
-                let options = rerun::ServerOptions {
+    let live = (|| -> Result<(), RecordingError> {
+        for sink in sinks {
+            match sink {
+                SinkSpec::Save { .. } => {}
+                SinkSpec::Connect(url) => connect(url, &mut boxed, &mut watch)?,
+                SinkSpec::Spawn => {
+                    let (url, viewer) = spawn_viewer()?;
+                    spawned = Some(viewer);
+                    connect(&url, &mut boxed, &mut watch)?;
+                }
+                SinkSpec::Serve {
+                    bind,
+                    port,
                     memory_limit,
-                    ..Default::default()
-                };
-                let server = rerun::grpc_server::GrpcServerSink::new(bind, *port, options)
-                    .map_err(|e| serve_error(e.to_string()))?;
-                boxed.push(Box::new(server));
-                watch
-                    .lasting
-                    .push(format!("the served stream at rerun+http://{addr}/proxy"));
+                } => {
+                    let (bind, port) = serve_address(bind, *port)?;
+                    let addr = format!("{bind}:{port}");
+                    let memory_limit =
+                        rerun::MemoryLimit::parse(memory_limit).map_err(|reason| {
+                            RecordingError::MemoryLimit {
+                                limit: memory_limit.clone(),
+                                reason,
+                            }
+                        })?;
+                    let options = rerun::ServerOptions {
+                        memory_limit,
+                        ..Default::default()
+                    };
+                    let server = rerun::grpc_server::GrpcServerSink::new(&bind, port, options)
+                        .map_err(|e| RecordingError::Serve {
+                            addr: addr.clone(),
+                            reason: e.to_string(),
+                        })?;
+                    boxed.push(Box::new(server));
+                    let url = format!("rerun+http://{addr}/proxy");
+                    watch.lasting.push(format!("the served stream at {url}"));
+                    serving = Some(url);
+                }
+            }
+        }
+        Ok(())
+    })();
+    let stop_viewer = |error: RecordingError| {
+        if let Some(viewer) = &spawned {
+            viewer.stop();
+        }
+        error
+    };
+    live.map_err(stop_viewer)?;
+    let mut files = Vec::new();
+    for sink in sinks {
+        if let SinkSpec::Save { path, replace } = sink {
+            match RecordingFile::create(path, *replace, progress.clone()) {
+                Ok(file) => {
+                    boxed.push(file.sink());
+                    watch.lasting.push(path.display().to_string());
+                    watch.files.push(file.clone());
+                    files.push(file);
+                }
+                Err(error) => {
+                    files.into_iter().for_each(RecordingFile::discard);
+                    return Err(stop_viewer(error.into()));
+                }
             }
         }
     }
@@ -538,7 +678,12 @@ pub fn open_stream(
         .set_sinks(boxed)?;
     // Wall-clock time would make two runs of the same scene and seed differ.
     rec.set_log_time_enabled(false);
-    Ok((rec, watch))
+    Ok(Output {
+        rec,
+        watch,
+        files,
+        serving,
+    })
 }
 
 /// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
@@ -1059,6 +1204,13 @@ impl Observer for RerunRecorder {
                 )?;
             }
         }
+        if let Some(warning) = frame.warning {
+            self.rec.log(
+                paths::EVENTS,
+                &rerun::TextLog::new(format!("step {}: {warning}", frame.step))
+                    .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
         for event in contacts.events() {
             let p = event.position;
             let (text, level) = match event.kind {
@@ -1190,19 +1342,5 @@ mod tests {
         assert!(strip[..strip.len() - 1]
             .windows(2)
             .all(|w| w[1][0] - w[0][0] == gap));
-    }
-
-    #[test]
-    fn an_existing_file_is_kept_unless_replacing_is_asked_for() {
-        let dir = std::env::temp_dir().join(format!("confine-file-sink-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let path = dir.join("kept.rrd");
-        std::fs::write(&path, b"earlier run").unwrap();
-        let err = file_sink(&path, false).map(|_| ()).unwrap_err();
-        assert!(matches!(err, RecordingError::Exists { .. }), "{err}");
-        assert_eq!(std::fs::read(&path).unwrap(), b"earlier run");
-        let err = file_sink(&dir, true).map(|_| ()).unwrap_err();
-        assert!(err.to_string().contains("is a folder"), "{err}");
-        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -8,8 +8,9 @@
 use crate::catalog::{self, CatalogError};
 use crate::contact::{EventKind, ON_WALL_TOLERANCE};
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::recording_file::{FileError, Placed, ProgressEntities};
 use crate::recording::{
-    self, CompareRecorder, RecorderOptions, RecordingError, RerunRecorder, SinkSpec,
+    self, CompareRecorder, Output, RecorderOptions, RecordingError, RerunRecorder, SinkSpec,
     COMPARE_COLOURS,
 };
 use crate::scene::{Overrides, Scene, SceneError, RED};
@@ -19,7 +20,7 @@ use crate::Vec2;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReproduceError {
@@ -50,6 +51,8 @@ pub enum ReproduceError {
     },
     #[error("cannot finish the recording {path}: {reason}")]
     Flush { path: String, reason: String },
+    #[error(transparent)]
+    File(#[from] FileError),
     #[error("simulating {experiment}")]
     Simulation {
         experiment: String,
@@ -374,6 +377,24 @@ impl Report {
     }
 }
 
+/// Writes a recording's footer and puts it in place; a recording that could not be completed is
+/// an error of the reproduction.
+fn finish(output: &Output) -> Result<(), ReproduceError> {
+    for placed in output.finish_files() {
+        match placed {
+            Ok(Placed::Complete(_)) => {}
+            Ok(Placed::Failed { failure, at }) => {
+                return Err(ReproduceError::Flush {
+                    path: at.display().to_string(),
+                    reason: failure.reason,
+                })
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
 fn write_file(path: &Path, text: &str) -> Result<(), ReproduceError> {
     std::fs::write(path, text).map_err(|source| ReproduceError::Write {
         path: path.display().to_string(),
@@ -398,7 +419,7 @@ pub fn run(
     let mut streams = Vec::with_capacity(comparisons.len());
     for c in &comparisons {
         let path = out.join(format!("{}.rrd", c.key));
-        let (stream, _file_only) = recording::open_stream(
+        let output = recording::open(
             c.key,
             &[SinkSpec::Save {
                 path: path.clone(),
@@ -406,12 +427,13 @@ pub fn run(
                 replace: true,
             }],
             recording::compare_blueprint(&c.title, c.timeline),
+            ProgressEntities::default(),
         )
         .map_err(|source| ReproduceError::Recording {
             path: path.display().to_string(),
             source,
         })?;
-        streams.push(stream);
+        streams.push(output);
         report.recordings.push(path);
     }
     let mut finished: Vec<Finished> = Vec::with_capacity(plans.len());
@@ -438,7 +460,7 @@ pub fn run(
                 let k = members_so_far[m.comparison];
                 members_so_far[m.comparison] += 1;
                 CompareRecorder::new(
-                    streams[m.comparison].clone(),
+                    streams[m.comparison].rec.clone(),
                     &m.label,
                     comparisons[m.comparison].timeline,
                     m.time_scale,
@@ -448,7 +470,7 @@ pub fn run(
             .collect();
         let mut own = if plan.record {
             let path = out.join(format!("{}.rrd", plan.key));
-            let (stream, _file_only) = recording::open_stream(
+            let output = recording::open(
                 &plan.key,
                 &[SinkSpec::Save {
                     path: path.clone(),
@@ -456,21 +478,24 @@ pub fn run(
                     replace: true,
                 }],
                 recording::blueprint(&scene, false),
+                recording::run_progress(),
             )
             .map_err(|source| ReproduceError::Recording {
                 path: path.display().to_string(),
                 source,
             })?;
             report.recordings.push(path);
-            Some(RerunRecorder::new(stream, RecorderOptions::default()))
+            let recorder = RerunRecorder::new(output.rec.clone(), RecorderOptions::default())
+                .watching(output.watch.clone(), Box::new(|_| {}));
+            Some((recorder, output))
         } else {
             None
         };
         let started = Instant::now();
         let summary = {
             let mut observers: Vec<&mut dyn Observer> = vec![&mut collected];
-            if let Some(own) = own.as_mut() {
-                observers.push(own);
+            if let Some((recorder, _)) = own.as_mut() {
+                observers.push(recorder);
             }
             for c in compare.iter_mut() {
                 observers.push(c);
@@ -482,8 +507,10 @@ pub fn run(
                 }
             })?
         };
-        // Dropping the recorder closes its file with the footer.
-        drop(own);
+        if let Some((recorder, output)) = own {
+            drop(recorder);
+            finish(&output)?;
+        }
         progress(&format!(
             "{}: n = {}, {} steps of dt = {} to t = {} in {:.1} s",
             plan.key,
@@ -504,13 +531,8 @@ pub fn run(
             summary,
         });
     }
-    for (stream, c) in streams.iter().zip(&comparisons) {
-        stream
-            .flush_with_timeout(Duration::from_secs(20))
-            .map_err(|e| ReproduceError::Flush {
-                path: out.join(format!("{}.rrd", c.key)).display().to_string(),
-                reason: e.to_string(),
-            })?;
+    for output in &streams {
+        finish(output)?;
     }
     drop(streams);
     if report.interrupted.is_some() {

@@ -6,6 +6,7 @@ use crate::forces::{Drive, Energy, ForcesChoice};
 use crate::geometry::{self, Closure, Contour, Domain, Edge, GeometryError, PathSpec, Role};
 use crate::initial::{self, PlacementError, Region};
 use crate::integrator::Method;
+use crate::num::Num;
 use crate::Vec2;
 use serde::Deserialize;
 use std::path::Path;
@@ -19,6 +20,8 @@ pub enum SceneError {
     },
     #[error("scene file {path} is not valid: {message}")]
     Parse { path: String, message: String },
+    #[error("scene file {path} is larger than {limit_mib} MiB; scene files are small text files")]
+    TooLarge { path: String, limit_mib: u64 },
     #[error(transparent)]
     Geometry(#[from] GeometryError),
     #[error(transparent)]
@@ -219,7 +222,14 @@ pub struct RunParams {
     pub seed: u64,
     pub log_every: u64,
     pub method: Method,
+    /// The most steps the run may take (see [`DEFAULT_MAX_STEPS`]).
+    pub max_steps: u64,
 }
+
+/// Runs of more steps than this are refused unless the limit is raised (`--max-steps`): a Δt or
+/// t_end off by orders of magnitude would otherwise run until the disk is full. Ten million
+/// steps are over a thousand times the paper's longest run.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 
 impl RunParams {
     /// Number of steps; the last one is shortened so the run ends exactly at `t_end`.
@@ -250,6 +260,7 @@ pub struct Overrides {
     pub method: Option<Method>,
     pub forces: Option<ForcesChoice>,
     pub theta: Option<f64>,
+    pub max_steps: Option<u64>,
 }
 
 /// More particles than this are refused: 10⁶ is the largest n the tree code is measured and
@@ -284,12 +295,17 @@ impl ColourRule {
     pub fn legend(&self) -> (String, String) {
         match *self {
             ColourRule::Disk { center, radius } => (
-                format!("red: |x° − ({}, {})| < {}", center.x, center.y, radius),
+                format!(
+                    "red: |x° − ({}, {})| < {}",
+                    Num(center.x),
+                    Num(center.y),
+                    Num(radius)
+                ),
                 "blue: the others".to_string(),
             ),
             ColourRule::Above { height } => (
-                format!("red: started above x₂ = {height}"),
-                format!("blue: started below x₂ = {height}"),
+                format!("red: started above x₂ = {}", Num(height)),
+                format!("blue: started below x₂ = {}", Num(height)),
             ),
         }
     }
@@ -326,7 +342,7 @@ fn finite(field: &str, value: f64) -> Result<f64, SceneError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(invalid(field, format!("{value} is not a finite number")))
+        Err(invalid(field, format!("{} is not a finite number", Num(value))))
     }
 }
 
@@ -334,7 +350,7 @@ fn positive(field: &str, value: f64) -> Result<f64, SceneError> {
     if finite(field, value)? > 0.0 {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must be positive, got {value}")))
+        Err(invalid(field, format!("must be positive, got {}", Num(value))))
     }
 }
 
@@ -360,7 +376,8 @@ fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
             field,
             format!(
                 "({}, {}) is farther out than ±{MAX_COORDINATE:e}, beyond the precision of the wall geometry",
-                v.x, v.y
+                Num(v.x),
+                Num(v.y)
             ),
         ));
     }
@@ -372,7 +389,10 @@ fn length(field: &str, value: f64) -> Result<f64, SceneError> {
     if positive(field, value)? > MAX_COORDINATE {
         return Err(invalid(
             field,
-            format!("{value} is longer than {MAX_COORDINATE:e}, beyond the precision of the wall geometry"),
+            format!(
+                "{} is longer than {MAX_COORDINATE:e}, beyond the precision of the wall geometry",
+                Num(value)
+            ),
         ));
     }
     Ok(value)
@@ -383,7 +403,10 @@ fn wall_length(field: &str, value: f64) -> Result<f64, SceneError> {
     if length(field, value)? < MIN_WALL_LENGTH {
         return Err(invalid(
             field,
-            format!("{value} is shorter than {MIN_WALL_LENGTH:e}, below the precision of the wall geometry"),
+            format!(
+                "{} is shorter than {MIN_WALL_LENGTH:e}, below the precision of the wall geometry",
+                Num(value)
+            ),
         ));
     }
     Ok(value)
@@ -533,28 +556,143 @@ fn boundary_curve(index: usize, spec: &BoundarySpec) -> Result<(Contour, Role), 
     }
 }
 
+/// Scene files larger than this are refused: even 10⁶ explicit positions take about 40 MB, and a
+/// device such as /dev/zero would otherwise be read until memory runs out.
+pub const MAX_SCENE_FILE_BYTES: u64 = 64 << 20;
+
+/// The longest excerpt of a scene file line that an error message quotes.
+const QUOTED_LINE_CHARS: usize = 80;
+
+/// `text` cut to at most `max` characters, with "…" where it was cut.
+pub fn clipped(text: &str, max: usize) -> String {
+    match text.char_indices().nth(max) {
+        Some((cut, _)) => format!("{}…", &text[..cut]),
+        None => text.to_string(),
+    }
+}
+
+/// A TOML error in the parser's own layout (position, the line with a caret under the place,
+/// the problem), with the quoted line cut to a window around the place: a line of a hundred
+/// megabytes is not echoed back whole.
+fn parse_error_message(text: &str, error: &toml::de::Error) -> String {
+    let Some(span) = error.span() else {
+        return error.message().to_string();
+    };
+    let mut start = span.start.min(text.len());
+    while !text.is_char_boundary(start) {
+        start -= 1;
+    }
+    let line_start = text[..start].rfind('\n').map_or(0, |i| i + 1);
+    let line_end = text[start..].find('\n').map_or(text.len(), |i| start + i);
+    let line_number = text[..line_start].matches('\n').count() + 1;
+    let column = text[line_start..start].chars().count() + 1;
+    let line = &text[line_start..line_end];
+    // A window of the line that holds the column, with the caret under it.
+    let skip = (column - 1).saturating_sub(QUOTED_LINE_CHARS / 2);
+    let window: String = line.chars().skip(skip).take(QUOTED_LINE_CHARS).collect();
+    let cut_before = if skip > 0 { "…" } else { "" };
+    let cut_after = if line.chars().count() > skip + QUOTED_LINE_CHARS {
+        "…"
+    } else {
+        ""
+    };
+    let caret_at = column - 1 - skip + cut_before.chars().count();
+    let gutter = " ".repeat(line_number.to_string().len());
+    format!(
+        "TOML parse error at line {line_number}, column {column}\n{gutter} |\n{line_number} | {cut_before}{window}{cut_after}\n{gutter} | {}^\n{}",
+        " ".repeat(caret_at),
+        clipped(error.message().trim_end(), 4 * QUOTED_LINE_CHARS)
+    )
+}
+
+/// Whether `name` can name the default recording `<name>.rrd` in the working folder: one plain
+/// file name of letters, digits, `-`, `_`, `.` and `+`, not starting with a dot.
+pub fn is_safe_name(name: &str) -> bool {
+    !name.is_empty()
+        && name.chars().count() <= 100
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | '+'))
+}
+
+/// A file stem made safe as a scene name: every other character becomes `-`.
+fn safe_name_from(stem: &str) -> String {
+    let name: String = clipped(stem, 100)
+        .trim_end_matches('…')
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || matches!(c, '-' | '_' | '.' | '+') {
+                c
+            } else {
+                '-'
+            }
+        })
+        .collect();
+    let name = name.trim_start_matches('.');
+    if name.is_empty() {
+        "scene".to_string()
+    } else {
+        name.to_string()
+    }
+}
+
 impl SceneFile {
     pub fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
         toml::from_str(text).map_err(|e| SceneError::Parse {
             path: origin.to_string(),
-            message: e.to_string(),
+            message: parse_error_message(text, &e),
         })
     }
 
+    /// Reads a scene file: a regular file or a pipe, at most [`MAX_SCENE_FILE_BYTES`] long.
     pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|source| SceneError::Read {
-            path: path.display().to_string(),
+        use std::io::Read;
+        let shown = path.display().to_string();
+        let read_error = |source: std::io::Error| SceneError::Read {
+            path: shown.clone(),
             source,
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .map_err(read_error)?
+            .take(MAX_SCENE_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_error)?;
+        if bytes.len() as u64 > MAX_SCENE_FILE_BYTES {
+            return Err(SceneError::TooLarge {
+                path: shown,
+                limit_mib: MAX_SCENE_FILE_BYTES >> 20,
+            });
+        }
+        let text = String::from_utf8(bytes).map_err(|e| SceneError::Parse {
+            path: shown.clone(),
+            message: format!(
+                "it is not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
         })?;
-        let mut file = SceneFile::parse(&text, &path.display().to_string())?;
+        let mut file = SceneFile::parse(&text, &shown)?;
         if file.name.is_none() {
-            file.name = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+            file.name = path
+                .file_stem()
+                .map(|s| safe_name_from(&s.to_string_lossy()));
         }
         Ok(file)
     }
 
     /// Applies the overrides and validates everything.
     pub fn into_scene(self, overrides: &Overrides) -> Result<Scene, SceneError> {
+        let name = self.name.unwrap_or_else(|| "scene".to_string());
+        if !is_safe_name(&name) {
+            return Err(invalid(
+                "name",
+                format!(
+                    "{:?} cannot name the default recording file <name>.rrd: use letters, digits, '-', '_', '.' and '+' only, not starting with '.' (at most 100 characters)",
+                    clipped(&name, QUOTED_LINE_CHARS)
+                ),
+            ));
+        }
         let run = RunParams {
             n: overrides.n.unwrap_or(self.run.n),
             dt: overrides.dt.unwrap_or(self.run.dt),
@@ -562,6 +700,7 @@ impl SceneFile {
             seed: overrides.seed.unwrap_or(self.run.seed),
             log_every: overrides.log_every.unwrap_or(self.run.log_every),
             method: overrides.method.unwrap_or(Method::Rk4Projection),
+            max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
         };
         match run.method {
             Method::Penalty { k } => {
@@ -597,7 +736,24 @@ impl SceneFile {
                 "dt",
                 format!(
                     "the time step {} is longer than the whole run t_end = {}",
-                    run.dt, run.t_end
+                    Num(run.dt),
+                    Num(run.t_end)
+                ),
+            ));
+        }
+        if run.max_steps == 0 {
+            return Err(invalid("max_steps", "must be at least 1"));
+        }
+        let steps = run.t_end / run.dt;
+        if !run.method.is_adaptive() && steps > run.max_steps as f64 {
+            return Err(invalid(
+                "dt",
+                format!(
+                    "the run to t_end = {} in steps of {} takes {} steps, more than the limit of {}; lengthen the step, shorten the run, or raise the limit with --max-steps",
+                    Num(run.t_end),
+                    Num(run.dt),
+                    Num(steps.ceil()),
+                    run.max_steps
                 ),
             ));
         }
@@ -617,6 +773,24 @@ impl SceneFile {
             .map(|(k, spec)| boundary_curve(k + 1, spec))
             .collect::<Result<Vec<_>, _>>()?;
         let domain = Domain::new(curves)?;
+        if let Method::Adaptive { tolerance } = run.method {
+            // Positions carry about 16 digits: a displacement error far below their round-off
+            // cannot be met, and the step would shrink until time stands still.
+            let (lo, hi) = domain.finite_bounding_box();
+            let scale = lo.abs().max().max(hi.abs().max()).max(1.0);
+            let floor = 1e3 * f64::EPSILON * scale;
+            if tolerance < floor {
+                return Err(invalid(
+                    "tolerance",
+                    format!(
+                        "{} is below what the positions can resolve in this domain ({} at coordinates up to {}); ask for at least that",
+                        Num(tolerance),
+                        Num(floor),
+                        Num(scale)
+                    ),
+                ));
+            }
+        }
 
         let forces = overrides.forces.unwrap_or(self.run.forces);
         let theta = overrides.theta.or(self.run.theta);
@@ -630,7 +804,7 @@ impl SceneFile {
             if !(0.0..1.0).contains(&theta) {
                 return Err(invalid(
                     "theta",
-                    format!("the tree's opening angle must be in [0, 1), got {theta}"),
+                    format!("the tree's opening angle must be in [0, 1), got {}", Num(theta)),
                 ));
             }
         }
@@ -731,8 +905,7 @@ impl SceneFile {
                     .iter()
                     .map(|&p| finite_point("initial.positions", p))
                     .collect::<Result<Vec<_>, _>>()?;
-                initial::check_points(&domain, &points)?;
-                Initial::Points(points)
+                Initial::Points(initial::check_points(&domain, &points)?)
             }
         };
 
@@ -790,7 +963,7 @@ impl SceneFile {
         };
 
         Ok(Scene {
-            name: self.name.unwrap_or_else(|| "scene".to_string()),
+            name,
             description: self.description,
             domain,
             energy,
@@ -822,10 +995,7 @@ impl Scene {
             Initial::Grid { min, max } => {
                 initial::square_grid(&self.domain, *min, *max, self.run.n)?
             }
-            Initial::Points(points) => {
-                initial::check_points(&self.domain, points)?;
-                points.clone()
-            }
+            Initial::Points(points) => initial::check_points(&self.domain, points)?,
         };
         Ok(points)
     }
@@ -941,6 +1111,7 @@ radius = 0.5
             seed: 0,
             log_every: 1,
             method: Method::Rk4Projection,
+            max_steps: DEFAULT_MAX_STEPS,
         };
         assert_eq!(run.steps(), 4);
         assert_eq!(run.time_of(4), 1.0);

@@ -274,8 +274,9 @@ fn bad_input_fails_with_one_clear_message() {
 fn a_blow_up_stops_with_the_step_the_particles_and_a_smaller_dt_and_keeps_the_recording() {
     let dir = scratch("blow-up");
     let file = dir.join("blow-up.rrd");
-    // Two particles on the x₁ axis driven hard towards (1, 0): one step of Δt = 1 throws both
-    // far outside, and both are projected onto the same wall point.
+    // Two particles on the x₁ axis driven towards (1, 0): one step of Δt = 1 throws both
+    // outside (no farther than the disk is wide, which the start check would refuse), and both
+    // are projected onto the same wall point.
     let scene = dir.join("collide.toml");
     std::fs::write(
         &scene,
@@ -290,10 +291,10 @@ shape = "circle"
 center = [0.0, 0.0]
 radius = 1.0
 [drive]
-force = [1000.0, 0.0]
+force = [2.2, 0.0]
 [initial]
 kind = "points"
-positions = [[0.5, 0.0], [0.6, 0.0]]
+positions = [[-0.5, 0.0], [0.5, 0.0]]
 [colour]
 rule = "above"
 height = 0.0
@@ -458,10 +459,11 @@ fn ctrl_c_and_sigterm_stop_after_the_current_step_with_a_complete_recording() {
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // Wait for the condition "the run is under way": its recording has grown past the
-        // static data and the first frames.
+        // Wait for the condition "the run is under way": its recording, written under its
+        // partial name until it is complete, has grown past the static data and first frames.
+        let partial = dir.join(format!("{signal}.rrd.partial"));
         let deadline = Instant::now() + Duration::from_secs(60);
-        while std::fs::metadata(&file).map_or(0, |m| m.len()) < 200_000 {
+        while std::fs::metadata(&partial).map_or(0, |m| m.len()) < 200_000 {
             assert!(Instant::now() < deadline, "the run never started writing");
             std::thread::sleep(Duration::from_millis(20));
         }

@@ -3,11 +3,18 @@
 
 mod contour;
 mod piece;
+mod separation;
 
 pub use contour::{build_path, Closure, Contour, Edge, PathSpec};
 pub use piece::{Closest, Piece, RayEnd};
+pub use separation::MIN_WALL_GAP;
 
+use crate::num::Num;
 use crate::Vec2;
+
+/// A particle counts as on ∂Ω within this distance of it. Projected particles sit on the wall to
+/// round-off (about 1e-16 for unit-sized domains); anything further in has left it.
+pub const ON_WALL_TOLERANCE: f64 = 1e-10;
 
 /// What a boundary curve is to the domain.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,7 +39,7 @@ pub enum GeometryError {
     },
     #[error("boundary #{contour}: the path turns back on itself at ({:.6}, {:.6})", at[0], at[1])]
     Cusp { contour: usize, at: [f64; 2] },
-    #[error("boundary #{contour}: a fillet of radius {radius} does not fit at the corner at ({:.6}, {:.6}); the neighbouring edges are too short for it", at[0], at[1])]
+    #[error("boundary #{contour}: a fillet of radius {} does not fit at the corner at ({:.6}, {:.6}); the neighbouring edges are too short for it", Num(*radius), at[0], at[1])]
     FilletDoesNotFit {
         contour: usize,
         at: [f64; 2],
@@ -40,7 +47,7 @@ pub enum GeometryError {
     },
     #[error("boundary #{contour}: edge {edge} has zero length")]
     DegenerateEdge { contour: usize, edge: usize },
-    #[error("boundary #{contour}: arc edge {edge} starts at radius {from_radius} from its centre but ends at radius {to_radius}")]
+    #[error("boundary #{contour}: arc edge {edge} starts at radius {} from its centre but ends at radius {}", Num(*from_radius), Num(*to_radius))]
     ArcRadiusMismatch {
         contour: usize,
         edge: usize,
@@ -57,13 +64,20 @@ pub enum GeometryError {
         at: [f64; 2],
         gap: f64,
     },
-    #[error("boundary #{contour}: radius must be a positive finite number, got {radius}")]
+    #[error("boundary #{contour}: radius must be a positive finite number, got {}", Num(*radius))]
     BadRadius { contour: usize, radius: f64 },
     #[error("boundary #{contour} crosses {} at ({:.6}, {:.6}); walls may touch nothing but themselves at their own joints", crossed(*contour, *other), at[0], at[1])]
     Crossing {
         contour: usize,
         other: usize,
         at: [f64; 2],
+    },
+    #[error("boundary #{contour} touches {} at ({:.6}, {:.6}) (they come within {gap:.1e}); walls may meet nothing but themselves at their own joints, and must stay at least {MIN_WALL_GAP:e} apart elsewhere, or particles slip through where they touch", crossed(*contour, *other), at[0], at[1])]
+    Touching {
+        contour: usize,
+        other: usize,
+        at: [f64; 2],
+        gap: f64,
     },
     #[error("boundary #{contour} is a hole but lies outside the domain the other boundaries bound (it passes through ({:.6}, {:.6}))", at[0], at[1])]
     HoleOutside { contour: usize, at: [f64; 2] },
@@ -136,6 +150,8 @@ impl Domain {
             bounded: has_outer && !has_walls,
         };
         domain.check_crossings()?;
+        separation::check_rays(&domain.contours)?;
+        separation::check_touching(&domain.contours)?;
         domain.check_holes_inside(&roles)?;
         Ok(domain)
     }

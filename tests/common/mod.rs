@@ -38,6 +38,7 @@ pub fn points_scene(
             seed: 0,
             log_every: u64::MAX,
             method,
+            max_steps: confine::scene::DEFAULT_MAX_STEPS,
         },
         initial: Initial::Points(start),
         colours: ColourRule::Above { height: 0.0 },
