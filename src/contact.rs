@@ -8,8 +8,8 @@
 //! one points at a time step too large for the local geometry or forces.
 
 use crate::forces::Positions;
-pub use crate::geometry::ON_WALL_TOLERANCE;
 use crate::geometry::Domain;
+pub use crate::geometry::ON_WALL_TOLERANCE;
 use crate::Vec2;
 use rayon::prelude::*;
 

@@ -333,7 +333,8 @@ impl Observer for Progress {
 
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
         if let Some(warning) = frame.warning {
-            self.bar.suspend(|| tell(&format!("warning: step {}: {warning}", frame.step)));
+            self.bar
+                .suspend(|| tell(&format!("warning: step {}: {warning}", frame.step)));
         }
         self.bar.set_position(frame.step);
         if frame.step.is_multiple_of(10) {
@@ -393,9 +394,7 @@ fn placed_failure(failure: &recording_file::WriteFailure, at: &Path) -> String {
     let holds = failure
         .progress
         .describe()
-        .map_or("the data written before the failure".to_string(), |steps| {
-            format!("{steps}")
-        });
+        .unwrap_or_else(|| "the data written before the failure".to_string());
     if failure.complete {
         format!(
             "the recording holds {holds} and is complete in {}",
@@ -410,21 +409,59 @@ fn placed_failure(failure: &recording_file::WriteFailure, at: &Path) -> String {
     }
 }
 
-/// Finishes every file of `output` and says where the recordings are: the files written, or one
-/// error naming what went wrong and where the data is.
-fn finish_files(output: &Output) -> (Vec<PathBuf>, Vec<String>) {
+/// A recording file that did not end complete at its own name.
+struct FileProblem {
+    /// Why (a full disk, a file that appeared meanwhile).
+    cause: String,
+    /// What the file holds and where it is.
+    note: String,
+}
+
+impl FileProblem {
+    /// The problem in words, leaving out a cause that `said` already names.
+    fn told_after(&self, said: &str) -> String {
+        if self.note.is_empty() {
+            self.cause.clone()
+        } else if said.contains(&self.cause) {
+            self.note.clone()
+        } else {
+            format!("{}; {}", self.cause, self.note)
+        }
+    }
+}
+
+/// Finishes every file of `output`: the files written complete, and the problems.
+fn finish_files(output: &Output) -> (Vec<PathBuf>, Vec<FileProblem>) {
     let mut written = Vec::new();
     let mut problems = Vec::new();
     for placed in output.finish_files() {
         match placed {
             Ok(Placed::Complete(path)) => written.push(path),
-            Ok(Placed::Failed { failure, at }) => {
-                problems.push(format!("{}; {}", failure.reason, placed_failure(&failure, &at)))
-            }
-            Err(error) => problems.push(error.to_string()),
+            Ok(Placed::Failed { failure, at }) => problems.push(FileProblem {
+                note: placed_failure(&failure, &at),
+                cause: failure.reason,
+            }),
+            Err(error) => problems.push(FileProblem {
+                cause: error.to_string(),
+                note: String::new(),
+            }),
         }
     }
     (written, problems)
+}
+
+/// One error for a run's failure (if any) and its files' problems.
+fn failure_message(run_failure: Option<String>, problems: &[FileProblem]) -> Option<String> {
+    let mut message = run_failure.unwrap_or_default();
+    for problem in problems {
+        let told = problem.told_after(&message);
+        if message.is_empty() {
+            message = told;
+        } else {
+            message.push_str(&format!("; {told}"));
+        }
+    }
+    (!message.is_empty()).then_some(message)
 }
 
 /// The default recording of a scene: `<name>.rrd` in the working folder, one plain file name
@@ -553,8 +590,14 @@ fn overrides(cli: &Cli) -> Overrides {
 
 /// A scene validated, its initial data placed and its first step checked, before any sink is
 /// touched: a scene that cannot run leaves nothing behind.
-fn ready_scene(file: confine::scene::SceneFile, overrides: &Overrides, context: &str) -> Result<Scene> {
-    let scene = file.into_scene(overrides).with_context(|| context.to_string())?;
+fn ready_scene(
+    file: confine::scene::SceneFile,
+    overrides: &Overrides,
+    context: &str,
+) -> Result<Scene> {
+    let scene = file
+        .into_scene(overrides)
+        .with_context(|| context.to_string())?;
     let initial = scene
         .initial_positions()
         .with_context(|| context.to_string())?;
@@ -632,23 +675,18 @@ fn recover(partial: &Path, save: Option<&Path>, force: bool) -> Result<()> {
             }
         }
     };
-    let recovered = recording_file::recover(
-        partial,
-        &target,
-        force,
-        recording::run_progress(),
-    )?;
+    let recovered = recording_file::recover(partial, &target, force, recording::run_progress())?;
     let holds = recovered
         .progress
         .describe()
-        .map_or(String::new(), |steps| format!(" ({steps})"));
+        .map_or(String::new(), |steps| format!("{steps}, "));
     say(&format!(
-        "recovered {} messages{holds} into {}{}; removed {}. Open it with `rerun {}`.",
+        "recovered {holds}{} messages, into {}{}; removed {}. Open it with `rerun {}`.",
         recovered.messages,
         recovered.written.display(),
         if recovered.dropped_bytes > 0 {
             format!(
-                ", leaving out the last {} bytes, a message cut off when the run was killed",
+                "; left out the last {} bytes, a message cut off when the run was killed",
                 recovered.dropped_bytes
             )
         } else {
@@ -677,8 +715,12 @@ fn single_run(cli: &Cli) -> Result<bool> {
     };
     let Sinks { sinks, live } = sinks_from(cli, &scene.name)?;
     if !scene.run.method.is_adaptive() {
-        let estimate =
-            recording::estimated_bytes(scene.run.steps(), scene.run.log_every, scene.run.n, &options);
+        let estimate = recording::estimated_bytes(
+            scene.run.steps(),
+            scene.run.log_every,
+            scene.run.n,
+            &options,
+        );
         check_recording_size(cli, &sinks, estimate)?;
     }
     let output = recording::open(
@@ -703,18 +745,17 @@ fn single_run(cli: &Cli) -> Result<bool> {
     drop(recorder);
     let (written, problems) = finish_files(&output);
     let summary = match result {
-        Ok(summary) => summary,
-        Err(error) => {
-            let mut message = format!("simulating {}: {:#}", scene.name, anyhow::Error::new(error));
-            for problem in &problems {
-                message.push_str(&format!("; {problem}"));
+        Ok(summary) => {
+            if let Some(message) = failure_message(None, &problems) {
+                bail!(message);
             }
-            bail!(message);
+            summary
+        }
+        Err(error) => {
+            let failed = format!("simulating {}: {:#}", scene.name, anyhow::Error::new(error));
+            bail!(failure_message(Some(failed), &problems).unwrap_or_default());
         }
     };
-    if !problems.is_empty() {
-        bail!(problems.join("; "));
-    }
     if summary.interrupted {
         say(&format!(
             "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
@@ -826,7 +867,8 @@ fn compare_runs(cli: &Cli) -> Result<bool> {
             unprinted = say(&line).err();
         }
     };
-    for (k, (variant, variant_scene)) in comparison.variants.iter().zip(&variant_scenes).enumerate() {
+    for (k, (variant, variant_scene)) in comparison.variants.iter().zip(&variant_scenes).enumerate()
+    {
         let progress_visible = !cli.quiet && std::io::stderr().is_terminal();
         let mut progress = Progress::new(progress_visible);
         let mut recorder = CompareRecorder::new(
@@ -871,14 +913,8 @@ fn compare_runs(cli: &Cli) -> Result<bool> {
         }
     }
     let (written, problems) = finish_files(&output);
-    if let Some(mut message) = failure {
-        for problem in &problems {
-            message.push_str(&format!("; {problem}"));
-        }
+    if let Some(message) = failure_message(failure, &problems) {
         bail!(message);
-    }
-    if !problems.is_empty() {
-        bail!(problems.join("; "));
     }
     if let Some(error) = unprinted {
         return Err(error);

@@ -20,6 +20,22 @@ impl fmt::Display for Num {
     }
 }
 
+/// An f64 to four significant digits, for values that are measured rather than given: `0.06422`,
+/// `3000`, `2.22e-13`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Approx(pub f64);
+
+impl fmt::Display for Approx {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() {
+            return write!(f, "{x}");
+        }
+        let rounded: f64 = format!("{x:.3e}").parse().unwrap_or(x);
+        Num(rounded).fmt(f)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -43,6 +59,19 @@ mod tests {
             if x.is_finite() {
                 assert_eq!(Num(x).to_string().parse::<f64>().unwrap(), x);
             }
+        }
+    }
+
+    #[test]
+    fn measured_numbers_keep_four_digits() {
+        for (x, text) in [
+            (0.06422470088893448, "0.06422"),
+            (3000.0, "3000"),
+            (2.220446049250313e-13, "2.22e-13"),
+            (123456789.0, "123500000"),
+            (-1.5e300, "-1.5e300"),
+        ] {
+            assert_eq!(Approx(x).to_string(), text);
         }
     }
 }

@@ -5,6 +5,7 @@
 use crate::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGREES};
 use crate::geometry::Domain;
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::recording_file::{self, FileError, Placed, ProgressEntities, RecordingFile};
 use crate::scene::Scene;
 use crate::scene::{BLUE, RED};
 use rerun::blueprint::components::{PanelState, PlayState};
@@ -13,7 +14,6 @@ use rerun::blueprint::{
     TextLogView, TimePanel, TimeSeriesView, Vertical,
 };
 use rerun::log::{ChunkBatcherConfig, LogMsg};
-use crate::recording_file::{self, FileError, Placed, ProgressEntities, RecordingFile};
 use rerun::sink::{GrpcSink, GrpcSinkConnectionState, LogSink, SinkFlushError};
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::net::{SocketAddr, TcpListener, TcpStream, ToSocketAddrs};
@@ -672,10 +672,18 @@ pub fn open(
             }
         }
     }
-    let rec = RecordingStreamBuilder::new(APP_ID)
+    let rec = match RecordingStreamBuilder::new(APP_ID)
         .recording_name(recording_name)
         .with_blueprint(blueprint)
-        .set_sinks(boxed)?;
+        .set_sinks(boxed)
+    {
+        Ok(rec) => rec,
+        Err(error) => {
+            // Nothing was recorded: the files go, and an existing one stays as it was.
+            files.into_iter().for_each(RecordingFile::discard);
+            return Err(stop_viewer(error.into()));
+        }
+    };
     // Wall-clock time would make two runs of the same scene and seed differ.
     rec.set_log_time_enabled(false);
     Ok(Output {

@@ -12,8 +12,8 @@
 //! - a run that is killed leaves `<file>.partial`, readable up to its last whole message, which
 //!   [`recover`] turns into a complete recording.
 
-use rerun::external::re_log_encoding::{CrateVersion, DecoderApp, EncodeError, EncodingOptions};
 use rerun::external::re_log_encoding::Encoder;
+use rerun::external::re_log_encoding::{CrateVersion, DecoderApp, EncodeError, EncodingOptions};
 use rerun::log::{ChunkBatcherConfig, LogMsg};
 use rerun::sink::{LogSink, SinkFlushError};
 use std::fs::File;
@@ -91,10 +91,7 @@ pub enum Placed {
     Complete(PathBuf),
     /// Writing failed: complete up to the failure at its own name, or readable in the partial
     /// file that [`recover`] completes.
-    Failed {
-        failure: WriteFailure,
-        at: PathBuf,
-    },
+    Failed { failure: WriteFailure, at: PathBuf },
 }
 
 /// A recording file being written; clones are handles to the same file.
@@ -405,10 +402,9 @@ impl Shared {
                 writer.note(msg, &self.entities);
             }
             Err(error) => {
-                let State::Writing(writer) = std::mem::replace(
-                    &mut *state,
-                    State::Placed(Placed::Complete(PathBuf::new())),
-                ) else {
+                let State::Writing(writer) =
+                    std::mem::replace(&mut *state, State::Placed(Placed::Complete(PathBuf::new())))
+                else {
                     unreachable!("matched above")
                 };
                 *state = State::Failed(writer.fail(&error));
@@ -418,29 +414,27 @@ impl Shared {
 
     fn finish(&self) -> Result<Placed, FileError> {
         let mut state = self.state();
-        let failure = match std::mem::replace(
-            &mut *state,
-            State::Placed(Placed::Complete(PathBuf::new())),
-        ) {
-            State::Placed(placed) => {
-                *state = State::Placed(placed.clone());
-                return Ok(placed);
-            }
-            State::Failed(failure) => failure,
-            State::Writing(mut writer) => match writer.encoder.finish() {
-                Ok(()) => match writer.file.sync_all() {
-                    Ok(()) => {
-                        // The footer is written: nothing may write into the file after it.
-                        let _ = writer.encoder.into_inner();
-                        let placed = self.place()?;
-                        *state = State::Placed(Placed::Complete(placed.clone()));
-                        return Ok(Placed::Complete(placed));
-                    }
-                    Err(e) => writer.fail(&EncodeError::Write(e)),
+        let failure =
+            match std::mem::replace(&mut *state, State::Placed(Placed::Complete(PathBuf::new()))) {
+                State::Placed(placed) => {
+                    *state = State::Placed(placed.clone());
+                    return Ok(placed);
+                }
+                State::Failed(failure) => failure,
+                State::Writing(mut writer) => match writer.encoder.finish() {
+                    Ok(()) => match writer.file.sync_all() {
+                        Ok(()) => {
+                            // The footer is written: nothing may write into the file after it.
+                            let _ = writer.encoder.into_inner();
+                            let placed = self.place()?;
+                            *state = State::Placed(Placed::Complete(placed.clone()));
+                            return Ok(Placed::Complete(placed));
+                        }
+                        Err(e) => writer.fail(&EncodeError::Write(e)),
+                    },
+                    Err(e) => writer.fail(&e),
                 },
-                Err(e) => writer.fail(&e),
-            },
-        };
+            };
         let placed = if failure.complete {
             match self.place() {
                 Ok(at) => Placed::Failed { failure, at },
@@ -466,8 +460,9 @@ impl Shared {
             reason,
         };
         if self.replace {
-            std::fs::rename(&self.partial, &self.target)
-                .map_err(|e| failed(format!("renaming {} into place: {e}", shown(&self.partial))))?;
+            std::fs::rename(&self.partial, &self.target).map_err(|e| {
+                failed(format!("renaming {} into place: {e}", shown(&self.partial)))
+            })?;
         } else {
             rename_no_replace(&self.partial, &self.target).map_err(|e| {
                 if e.kind() == std::io::ErrorKind::AlreadyExists {
@@ -527,7 +522,10 @@ fn rename_no_replace(from: &Path, to: &Path) -> std::io::Result<()> {
         }
         let error = std::io::Error::last_os_error();
         // Filesystems without RENAME_NOREPLACE: a hard link refuses an existing name too.
-        if !matches!(error.raw_os_error(), Some(libc::EINVAL) | Some(libc::ENOSYS)) {
+        if !matches!(
+            error.raw_os_error(),
+            Some(libc::EINVAL) | Some(libc::ENOSYS)
+        ) {
             return Err(error);
         }
     }
@@ -555,11 +553,12 @@ impl Writer {
     fn fail(mut self, error: &EncodeError) -> WriteFailure {
         let cut = |writer: &mut Writer| {
             writer.file.set_len(writer.good_len).is_ok()
-                && (&*writer.file).seek(SeekFrom::Start(writer.good_len)).is_ok()
+                && (&*writer.file)
+                    .seek(SeekFrom::Start(writer.good_len))
+                    .is_ok()
         };
-        let complete = cut(&mut self)
-            && self.encoder.finish().is_ok()
-            && self.file.sync_all().is_ok();
+        let complete =
+            cut(&mut self) && self.encoder.finish().is_ok() && self.file.sync_all().is_ok();
         if !complete {
             cut(&mut self);
         }
@@ -654,7 +653,7 @@ pub fn free_bytes(path: &Path) -> Option<u64> {
     if stats.f_blocks == 0 {
         return None;
     }
-    Some((stats.f_bavail as u64).saturating_mul(stats.f_frsize as u64))
+    Some(stats.f_bavail.saturating_mul(stats.f_frsize))
 }
 
 /// What [`recover`] did.
@@ -694,12 +693,8 @@ pub fn recover(
     // is never the partial file being read.
     let mut scratch = target.as_os_str().to_owned();
     scratch.push(".recovering");
-    let output = RecordingFile::create_with_partial(
-        target,
-        &PathBuf::from(scratch),
-        replace,
-        entities,
-    )?;
+    let output =
+        RecordingFile::create_with_partial(target, &PathBuf::from(scratch), replace, entities)?;
     let mut messages = 0;
     let mut decoder = DecoderApp::decode_lazy(std::io::BufReader::new(&input));
     for msg in decoder.by_ref() {

@@ -8,11 +8,11 @@
 use crate::catalog::{self, CatalogError};
 use crate::contact::{EventKind, ON_WALL_TOLERANCE};
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
-use crate::recording_file::{FileError, Placed, ProgressEntities};
 use crate::recording::{
     self, CompareRecorder, Output, RecorderOptions, RecordingError, RerunRecorder, SinkSpec,
     COMPARE_COLOURS,
 };
+use crate::recording_file::{FileError, Placed, ProgressEntities};
 use crate::scene::{Overrides, Scene, SceneError, RED};
 use crate::simulation::{self, SimError};
 use crate::svg::{self, Panel, Series, View, SERIES_COLOURS};

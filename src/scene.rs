@@ -6,7 +6,7 @@ use crate::forces::{Drive, Energy, ForcesChoice};
 use crate::geometry::{self, Closure, Contour, Domain, Edge, GeometryError, PathSpec, Role};
 use crate::initial::{self, PlacementError, Region};
 use crate::integrator::Method;
-use crate::num::Num;
+use crate::num::{Approx, Num};
 use crate::Vec2;
 use serde::Deserialize;
 use std::path::Path;
@@ -342,7 +342,10 @@ fn finite(field: &str, value: f64) -> Result<f64, SceneError> {
     if value.is_finite() {
         Ok(value)
     } else {
-        Err(invalid(field, format!("{} is not a finite number", Num(value))))
+        Err(invalid(
+            field,
+            format!("{} is not a finite number", Num(value)),
+        ))
     }
 }
 
@@ -350,7 +353,10 @@ fn positive(field: &str, value: f64) -> Result<f64, SceneError> {
     if finite(field, value)? > 0.0 {
         Ok(value)
     } else {
-        Err(invalid(field, format!("must be positive, got {}", Num(value))))
+        Err(invalid(
+            field,
+            format!("must be positive, got {}", Num(value)),
+        ))
     }
 }
 
@@ -785,7 +791,7 @@ impl SceneFile {
                     format!(
                         "{} is below what the positions can resolve in this domain ({} at coordinates up to {}); ask for at least that",
                         Num(tolerance),
-                        Num(floor),
+                        Approx(floor),
                         Num(scale)
                     ),
                 ));
@@ -804,7 +810,10 @@ impl SceneFile {
             if !(0.0..1.0).contains(&theta) {
                 return Err(invalid(
                     "theta",
-                    format!("the tree's opening angle must be in [0, 1), got {}", Num(theta)),
+                    format!(
+                        "the tree's opening angle must be in [0, 1), got {}",
+                        Num(theta)
+                    ),
                 ));
             }
         }

@@ -2,8 +2,8 @@
 
 use crate::contact::ContactTracker;
 use crate::forces::{Energy, KernelChoice, Positions};
-use crate::num::Num;
 use crate::integrator::Integrator;
+use crate::num::{Approx, Num};
 use crate::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::scene::{Scene, SceneError};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -56,7 +56,7 @@ pub enum SimError {
         t_end: f64,
         dt: f64,
     },
-    #[error("the run took {steps} steps, the limit, and reached only t = {} of t_end = {}; raise the limit with --max-steps, or loosen --tolerance. The recording up to here is kept.", Num(*time), Num(*t_end))]
+    #[error("the run took {steps} steps, the limit, and reached only t = {} of t_end = {}; raise the limit with --max-steps, or loosen --tolerance. The recording up to here is kept.", Approx(*time), Num(*t_end))]
     TooManySteps { steps: u64, time: f64, t_end: f64 },
 }
 
@@ -140,14 +140,18 @@ fn judge_start(
     let dt = scene.run.dt;
     let partner = closest_partner(pos, closest);
     let force_difference = (forces.get(closest) - forces.get(partner)).norm();
-    let (particle, largest) = forces
-        .iter()
-        .map(|f| f.norm())
-        .enumerate()
-        .fold((0, 0.0), |best, (i, f)| if f > best.1 { (i, f) } else { best });
+    let (particle, largest) =
+        forces
+            .iter()
+            .map(|f| f.norm())
+            .enumerate()
+            .fold(
+                (0, 0.0),
+                |best, (i, f)| if f > best.1 { (i, f) } else { best },
+            );
     let size = domain_size(scene, pos);
-    let resolving = (0.5 * START_MOTION_LIMIT * distance / force_difference)
-        .min(0.1 * size / largest);
+    let resolving =
+        (0.5 * START_MOTION_LIMIT * distance / force_difference).min(0.1 * size / largest);
     let advice = Advice::new(resolving, scene.run.t_end, scene.run.max_steps);
     if dt * largest > size {
         return Err(SimError::StartUnresolved {

@@ -1,79 +1,7 @@
 use crate::common::*;
-use std::io::BufRead;
-use std::net::{TcpListener, TcpStream};
-use std::os::unix::process::CommandExt;
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::process::{Child, Command};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
-
-fn free_port() -> u16 {
-    TcpListener::bind("127.0.0.1:0")
-        .unwrap()
-        .local_addr()
-        .unwrap()
-        .port()
-}
-
-/// A `rerun` process that accepts SDK connections and saves what arrives.
-struct Listener {
-    child: Child,
-}
-
-impl Listener {
-    fn start(port: u16, save: &std::path::Path) -> Listener {
-        // Its own process group: `.venv/bin/rerun` is a wrapper that runs the real viewer as a
-        // child, and a viewer that goes away must take both with it.
-        let child = Command::new(rerun_cli())
-            .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
-            .arg(save)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .process_group(0)
-            .spawn()
-            .expect("rerun starts");
-        let listener = Listener { child };
-        // Wait for the condition "the port accepts connections", with a deadline.
-        let deadline = Instant::now() + Duration::from_secs(60);
-        while TcpStream::connect(("127.0.0.1", port)).is_err() {
-            assert!(Instant::now() < deadline, "rerun never listened on {port}");
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        listener
-    }
-
-    /// Stops the listener with SIGINT so it closes its file, and waits for it to exit.
-    fn stop(mut self) {
-        let _ = Command::new("kill")
-            .args(["-INT", &self.child.id().to_string()])
-            .status();
-        let _ = self.child.wait();
-    }
-
-    /// Sends `signal` to the viewer and its wrapper: KILL for a viewer that dies, STOP for one
-    /// that stops responding.
-    fn signal(&self, signal: &str) {
-        let status = Command::new("kill")
-            .args([
-                &format!("-{signal}"),
-                "--",
-                &format!("-{}", self.child.id()),
-            ])
-            .status()
-            .unwrap();
-        assert!(status.success(), "kill -{signal} failed");
-    }
-}
-
-impl Drop for Listener {
-    fn drop(&mut self) {
-        // The group may be gone already; then there is nothing to end.
-        let _ = Command::new("kill")
-            .args(["-KILL", "--", &format!("-{}", self.child.id())])
-            .stderr(Stdio::null())
-            .status();
-        let _ = self.child.wait();
-    }
-}
 
 #[test]
 fn connect_streams_the_run_to_a_real_listener() {
@@ -172,46 +100,6 @@ fn long_run(url: &str) -> Vec<String> {
     .iter()
     .map(|s| s.to_string())
     .collect()
-}
-
-/// Starts the binary with piped output; its stderr lines arrive with the time they were read.
-fn spawn_confine(
-    args: &[String],
-    cwd: &std::path::Path,
-) -> (Child, mpsc::Receiver<(Instant, String)>) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_confine"))
-        .args(args)
-        .current_dir(cwd)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let stderr = child.stderr.take().unwrap();
-    let (lines, received) = mpsc::channel();
-    std::thread::spawn(move || {
-        for line in std::io::BufReader::new(stderr)
-            .lines()
-            .map_while(Result::ok)
-        {
-            let _ = lines.send((Instant::now(), line));
-        }
-    });
-    (child, received)
-}
-
-/// Waits for the condition "the child exited", polling, with a deadline.
-fn wait_for_exit(child: &mut Child, limit: Duration) -> ExitStatus {
-    let deadline = Instant::now() + limit;
-    loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            return status;
-        }
-        if Instant::now() > deadline {
-            let _ = child.kill();
-            panic!("confine did not exit within {limit:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 /// Waits for the condition "the viewer has received the first frames", with a deadline.

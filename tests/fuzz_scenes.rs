@@ -258,7 +258,8 @@ fn check(text: &str) -> Result<(), TestCaseError> {
         Ok(points) => {
             prop_assert_eq!(points.len(), scene.run.n);
             for p in &points {
-                prop_assert!(scene.domain.signed_distance(*p) < 0.0, "{} outside Ω", p);
+                // In Ω̄: points given on the wall are admitted (and put exactly on it).
+                prop_assert!(scene.domain.signed_distance(*p) <= 1e-12, "{} outside Ω", p);
             }
             prop_assert!(scene.run.steps() >= 1);
             prop_assert!(scene.point_radius.is_finite() && scene.point_radius > 0.0);
@@ -268,6 +269,108 @@ fn check(text: &str) -> Result<(), TestCaseError> {
     Ok(())
 }
 
+/// Scenes whose walls are wrong in ways the shipped scenes are not, so that the fuzzer starts
+/// next to them too: channel walls that converge and cross far beyond their drawn part, a
+/// figure eight that touches itself, a hole that touches the outer wall. Each is an error
+/// unmutated (checked below); their mutations are anything.
+const WRONG_WALLS: [(&str, &str, &str); 3] = [
+    (
+        "converging channel",
+        r#"description = "channel walls that meet at x = 23"
+[run]
+n = 12
+dt = 0.5
+t_end = 10.0
+[[boundary]]
+shape = "path"
+start = [-1.0, 0.0]
+edges = [{ line_to = [1.0, 0.0] }]
+ends = "infinite"
+role = "wall"
+interior = "left"
+[[boundary]]
+shape = "path"
+start = [-1.0, 1.2]
+edges = [{ line_to = [1.0, 1.1] }]
+ends = "infinite"
+role = "wall"
+interior = "right"
+[initial]
+kind = "grid"
+min = [-0.5, 0.2]
+max = [0.5, 0.9]
+[colour]
+rule = "above"
+height = 0.6
+"#,
+        "crosses",
+    ),
+    (
+        "figure eight",
+        r#"description = "two lobes that touch at the origin"
+[run]
+n = 3
+dt = 0.5
+t_end = 10.0
+[[boundary]]
+shape = "path"
+start = [0.0, 0.0]
+edges = [
+  { arc_to = [-2.0, 0.0], center = [-1.0, 0.0], ccw = true },
+  { arc_to = [0.0, 0.0], center = [-1.0, 0.0], ccw = true },
+  { arc_to = [2.0, 0.0], center = [1.0, 0.0], ccw = false },
+  { arc_to = [0.0, 0.0], center = [1.0, 0.0], ccw = false },
+]
+[initial]
+kind = "points"
+positions = [[-0.5, 0.1], [-0.5, -0.1], [-1.5, 0.0]]
+[colour]
+rule = "above"
+height = 0.0
+"#,
+        "touches itself",
+    ),
+    (
+        "hole on the wall",
+        r#"description = "a hole that touches the outer circle"
+[run]
+n = 3
+dt = 0.5
+t_end = 10.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[[boundary]]
+shape = "circle"
+center = [0.75, 0.0]
+radius = 0.25
+role = "hole"
+[initial]
+kind = "points"
+positions = [[-0.5, 0.1], [-0.5, -0.1], [0.0, 0.5]]
+[colour]
+rule = "above"
+height = 0.0
+"#,
+        "touches boundary #2",
+    ),
+];
+
+#[test]
+fn the_wrong_walls_of_the_corpus_are_errors_that_name_the_problem() {
+    for (name, text, expected) in WRONG_WALLS {
+        let err = SceneFile::parse(text, name)
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .map(|_| ())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(expected), "{name}: {err}");
+        check(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
+
 #[test]
 fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
     let mut runner = TestRunner::new(Config {
@@ -275,7 +378,11 @@ fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
         failure_persistence: None,
         ..Config::default()
     });
-    let scenes: Vec<&str> = catalog::BUILTIN.iter().map(|(_, text)| *text).collect();
+    let scenes: Vec<&str> = catalog::BUILTIN
+        .iter()
+        .map(|(_, text)| *text)
+        .chain(WRONG_WALLS.iter().map(|(_, text, _)| *text))
+        .collect();
     let strategy = (
         prop::sample::select(scenes),
         prop::collection::vec(mutation(), 1..4),

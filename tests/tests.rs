@@ -9,6 +9,9 @@ mod cli;
 mod connect;
 /// Wall contact states and events against the physics; energy-rise warnings.
 mod contact;
+/// Faults that must not lose data or run silently wrong: full disks, killed runs, two runs on
+/// one file, failing sinks, closed output, touching walls, runs that could never finish.
+mod faults;
 /// Mutated scene files through parser, validator and placement: an error or a scene, no panic.
 mod fuzz_scenes;
 /// Geometry of every scene's domain, checked as properties on random points.

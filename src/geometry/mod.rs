@@ -72,7 +72,7 @@ pub enum GeometryError {
         other: usize,
         at: [f64; 2],
     },
-    #[error("boundary #{contour} touches {} at ({:.6}, {:.6}) (they come within {gap:.1e}); walls may meet nothing but themselves at their own joints, and must stay at least {MIN_WALL_GAP:e} apart elsewhere, or particles slip through where they touch", crossed(*contour, *other), at[0], at[1])]
+    #[error("boundary #{contour} touches {} at ({:.6}, {:.6}) ({}); walls may meet nothing but themselves at their own joints, and must stay at least {MIN_WALL_GAP:e} apart elsewhere, or particles slip through where they touch", crossed(*contour, *other), at[0], at[1], gap_words(*gap))]
     Touching {
         contour: usize,
         other: usize,
@@ -85,6 +85,15 @@ pub enum GeometryError {
     NoBoundary,
     #[error("the domain has no outer boundary and no walls, so it is not bounded by anything")]
     NoOuterBoundary,
+}
+
+/// How close two touching walls come, for the message.
+fn gap_words(gap: f64) -> String {
+    if gap == 0.0 {
+        "they meet there".to_string()
+    } else {
+        format!("they come within {gap:.1e}")
+    }
 }
 
 /// "itself" or "boundary #k", for the crossing message.

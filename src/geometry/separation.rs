@@ -123,17 +123,15 @@ fn interior_candidates(a: &Piece, b: &Piece) -> Vec<(Vec2, Vec2)> {
             let meet = p + s * u;
             vec![(meet, meet)]
         }
-        (
-            Carrier::Line { point, direction },
-            Carrier::Circle { center, radius },
-        ) => line_circle(point, direction, center, radius),
-        (
-            Carrier::Circle { center, radius },
-            Carrier::Line { point, direction },
-        ) => line_circle(point, direction, center, radius)
-            .into_iter()
-            .map(|(on_line, on_circle)| (on_circle, on_line))
-            .collect(),
+        (Carrier::Line { point, direction }, Carrier::Circle { center, radius }) => {
+            line_circle(point, direction, center, radius)
+        }
+        (Carrier::Circle { center, radius }, Carrier::Line { point, direction }) => {
+            line_circle(point, direction, center, radius)
+                .into_iter()
+                .map(|(on_line, on_circle)| (on_circle, on_line))
+                .collect()
+        }
         (
             Carrier::Circle {
                 center: c1,

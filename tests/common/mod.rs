@@ -9,8 +9,13 @@ use confine::geometry::Domain;
 use confine::integrator::Method;
 use confine::scene::{ColourRule, Initial, RunParams, Scene};
 use confine::Vec2;
+use std::io::BufRead;
+use std::net::{TcpListener, TcpStream};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Child, Command, ExitStatus, Output, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
 
 /// A scene of explicit starting points in `domain`, with `drive` (weight 1) on every particle
 /// and positions logged only at the end.
@@ -179,4 +184,139 @@ pub fn timed_series(recording: &serde_json::Value, entity: &str) -> Vec<(f64, f6
         .iter()
         .map(|row| (row[0].as_f64().unwrap(), row[1].as_f64().unwrap()))
         .collect()
+}
+
+pub fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .unwrap()
+        .local_addr()
+        .unwrap()
+        .port()
+}
+
+/// A `rerun` process that accepts SDK connections and saves what arrives.
+pub struct Listener {
+    pub child: Child,
+}
+
+impl Listener {
+    pub fn start(port: u16, save: &std::path::Path) -> Listener {
+        // Its own process group: `.venv/bin/rerun` is a wrapper that runs the real viewer as a
+        // child, and a viewer that goes away must take both with it.
+        let child = Command::new(rerun_cli())
+            .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
+            .arg(save)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect("rerun starts");
+        let listener = Listener { child };
+        // Wait for the condition "the port accepts connections", with a deadline.
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while TcpStream::connect(("127.0.0.1", port)).is_err() {
+            assert!(Instant::now() < deadline, "rerun never listened on {port}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        listener
+    }
+
+    /// A `rerun` that connects to the server at `url` and saves what it receives (the gRPC
+    /// server it also hosts gets a free port, not the shared default).
+    pub fn client(url: &str, save: &std::path::Path) -> Listener {
+        let child = Command::new(rerun_cli())
+            .arg(url)
+            .args([
+                "--bind",
+                "127.0.0.1",
+                "--port",
+                &free_port().to_string(),
+                "--save",
+            ])
+            .arg(save)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .process_group(0)
+            .spawn()
+            .expect("rerun starts");
+        Listener { child }
+    }
+
+    /// Stops the listener with SIGINT so it closes its file, and waits for it to exit.
+    pub fn stop(mut self) {
+        let _ = Command::new("kill")
+            .args(["-INT", &self.child.id().to_string()])
+            .status();
+        let _ = self.child.wait();
+    }
+
+    /// Sends `signal` to the viewer and its wrapper: KILL for a viewer that dies, STOP for one
+    /// that stops responding.
+    pub fn signal(&self, signal: &str) {
+        let status = Command::new("kill")
+            .args([
+                &format!("-{signal}"),
+                "--",
+                &format!("-{}", self.child.id()),
+            ])
+            .status()
+            .unwrap();
+        assert!(status.success(), "kill -{signal} failed");
+    }
+}
+
+impl Drop for Listener {
+    fn drop(&mut self) {
+        // The group may be gone already; then there is nothing to end.
+        let _ = Command::new("kill")
+            .args(["-KILL", "--", &format!("-{}", self.child.id())])
+            .stderr(Stdio::null())
+            .status();
+        let _ = self.child.wait();
+    }
+}
+
+/// Starts the binary with piped output; its stderr lines arrive with the time they were read.
+pub fn spawn_confine(
+    args: &[String],
+    cwd: &std::path::Path,
+) -> (Child, mpsc::Receiver<(Instant, String)>) {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_confine"));
+    command.args(args).current_dir(cwd);
+    spawn_command(command)
+}
+
+/// Starts `command` with piped output; its stderr lines arrive with the time they were read.
+pub fn spawn_command(mut command: Command) -> (Child, mpsc::Receiver<(Instant, String)>) {
+    let mut child = command
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let (lines, received) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in std::io::BufReader::new(stderr)
+            .lines()
+            .map_while(Result::ok)
+        {
+            let _ = lines.send((Instant::now(), line));
+        }
+    });
+    (child, received)
+}
+
+/// Waits for the condition "the child exited", polling, with a deadline.
+pub fn wait_for_exit(child: &mut Child, limit: Duration) -> ExitStatus {
+    let deadline = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            panic!("confine did not exit within {limit:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }

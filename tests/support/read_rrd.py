@@ -17,6 +17,18 @@ def column(batch, name):
     return batch.column(batch.schema.get_field_index(name)).to_pylist()
 
 
+def seconds_column(batch, name):
+    """A duration timeline in seconds; durations to the nanosecond (adaptive steps) do not fit
+    Python's timedelta, so they are read as integers."""
+    import pyarrow as pa
+
+    array = batch.column(batch.schema.get_field_index(name))
+    if pa.types.is_duration(array.type):
+        scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[array.type.unit]
+        return [None if v is None else v * scale for v in array.cast(pa.int64()).to_pylist()]
+    return array.to_pylist()
+
+
 def main(path):
     entities = {}
     series = {}
@@ -40,22 +52,19 @@ def main(path):
             continue
         counts["temporal_rows"] += batch.num_rows
         steps = column(batch, "step") if "step" in names else [None] * batch.num_rows
-        times = column(batch, "sim_time") if "sim_time" in names else [None] * batch.num_rows
+        times = seconds_column(batch, "sim_time") if "sim_time" in names else [None] * batch.num_rows
         if "Scalars:scalars" in names:
             values = column(batch, "Scalars:scalars")
             entry = series.setdefault(entity, [])
             # Keyed by step; comparisons, whose runs have different steps, by time.
-            keys = steps if "step" in names else [
-                t.total_seconds() if hasattr(t, "total_seconds") else t for t in times
-            ]
+            keys = steps if "step" in names else times
             for key, value in zip(keys, values):
                 entry.append([key, value[0] if isinstance(value, list) else value])
         if "TextLog:text" in names:
             texts.setdefault(entity, []).extend(column(batch, "TextLog:text"))
         if "Points2D:positions" in names and entity == "/world/domain/particles":
             for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
-                seconds = time.total_seconds() if hasattr(time, "total_seconds") else time
-                frames.append({"step": step, "sim_time": seconds, "positions": positions})
+                frames.append({"step": step, "sim_time": time, "positions": positions})
     for entry in series.values():
         entry.sort(key=lambda row: row[0])
     frames.sort(key=lambda frame: frame["step"])
