@@ -24,8 +24,9 @@ def seconds_column(batch, name):
 
     array = batch.column(batch.schema.get_field_index(name))
     if pa.types.is_duration(array.type):
-        scale = {"s": 1.0, "ms": 1e-3, "us": 1e-6, "ns": 1e-9}[array.type.unit]
-        return [None if v is None else v * scale for v in array.cast(pa.int64()).to_pylist()]
+        # Dividing (correctly rounded) keeps whole seconds exact: 30000000000 ns is 30.0 s.
+        per_second = {"s": 1, "ms": 1e3, "us": 1e6, "ns": 1e9}[array.type.unit]
+        return [None if v is None else v / per_second for v in array.cast(pa.int64()).to_pylist()]
     return array.to_pylist()
 
 
