@@ -53,7 +53,9 @@ def main(path):
             continue
         counts["temporal_rows"] += batch.num_rows
         steps = column(batch, "step") if "step" in names else [None] * batch.num_rows
-        times = seconds_column(batch, "sim_time") if "sim_time" in names else [None] * batch.num_rows
+        # Simulation time, or the rescaled time t/n of a comparison over n.
+        time_name = next((t for t in ("sim_time", "rescaled_time") if t in names), None)
+        times = seconds_column(batch, time_name) if time_name else [None] * batch.num_rows
         if "Scalars:scalars" in names:
             values = column(batch, "Scalars:scalars")
             entry = series.setdefault(entity, [])
