@@ -3,9 +3,11 @@
 //! against the direct sum is printed before its timings.
 
 use confine::bench::{sample_targets, uniform_disk};
-use confine::forces::{reference_energy_and_forces, Energy, KernelChoice, Positions};
-use confine::kernel::Kernel;
-use confine::tree::{self, TreeParams};
+use confine::physics::energy::{reference_energy_and_forces, Energy};
+use confine::physics::pairs::tree::{self, TreeParams};
+use confine::physics::pairs::Kernel;
+use confine::physics::pairs::KernelChoice;
+use confine::physics::Positions;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
 use std::time::Duration;

@@ -1,9 +1,9 @@
 //! Throughput of the force evaluation, for `confine bench`: every pair kernel against the naive
 //! double loop, measured in the same run so that the ratios are meaningful on a noisy machine.
 
-use crate::forces::{reference_energy_and_forces, Energy, KernelChoice, Positions};
-use crate::kernel::Kernel;
-use crate::Vec2;
+use crate::physics::energy::{reference_energy_and_forces, Energy};
+use crate::physics::pairs::{tree, Kernel, KernelChoice, PairSums};
+use crate::physics::vectors::{Positions, Vec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
@@ -11,7 +11,9 @@ use std::time::{Duration, Instant};
 /// One row of the table: a kernel at one n.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
+    /// The kernel, in words.
     pub method: String,
+    /// Particles.
     pub n: usize,
     /// Seconds per evaluation of all forces and the energy.
     pub seconds: f64,
@@ -129,10 +131,13 @@ pub fn table(rows: &[Row]) -> String {
 /// kernel measured in the same run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TreeRow {
+    /// Particles.
     pub n: usize,
+    /// The opening angle.
     pub theta: f64,
     /// Seconds per evaluation of all forces by the tree.
     pub seconds: f64,
+    /// Targets evaluated per second.
     pub particles_per_second: f64,
     /// Seconds per evaluation of the forces by the fastest direct summation: measured in full up to
     /// [`DIRECT_MEASURED_UP_TO`] particles, above that on 2000 targets and scaled to all n (the
@@ -166,7 +171,7 @@ pub fn tree_code(
     for &n in sizes {
         let pos = uniform_disk(n, 2);
         let targets = sample_targets(n, 2000);
-        let mut reference = crate::tree::direct_sums_for(&pos, &targets, kernel);
+        let mut reference = tree::direct_sums_for(&pos, &targets, kernel);
         let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
             let mut force = Positions::zeros(n);
             best_time(budget, || {
@@ -174,21 +179,19 @@ pub fn tree_code(
             })
         } else {
             let sampled = best_time(budget / 4, || {
-                reference = crate::tree::direct_sums_for(&pos, &targets, kernel)
+                reference = tree::direct_sums_for(&pos, &targets, kernel)
             });
             sampled * n as f64 / targets.len() as f64
         };
         for &theta in thetas {
-            let params = crate::tree::TreeParams { theta, leaf_size };
-            let mut sums = crate::kernel::PairSums::default();
+            let params = tree::TreeParams { theta, leaf_size };
+            let mut sums = PairSums::default();
             // Forces alone, as in three of the four RK4 stages; the error is that of the forces.
-            let seconds = best_time(budget, || {
-                sums = crate::tree::sums(&pos, params, kernel, false)
-            });
+            let seconds = best_time(budget, || sums = tree::sums(&pos, params, kernel, false));
             let max_error = targets
                 .iter()
                 .zip(&reference)
-                .map(|(&i, r)| (sums.x[i] - r.0).hypot(sums.y[i] - r.1) / r.0.hypot(r.1))
+                .map(|(&i, r)| (sums.x[i] - r.fx).hypot(sums.y[i] - r.fy) / r.fx.hypot(r.fy))
                 .fold(0.0, f64::max);
             rows.push(TreeRow {
                 n,
@@ -196,7 +199,7 @@ pub fn tree_code(
                 seconds,
                 particles_per_second: n as f64 / seconds,
                 direct_seconds,
-                rms_error: crate::tree::rms_force_error(&sums, &targets, &reference),
+                rms_error: tree::rms_force_error(&sums, &targets, &reference),
                 max_error,
             });
         }

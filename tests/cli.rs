@@ -1,6 +1,7 @@
 use crate::common::*;
-use confine::catalog;
-use confine::recording::paths;
+use confine::output::paths;
+use confine::physics::geometry::BoundaryQuery;
+use confine::scene::catalog;
 use confine::scene::{Overrides, Scene};
 
 /// Short versions of the paper's scenes: few particles, few steps, positions every 4 steps.
@@ -34,8 +35,8 @@ fn entity<'a>(recording: &'a serde_json::Value, path: &str) -> &'a serde_json::V
 
 /// Checks one short recording against the scene it was made from.
 fn check_recording(recording: &serde_json::Value, scene: &Scene) {
-    let steps = scene.run.steps();
-    let n = scene.run.n;
+    let steps = scene.setup.run.steps();
+    let n = scene.setup.run.n;
     // Energy and contacts: one value per step, steps 0..=steps.
     for path in [paths::ENERGY, paths::ON_BOUNDARY] {
         let values = series(recording, &format!("/{path}"));
@@ -48,8 +49,8 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
         );
     }
     // The energy at step 0 is E(X°) of the scene's own initial data.
-    let initial = confine::forces::Positions::new(&scene.initial_positions().unwrap());
-    let e0 = scene.energy.energy(&initial);
+    let initial = confine::physics::Positions::new(&scene.setup.initial_positions().unwrap());
+    let e0 = scene.setup.energy.energy(&initial);
     let logged_e0 = series(recording, &format!("/{}", paths::ENERGY))[0].1;
     assert!(
         (logged_e0 - e0).abs() <= 1e-12 * e0.abs(),
@@ -59,13 +60,16 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
     // Particles: every K steps and at the end, all n, every one in Ω (to f32 precision).
     let frames = frames(recording);
     let expected: Vec<u64> = (0..=steps)
-        .filter(|s| s % scene.run.log_every == 0 || *s == steps)
+        .filter(|s| s % scene.setup.run.log_every == 0 || *s == steps)
         .collect();
     assert_eq!(frames.iter().map(|f| f.0).collect::<Vec<_>>(), expected);
     for (step, points) in &frames {
         assert_eq!(points.len(), n, "{}: step {step}", scene.name);
         for p in points {
-            let sd = scene.domain.signed_distance(confine::Vec2::new(p[0], p[1]));
+            let sd = scene
+                .setup
+                .domain
+                .signed_distance(confine::physics::Vec2::new(p[0], p[1]));
             assert!(
                 sd <= 1e-6,
                 "{}: step {step}: {p:?} is {sd} outside Ω",
@@ -85,15 +89,15 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
         .unwrap();
     assert_eq!(
         strips.len(),
-        scene.domain.contours().len(),
+        scene.setup.domain.contours().len(),
         "{}",
         scene.name
     );
     for strip in strips {
         for p in strip.as_array().unwrap() {
-            let q = confine::Vec2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
+            let q = confine::physics::Vec2::new(p[0].as_f64().unwrap(), p[1].as_f64().unwrap());
             assert!(
-                scene.domain.signed_distance(q).abs() < 1e-6,
+                scene.setup.domain.signed_distance(q).abs() < 1e-6,
                 "wall point {q} is off ∂Ω"
             );
         }
@@ -493,38 +497,6 @@ fn ctrl_c_and_sigterm_stop_after_the_current_step_with_a_complete_recording() {
     }
 }
 
-/// A small valid scene; the bad-input cases below break one thing in it at a time. Line numbers
-/// matter: `dt` is on line 4, `n` on line 3.
-const DISK: &str = r#"description = "unit disk"
-[run]
-n = 20
-dt = 0.5
-t_end = 2.0
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-[initial]
-kind = "uniform"
-region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
-separation = 0.05
-[colour]
-rule = "disk"
-center = [0.0, 0.0]
-radius = 0.5
-"#;
-
-/// `DISK` with its boundary replaced and three explicit initial points.
-fn disk_with(boundary: &str, initial: &str) -> String {
-    let head = DISK
-        .split("[[boundary]]")
-        .next()
-        .unwrap()
-        .replace("n = 20", "n = 3");
-    let colour = &DISK[DISK.find("[colour]").unwrap()..];
-    format!("{head}{boundary}\n{initial}\n{colour}")
-}
-
 const THREE_POINTS: &str =
     "[initial]\nkind = \"points\"\npositions = [[0.1, 0.2], [0.3, 0.0], [0.0, -0.3]]";
 
@@ -542,17 +514,18 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
         ("crowded", DISK.replace("separation = 0.05", "separation = 0.9")),
         (
             "outside",
-            disk_with(circle, &THREE_POINTS.replace("[0.3, 0.0]", "[2.0, 0.0]")),
+            disk_with(circle, &THREE_POINTS.replace("[0.3, 0.0]", "[2.0, 0.0]"), 3),
         ),
         (
             "coinciding",
-            disk_with(circle, &THREE_POINTS.replace("[0.0, -0.3]", "[0.1, 0.2]")),
+            disk_with(circle, &THREE_POINTS.replace("[0.0, -0.3]", "[0.1, 0.2]"), 3),
         ),
         (
             "open",
             disk_with(
                 "[[boundary]]\nshape = \"path\"\nstart = [0.0, 0.0]\nedges = [{ line_to = [1.0, 0.0] }]",
                 THREE_POINTS,
+                3,
             ),
         ),
         (
@@ -560,6 +533,7 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
             disk_with(
                 "[[boundary]]\nshape = \"polygon\"\nvertices = [[0.0, 0.0], [1.0, 0.0]]\nfillet = 0.1",
                 THREE_POINTS,
+                3,
             ),
         ),
         (
@@ -567,6 +541,7 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
             disk_with(
                 "[[boundary]]\nshape = \"polygon\"\nvertices = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]\nfillet = 0.05",
                 THREE_POINTS,
+                3,
             ),
         ),
         (
@@ -574,6 +549,7 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
             disk_with(
                 "[[boundary]]\nshape = \"path\"\nstart = [-1.0, -1.0]\nedges = [{ line_to = [1.0, -1.0] }, { line_to = [1.0, 1.0] }, { line_to = [-1.0, 1.0] }]",
                 THREE_POINTS,
+                3,
             ),
         ),
         (
@@ -581,6 +557,7 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
             disk_with(
                 &format!("{circle}\n[[boundary]]\nshape = \"circle\"\ncenter = [3.0, 0.0]\nradius = 0.5\nrole = \"hole\""),
                 THREE_POINTS,
+                3,
             ),
         ),
     ];

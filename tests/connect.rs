@@ -82,35 +82,6 @@ fn connect_to_a_port_where_nothing_listens_fails_fast_and_clearly() {
     );
 }
 
-/// A run that takes several seconds: long enough for its viewer to go away in the middle.
-fn long_run(url: &str) -> Vec<String> {
-    [
-        "--scene",
-        "circle-case1",
-        "--n",
-        "600",
-        "--t-end",
-        "3000",
-        "--log-every",
-        "5",
-        "--quiet",
-        "--connect",
-        url,
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect()
-}
-
-/// Waits for the condition "the viewer has received the first frames", with a deadline.
-fn wait_until_received(received: &std::path::Path) {
-    let deadline = Instant::now() + Duration::from_secs(60);
-    while std::fs::metadata(received).map_or(0, |m| m.len()) < 100_000 {
-        assert!(Instant::now() < deadline, "the viewer never received data");
-        std::thread::sleep(Duration::from_millis(20));
-    }
-}
-
 fn stdout_of(child: &mut Child) -> String {
     let mut out = String::new();
     std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
@@ -127,10 +98,10 @@ fn streaming_run(
     let received = dir.join("received.rrd");
     let listener = Listener::start(port, &received);
     let url = format!("rerun+http://127.0.0.1:{port}/proxy");
-    let mut args = long_run(&url);
+    let mut args = long_run(&["--connect", &url]);
     args.extend(extra.iter().cloned());
     let (child, lines) = spawn_confine(&args, dir);
-    wait_until_received(&received);
+    wait_for_growth(&received, 100_000);
     (listener, url, child, lines)
 }
 

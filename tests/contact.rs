@@ -1,11 +1,12 @@
 use crate::common::points_scene;
-use confine::contact::{ContactState, EventKind};
-use confine::geometry::{Contour, Domain, Role};
-use confine::integrator::Method;
-use confine::observer::{Frame, Observer, ObserverError};
+use confine::physics::contact::{ContactState, EventKind};
+use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
+use confine::physics::integrator::Method;
+use confine::physics::observer::{Frame, Observer, ObserverError};
+use confine::physics::simulation;
+use confine::physics::Vec2;
+use confine::scene::catalog;
 use confine::scene::{Overrides, Scene};
-use confine::simulation;
-use confine::{catalog, Vec2};
 
 /// One particle (no pairs, so the drive is the whole force) in `domain`.
 fn lone_particle(domain: Domain, start: Vec2, drive: Vec2, dt: f64, t_end: f64) -> Scene {
@@ -18,7 +19,7 @@ fn lone_particle(domain: Domain, start: Vec2, drive: Vec2, dt: f64, t_end: f64) 
         dt,
         t_end,
     );
-    scene.run.log_every = 1;
+    scene.setup.run.log_every = 1;
     scene
 }
 
@@ -52,10 +53,10 @@ impl Observer for Recorder<'_> {
 
 fn history(scene: &Scene) -> History {
     let mut recorder = Recorder {
-        domain: &scene.domain,
+        domain: &scene.setup.domain,
         history: History::default(),
     };
-    simulation::run(scene, &mut recorder).unwrap();
+    simulation::run(&scene.setup, &mut recorder).unwrap();
     recorder.history
 }
 
@@ -165,7 +166,7 @@ fn energy_rises_at_dt_3_and_not_at_dt_0_5_on_circle_case2() {
             })
             .unwrap();
         let mut rises = Rises(Vec::new());
-        simulation::run(&scene, &mut rises).unwrap();
+        simulation::run(&scene.setup, &mut rises).unwrap();
         counts.push(rises.0.len());
     }
     assert!(counts[0] > 0, "no energy rise at Δt = 3");

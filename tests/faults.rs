@@ -11,65 +11,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A small valid scene.
-const DISK: &str = r#"description = "unit disk"
-[run]
-n = 20
-dt = 0.5
-t_end = 2.0
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-[initial]
-kind = "uniform"
-region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
-separation = 0.05
-[colour]
-rule = "disk"
-center = [0.0, 0.0]
-radius = 0.5
-"#;
-
-/// `DISK` with another boundary and initial data.
-fn disk_with(boundary: &str, initial: &str) -> String {
-    let head = DISK.split("[[boundary]]").next().unwrap();
-    let colour = &DISK[DISK.find("[colour]").unwrap()..];
-    format!("{head}{boundary}\n{initial}\n{colour}")
-}
-
 fn strings(args: &[&str]) -> Vec<String> {
     args.iter().map(|s| s.to_string()).collect()
-}
-
-/// A run that takes about half a minute: long enough to be interrupted or killed mid-way.
-fn long_run(extra: &[&str]) -> Vec<String> {
-    let mut args = strings(&[
-        "--scene",
-        "circle-case1",
-        "--n",
-        "600",
-        "--t-end",
-        "3000",
-        "--log-every",
-        "5",
-        "--quiet",
-    ]);
-    args.extend(strings(extra));
-    args
-}
-
-/// Waits for the condition "the run is under way": its partial recording holds `bytes`.
-fn wait_for_growth(path: &Path, bytes: u64) {
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
-        assert!(
-            Instant::now() < deadline,
-            "{} never reached {bytes} bytes",
-            path.display()
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
 }
 
 fn signal(pid: u32, name: &str) {
@@ -785,8 +728,7 @@ fn walls_that_cross_far_away_or_touch_are_refused_with_the_place() {
             "converging",
             disk_with(
                 "[[boundary]]\nshape = \"path\"\nstart = [-1.0, 0.0]\nedges = [{ line_to = [1.0, 0.0] }]\nends = \"infinite\"\nrole = \"wall\"\ninterior = \"left\"\n[[boundary]]\nshape = \"path\"\nstart = [-1.0, 1.2]\nedges = [{ line_to = [1.0, 1.1] }]\nends = \"infinite\"\nrole = \"wall\"\ninterior = \"right\"",
-                grid,
-            ),
+                grid, 3),
             "boundary #1 crosses boundary #2 at (23.000000, 0.000000)",
         ),
         (
@@ -794,30 +736,27 @@ fn walls_that_cross_far_away_or_touch_are_refused_with_the_place() {
             "figure-eight",
             disk_with(
                 "[[boundary]]\nshape = \"path\"\nstart = [0.0, 0.0]\nedges = [{ arc_to = [-2.0, 0.0], center = [-1.0, 0.0], ccw = true }, { arc_to = [0.0, 0.0], center = [-1.0, 0.0], ccw = true }, { arc_to = [2.0, 0.0], center = [1.0, 0.0], ccw = false }, { arc_to = [0.0, 0.0], center = [1.0, 0.0], ccw = false }]",
-                points,
-            ),
+                points, 3),
             "boundary #1 touches itself at (0.000000, 0.000000)",
         ),
         (
             "hole-on-the-wall",
             disk_with(
                 "[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0\n[[boundary]]\nshape = \"circle\"\ncenter = [0.75, 0.0]\nradius = 0.25\nrole = \"hole\"",
-                points,
-            ),
+                points, 3),
             "boundary #1 touches boundary #2 at (1.000000, 0.000000)",
         ),
         (
             "holes-touching",
             disk_with(
                 "[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0\n[[boundary]]\nshape = \"circle\"\ncenter = [-0.3, 0.0]\nradius = 0.2\nrole = \"hole\"\n[[boundary]]\nshape = \"circle\"\ncenter = [0.1, 0.0]\nradius = 0.2\nrole = \"hole\"",
-                "[initial]\nkind = \"points\"\npositions = [[0.0, 0.6], [0.0, -0.6], [0.6, 0.0]]",
-            ),
+                "[initial]\nkind = \"points\"\npositions = [[0.0, 0.6], [0.0, -0.6], [0.6, 0.0]]", 3),
             "boundary #2 touches boundary #3 at (-0.100000, 0.000000)",
         ),
     ];
     for (name, scene, expected) in cases {
         let path = dir.join(format!("{name}.toml"));
-        std::fs::write(&path, scene.replace("n = 20", "n = 3")).unwrap();
+        std::fs::write(&path, scene).unwrap();
         let output = confine(&["--scene", path.to_str().unwrap(), "--quiet"], &dir);
         let message = one_error(&output, name);
         assert!(message.contains(expected), "{name}: {message}");
@@ -836,8 +775,8 @@ fn start_points_on_the_wall_are_admitted_and_count_as_on_it() {
             "[initial]\nkind = \"points\"\npositions = [[1.0, 0.0], [0.0, -1.0], [{:?}, {:?}], [0.0, 0.0]]",
             on.0, on.1
         ),
-    )
-    .replace("n = 20", "n = 4");
+        4,
+    );
     std::fs::write(dir.join("wall.toml"), scene).unwrap();
     confine_ok(
         &[
@@ -946,8 +885,8 @@ fn a_start_no_step_resolves_is_refused_and_a_poorly_resolved_one_is_reported() {
     let close = disk_with(
         "[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0",
         "[initial]\nkind = \"points\"\npositions = [[0.0, 0.0], [1e-12, 0.0]]",
-    )
-    .replace("n = 20", "n = 2");
+        2,
+    );
     std::fs::write(dir.join("close.toml"), close).unwrap();
     let message = one_error(&confine(&["--scene", "close.toml"], &dir), "close");
     for words in [

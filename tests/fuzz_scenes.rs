@@ -4,8 +4,10 @@
 //! values swapped, numbers replaced by NaN, infinities, huge, tiny, negative or random values,
 //! keys added); `CONFINE_FUZZ_CASES` sets how many (default 500, under a second here).
 
-use confine::catalog;
-use confine::scene::{Initial, InitialSpec, Overrides, SceneFile};
+use confine::physics::geometry::BoundaryQuery;
+use confine::physics::Initial;
+use confine::scene::catalog;
+use confine::scene::{InitialSpec, Overrides, SceneFile};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -251,18 +253,22 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             return Ok(());
         }
     };
-    if let Initial::Uniform { max_attempts, .. } = &mut scene.initial {
+    if let Initial::Uniform { max_attempts, .. } = &mut scene.setup.initial {
         *max_attempts = (*max_attempts).min(MAX_FUZZ_ATTEMPTS);
     }
-    match scene.initial_positions() {
+    match scene.setup.initial_positions() {
         Ok(points) => {
-            prop_assert_eq!(points.len(), scene.run.n);
+            prop_assert_eq!(points.len(), scene.setup.run.n);
             for p in &points {
                 // In Ω̄: points given on the wall are admitted (and put exactly on it).
-                prop_assert!(scene.domain.signed_distance(*p) <= 1e-12, "{} outside Ω", p);
+                prop_assert!(
+                    scene.setup.domain.signed_distance(*p) <= 1e-12,
+                    "{} outside Ω",
+                    p
+                );
             }
-            prop_assert!(scene.run.steps() >= 1);
-            prop_assert!(scene.point_radius.is_finite() && scene.point_radius > 0.0);
+            prop_assert!(scene.setup.run.steps() >= 1);
+            prop_assert!(scene.view.point_radius.is_finite() && scene.view.point_radius > 0.0);
         }
         Err(err) => prop_assert!(!err.to_string().trim().is_empty()),
     }

@@ -1,7 +1,7 @@
-use confine::catalog;
-use confine::geometry::Domain;
+use confine::physics::geometry::{BoundaryQuery, Domain};
+use confine::physics::Vec2;
+use confine::scene::catalog;
 use confine::scene::{Overrides, Scene};
-use confine::Vec2;
 use proptest::prelude::*;
 
 fn scenes() -> Vec<Scene> {
@@ -19,9 +19,9 @@ fn scenes() -> Vec<Scene> {
 /// Where to sample: the finite part of the boundary, widened; for channels also the walls'
 /// drawn range.
 fn sampling_box(scene: &Scene) -> (Vec2, Vec2) {
-    let (mut lo, mut hi) = scene.domain.finite_bounding_box();
-    lo.x = lo.x.min(scene.wall_x_range.0);
-    hi.x = hi.x.max(scene.wall_x_range.1);
+    let (mut lo, mut hi) = scene.setup.domain.finite_bounding_box();
+    lo.x = lo.x.min(scene.view.wall_x_range.0);
+    hi.x = hi.x.max(scene.view.wall_x_range.1);
     (lo - Vec2::repeat(0.5), hi + Vec2::repeat(0.5))
 }
 
@@ -65,26 +65,26 @@ proptest! {
         let scene = &scenes()[scene_index];
         let (lo, hi) = sampling_box(scene);
         let p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
-        let b = scene.domain.nearest(p);
+        let b = scene.setup.domain.nearest(p);
         // Unit outward normal, and p = nearest point + signed distance · normal.
         prop_assert!((b.normal.norm() - 1.0).abs() < 1e-14);
         prop_assert!((p - b.point - b.signed_distance * b.normal).norm() < 1e-12,
             "{}: p {p:?}, nearest {:?}, sd {}", scene.name, b.point, b.signed_distance);
         // The nearest point is on ∂Ω.
-        prop_assert!(scene.domain.signed_distance(b.point).abs() < 1e-12);
+        prop_assert!(scene.setup.domain.signed_distance(b.point).abs() < 1e-12);
         // Projection lands on ∂Ω when p is outside, leaves p alone inside, and is idempotent.
-        let q = scene.domain.project(p);
+        let q = scene.setup.domain.project(p);
         if b.signed_distance > 0.0 {
-            prop_assert!(scene.domain.signed_distance(q).abs() < 1e-12);
+            prop_assert!(scene.setup.domain.signed_distance(q).abs() < 1e-12);
         } else {
             prop_assert_eq!(q, p);
         }
-        prop_assert!((scene.domain.project(q) - q).norm() < 1e-15);
+        prop_assert!((scene.setup.domain.project(q) - q).norm() < 1e-15);
         // The sign agrees with an independent inside test, away from the wall.
         if b.signed_distance.abs() > 1e-6 {
             prop_assert_eq!(
                 b.signed_distance < 0.0,
-                inside_by_ray_casting(&scene.domain, p, scene.wall_x_range),
+                inside_by_ray_casting(&scene.setup.domain, p, scene.view.wall_x_range),
                 "{}: {:?} sd {}", scene.name, p, b.signed_distance
             );
         }
@@ -95,12 +95,12 @@ proptest! {
         scene_index in 0..6usize, along in 0.0..1.0f64, offset in -0.02..0.02f64
     ) {
         let scene = &scenes()[scene_index];
-        let lines = scene.domain.polylines(1e-3, scene.wall_x_range);
+        let lines = scene.setup.domain.polylines(1e-3, scene.view.wall_x_range);
         let all: Vec<Vec2> = lines.into_iter().flatten().collect();
         let foot = all[((along * all.len() as f64) as usize).min(all.len() - 1)];
-        let normal = scene.domain.nearest(foot).normal;
+        let normal = scene.setup.domain.nearest(foot).normal;
         let p = foot + offset * normal;
-        let b = scene.domain.nearest(p);
+        let b = scene.setup.domain.nearest(p);
         // Within the smallest radius of curvature (0.05 here) the foot is the unique nearest point.
         prop_assert!((b.point - foot).norm() < 1e-12, "{}: {:?} vs {:?}", scene.name, b.point, foot);
         prop_assert!((b.signed_distance - offset).abs() < 1e-12);
@@ -117,13 +117,13 @@ proptest! {
         let scene = &scenes()[scene_index];
         let (lo, hi) = sampling_box(scene);
         let p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
-        let b = scene.domain.nearest(p);
+        let b = scene.setup.domain.nearest(p);
         // The chord between the wall points a distance h either side of b along the candidate
         // tangent: parallel to the wall's tangent at b up to O(κh) (κ ≤ 20, the 0.05 fillets).
         let h = 1e-6;
         let tangent = Vec2::new(-b.normal.y, b.normal.x);
-        let ahead = scene.domain.nearest(b.point + h * tangent).point;
-        let behind = scene.domain.nearest(b.point - h * tangent).point;
+        let ahead = scene.setup.domain.nearest(b.point + h * tangent).point;
+        let behind = scene.setup.domain.nearest(b.point - h * tangent).point;
         let chord = ahead - behind;
         prop_assert!(chord.norm() > 1.9 * h, "{}: chord {chord:?}", scene.name);
         prop_assert!(chord.normalize().dot(&b.normal).abs() < 1e-4,
@@ -140,7 +140,7 @@ proptest! {
         let p = Vec2::new(lo.x + u * (hi.x - lo.x), lo.y + v * (hi.y - lo.y));
         // Pairs from 1e-6 apart (near and across the wall) to about 3 apart.
         let q = p + 10f64.powf(log_length) * Vec2::new(angle.cos(), angle.sin());
-        let (dp, dq) = (scene.domain.signed_distance(p), scene.domain.signed_distance(q));
+        let (dp, dq) = (scene.setup.domain.signed_distance(p), scene.setup.domain.signed_distance(q));
         prop_assert!((dp - dq).abs() <= (p - q).norm() * (1.0 + 1e-12) + 1e-15,
             "{}: |sd(p) − sd(q)| = {} > |p − q| = {}", scene.name, (dp - dq).abs(), (p - q).norm());
     }
@@ -150,7 +150,7 @@ proptest! {
 fn every_scene_has_smooth_walls_within_its_stated_geometry() {
     for scene in scenes() {
         // Every corner is rounded: no radius of curvature below the smallest fillet used (0.05).
-        if let Some(r) = scene.domain.min_curvature_radius() {
+        if let Some(r) = scene.setup.domain.min_curvature_radius() {
             assert!(r >= 0.05 - 1e-12, "{}: radius {r}", scene.name);
         }
     }
@@ -162,12 +162,12 @@ fn every_scene_has_smooth_walls_within_its_stated_geometry() {
     for k in 0..720 {
         let a = k as f64 * std::f64::consts::TAU / 720.0;
         let on_small = Vec2::new(0.5, 0.0) + 0.5 * (1.0 - 1e-9) * Vec2::new(a.cos(), a.sin());
-        assert!(dumbbell.domain.contains(on_small), "{on_small:?}");
+        assert!(dumbbell.setup.domain.contains(on_small), "{on_small:?}");
         let on_unit = (1.0 + 1e-9) * Vec2::new(a.cos(), a.sin());
-        assert!(!dumbbell.domain.contains(on_unit), "{on_unit:?}");
+        assert!(!dumbbell.setup.domain.contains(on_unit), "{on_unit:?}");
     }
     assert!(
-        !dumbbell.domain.contains(Vec2::new(0.0, 0.4)),
+        !dumbbell.setup.domain.contains(Vec2::new(0.0, 0.4)),
         "the neck is narrower than the lobes"
     );
 }

@@ -1,10 +1,10 @@
 use crate::common::points_scene;
-use confine::geometry::{Contour, Domain, Role};
-use confine::integrator::Method;
-use confine::observer::{Frame, Observer, ObserverError, Summary};
+use confine::physics::geometry::{Contour, Domain, Role};
+use confine::physics::integrator::Method;
+use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
+use confine::physics::simulation;
+use confine::physics::Vec2;
 use confine::scene::Scene;
-use confine::simulation;
-use confine::Vec2;
 
 fn scene(
     domain: Domain,
@@ -36,7 +36,7 @@ impl Observer for End {
 
 fn run(scene: &Scene) -> (Vec<Vec2>, u64) {
     let mut end = End(Vec::new(), 0);
-    simulation::run(scene, &mut end).unwrap();
+    simulation::run(&scene.setup, &mut end).unwrap();
     (end.0, end.1)
 }
 

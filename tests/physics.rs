@@ -1,7 +1,8 @@
-use confine::catalog;
-use confine::observer::{Frame, Observer, ObserverError};
+use confine::physics::geometry::BoundaryQuery;
+use confine::physics::observer::{Frame, Observer, ObserverError};
+use confine::physics::simulation;
+use confine::scene::catalog;
 use confine::scene::{Overrides, Scene};
-use confine::simulation;
 
 /// Checks every step as it happens: positions in Ω̄ and, optionally, the energy not rising.
 struct Checker<'a> {
@@ -17,7 +18,9 @@ impl Observer for Checker<'_> {
         let pos = frame.positions.expect("positions every step");
         self.frames += 1;
         for p in pos.iter() {
-            self.worst_escape = self.worst_escape.max(self.scene.domain.signed_distance(p));
+            self.worst_escape = self
+                .worst_escape
+                .max(self.scene.setup.domain.signed_distance(p));
         }
         Ok(())
     }
@@ -46,8 +49,8 @@ fn no_particle_is_ever_outside_the_domain_in_any_scene() {
             frames: 0,
             worst_escape: f64::NEG_INFINITY,
         };
-        let summary = simulation::run(&scene, &mut checker).unwrap();
-        assert_eq!(checker.frames as u64, scene.run.steps() + 1);
+        let summary = simulation::run(&scene.setup, &mut checker).unwrap();
+        assert_eq!(checker.frames as u64, scene.setup.run.steps() + 1);
         assert!(
             summary.on_boundary > 0,
             "{name}: no particle ever reached the wall"
@@ -77,7 +80,7 @@ fn energy_never_rises_on_circle_case1_at_the_papers_time_step() {
         frames: 0,
         worst_escape: f64::NEG_INFINITY,
     };
-    simulation::run(&scene, &mut checker).unwrap();
+    simulation::run(&scene.setup, &mut checker).unwrap();
     let e = &checker.energies;
     assert_eq!(e.len(), 31);
     for k in 1..e.len() {
@@ -112,7 +115,7 @@ fn the_disk_keeps_particles_on_its_wall_once_they_arrive() {
         },
     );
     let mut count = Count(Vec::new());
-    simulation::run(&scene, &mut count).unwrap();
+    simulation::run(&scene.setup, &mut count).unwrap();
     let counts = count.0;
     assert!(counts[0] == 0 && *counts.last().unwrap() > 0, "{counts:?}");
     for k in 1..counts.len() {

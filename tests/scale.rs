@@ -1,12 +1,15 @@
 use confine::bench::uniform_disk;
-use confine::catalog;
-use confine::forces::{Energy, ForcesChoice, Positions, Summation};
-use confine::kernel::Kernel;
-use confine::observer::{Frame, Observer, ObserverError};
+use confine::physics::energy::Energy;
+use confine::physics::geometry::BoundaryQuery;
+use confine::physics::observer::{Frame, Observer, ObserverError};
+use confine::physics::pairs::tree::{self, TreeParams};
+use confine::physics::pairs::Kernel;
+use confine::physics::pairs::{ForcesChoice, Summation};
+use confine::physics::simulation;
+use confine::physics::Positions;
+use confine::physics::Vec2;
+use confine::scene::catalog;
 use confine::scene::Overrides;
-use confine::simulation;
-use confine::tree::{self, TreeParams};
-use confine::Vec2;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -39,7 +42,7 @@ fn channel_grid(n: usize) -> Positions {
             ..Default::default()
         })
         .unwrap();
-    Positions::new(&scene.initial_positions().unwrap())
+    Positions::new(&scene.setup.initial_positions().unwrap())
 }
 
 fn distributions() -> [(&'static str, Positions); 3] {
@@ -59,7 +62,7 @@ fn tree_errors(pos: &Positions, params: TreeParams) -> (f64, f64) {
     let potential = (reference
         .iter()
         .zip(&sums.potential)
-        .map(|(r, p)| ((p - r.2) / r.2).powi(2))
+        .map(|(r, p)| ((p - r.potential) / r.potential).powi(2))
         .sum::<f64>()
         / pos.len() as f64)
         .sqrt();
@@ -184,7 +187,7 @@ fn tree_energy_and_closest_pair_agree_with_the_direct_evaluation() {
 
 /// Checks every step: positions in Ω̄, energy not rising beyond the tree's error.
 struct Inside<'a> {
-    domain: &'a confine::geometry::Domain,
+    domain: &'a confine::physics::geometry::Domain,
     energies: Vec<f64>,
     worst_escape: f64,
 }
@@ -210,13 +213,13 @@ fn circle_case1_with_100000_particles_runs_by_the_tree_and_stays_inside() {
             ..Default::default()
         })
         .unwrap();
-    assert!(matches!(scene.energy.summation, Summation::Tree(_)));
+    assert!(matches!(scene.setup.energy.summation, Summation::Tree(_)));
     let mut check = Inside {
-        domain: &scene.domain,
+        domain: &scene.setup.domain,
         energies: Vec::new(),
         worst_escape: f64::NEG_INFINITY,
     };
-    let summary = simulation::run(&scene, &mut check).unwrap();
+    let summary = simulation::run(&scene.setup, &mut check).unwrap();
     assert_eq!(summary.steps, 3);
     assert!(check.worst_escape <= 1e-12, "{}", check.worst_escape);
     let e = &check.energies;

@@ -2,6 +2,9 @@
 
 mod common;
 
+/// The layout is the architecture: layers, no import circles, faces, file lengths.
+mod architecture;
+
 /// Every scene of the paper runs by name and by path; recordings verify and read back with the
 /// right entities, counts and positions inside Ω.
 mod cli;

@@ -3,14 +3,14 @@
 //! scene at the paper's Δt, and reproducibility across runs and thread counts.
 
 use crate::common::points_scene;
-use confine::catalog;
-use confine::contact::EventKind;
-use confine::geometry::{Contour, Domain, Role};
-use confine::integrator::Method;
-use confine::observer::{Frame, Observer, ObserverError, Summary};
+use confine::physics::contact::EventKind;
+use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
+use confine::physics::integrator::Method;
+use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
+use confine::physics::simulation;
+use confine::physics::Vec2;
+use confine::scene::catalog;
 use confine::scene::{Overrides, Scene};
-use confine::simulation;
-use confine::Vec2;
 
 fn scene(
     domain: Domain,
@@ -52,7 +52,7 @@ impl Observer for Trajectory {
 
 fn trajectory(scene: &Scene) -> Trajectory {
     let mut t = Trajectory::default();
-    simulation::run(scene, &mut t).unwrap();
+    simulation::run(&scene.setup, &mut t).unwrap();
     t
 }
 
@@ -171,6 +171,7 @@ fn penalty_solutions_converge_uniformly_to_the_projected_one_like_one_over_k() {
         .unwrap()
         .into_scene(&Overrides::default())
         .unwrap()
+        .setup
         .domain;
     let start = vec![
         Vec2::new(0.5, 0.1),
@@ -271,7 +272,7 @@ fn scene_run(name: &str, overrides: Overrides) -> EnergyAndEvents {
         })
         .unwrap();
     let mut observed = EnergyAndEvents::default();
-    simulation::run(&scene, &mut observed).unwrap();
+    simulation::run(&scene.setup, &mut observed).unwrap();
     observed
 }
 
@@ -384,7 +385,7 @@ fn final_state(name: &str, threads: usize) -> (Vec<Vec2>, Vec<f64>) {
     pool.install(|| {
         let mut energy = EnergyAndEvents::default();
         let mut trajectory = Trajectory::default();
-        simulation::run(&scene, (&mut energy, &mut trajectory)).unwrap();
+        simulation::run(&scene.setup, (&mut energy, &mut trajectory)).unwrap();
         (trajectory.states.pop().unwrap(), energy.energy)
     })
 }

@@ -4,11 +4,12 @@
 
 #![allow(dead_code)]
 
-use confine::forces::{Drive, Energy};
-use confine::geometry::Domain;
-use confine::integrator::Method;
-use confine::scene::{ColourRule, Initial, RunParams, Scene};
-use confine::Vec2;
+use confine::physics::energy::{Drive, Energy};
+use confine::physics::geometry::Domain;
+use confine::physics::integrator::Method;
+use confine::physics::Vec2;
+use confine::physics::{Initial, RunParams, Setup};
+use confine::scene::{ColourRule, Scene, ViewSettings};
 use std::io::BufRead;
 use std::net::{TcpListener, TcpStream};
 use std::os::unix::process::CommandExt;
@@ -31,24 +32,28 @@ pub fn points_scene(
     Scene {
         name: name.into(),
         description: String::new(),
-        domain,
-        energy: Energy {
-            drive: drive.map(|force| Drive { force, weight: 1.0 }),
-            ..Default::default()
+        setup: Setup {
+            domain,
+            energy: Energy {
+                drive: drive.map(|force| Drive { force, weight: 1.0 }),
+                ..Default::default()
+            },
+            run: RunParams {
+                n: start.len(),
+                dt,
+                t_end,
+                seed: 0,
+                log_every: u64::MAX,
+                method,
+                max_steps: confine::physics::DEFAULT_MAX_STEPS,
+            },
+            initial: Initial::Points(start),
         },
-        run: RunParams {
-            n: start.len(),
-            dt,
-            t_end,
-            seed: 0,
-            log_every: u64::MAX,
-            method,
-            max_steps: confine::scene::DEFAULT_MAX_STEPS,
-        },
-        initial: Initial::Points(start),
         colours: ColourRule::Above { height: 0.0 },
-        point_radius: 0.01,
-        wall_x_range: (-1.0, 1.0),
+        view: ViewSettings {
+            point_radius: 0.01,
+            wall_x_range: (-1.0, 1.0),
+        },
     }
 }
 
@@ -200,18 +205,24 @@ pub struct Listener {
 }
 
 impl Listener {
-    pub fn start(port: u16, save: &std::path::Path) -> Listener {
-        // Its own process group: `.venv/bin/rerun` is a wrapper that runs the real viewer as a
-        // child, and a viewer that goes away must take both with it.
+    /// A `rerun` with `args` in front of `--save FILE`, in its own process group: `.venv/bin/rerun`
+    /// is a wrapper that runs the real viewer as a child, and a viewer that goes away must take
+    /// both with it.
+    fn spawn(args: &[&str], save: &std::path::Path) -> Listener {
         let child = Command::new(rerun_cli())
-            .args(["--bind", "127.0.0.1", "--port", &port.to_string(), "--save"])
+            .args(args)
+            .arg("--save")
             .arg(save)
             .stdout(Stdio::null())
             .stderr(Stdio::null())
             .process_group(0)
             .spawn()
             .expect("rerun starts");
-        let listener = Listener { child };
+        Listener { child }
+    }
+
+    pub fn start(port: u16, save: &std::path::Path) -> Listener {
+        let listener = Listener::spawn(&["--bind", "127.0.0.1", "--port", &port.to_string()], save);
         // Wait for the condition "the port accepts connections", with a deadline.
         let deadline = Instant::now() + Duration::from_secs(60);
         while TcpStream::connect(("127.0.0.1", port)).is_err() {
@@ -224,22 +235,8 @@ impl Listener {
     /// A `rerun` that connects to the server at `url` and saves what it receives (the gRPC
     /// server it also hosts gets a free port, not the shared default).
     pub fn client(url: &str, save: &std::path::Path) -> Listener {
-        let child = Command::new(rerun_cli())
-            .arg(url)
-            .args([
-                "--bind",
-                "127.0.0.1",
-                "--port",
-                &free_port().to_string(),
-                "--save",
-            ])
-            .arg(save)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .process_group(0)
-            .spawn()
-            .expect("rerun starts");
-        Listener { child }
+        let port = free_port().to_string();
+        Listener::spawn(&[url, "--bind", "127.0.0.1", "--port", &port], save)
     }
 
     /// Stops the listener with SIGINT so it closes its file, and waits for it to exit.
@@ -319,4 +316,70 @@ pub fn wait_for_exit(child: &mut Child, limit: Duration) -> ExitStatus {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
+}
+
+/// Waits for the condition "the file has grown to `bytes`" (a run under way, a viewer that has
+/// received data), with a deadline.
+pub fn wait_for_growth(path: &Path, bytes: u64) {
+    let deadline = Instant::now() + Duration::from_secs(120);
+    while std::fs::metadata(path).map_or(0, |m| m.len()) < bytes {
+        assert!(
+            Instant::now() < deadline,
+            "{} never reached {bytes} bytes",
+            path.display()
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// A small valid scene; the bad-input cases break one thing in it at a time. Line numbers
+/// matter: `dt` is on line 4, `n` on line 3.
+pub const DISK: &str = r#"description = "unit disk"
+[run]
+n = 20
+dt = 0.5
+t_end = 2.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[initial]
+kind = "uniform"
+region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
+separation = 0.05
+[colour]
+rule = "disk"
+center = [0.0, 0.0]
+radius = 0.5
+"#;
+
+/// `DISK` with `n` particles, its boundary and initial data replaced.
+pub fn disk_with(boundary: &str, initial: &str, n: usize) -> String {
+    let head = DISK
+        .split("[[boundary]]")
+        .next()
+        .unwrap()
+        .replace("n = 20", &format!("n = {n}"));
+    let colour = &DISK[DISK.find("[colour]").unwrap()..];
+    format!("{head}{boundary}\n{initial}\n{colour}")
+}
+
+/// A run that takes about half a minute: long enough to be interrupted or killed mid-way.
+pub fn long_run(extra: &[&str]) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "--scene",
+        "circle-case1",
+        "--n",
+        "600",
+        "--t-end",
+        "3000",
+        "--log-every",
+        "5",
+        "--quiet",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    args.extend(extra.iter().map(|s| s.to_string()));
+    args
 }

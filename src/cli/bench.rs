@@ -1,0 +1,28 @@
+//! `confine bench`: the kernels against the naive loop, and the tree against the direct sum.
+
+use super::request::BenchRequest;
+use super::terminal::{say, tell};
+use anyhow::Result;
+use confine::bench;
+
+/// Times and prints the tables.
+pub fn run(request: &BenchRequest) -> Result<()> {
+    tell(&format!(
+        "timing each kernel for {} s per size on {} threads...",
+        request.budget.as_secs_f64(),
+        rayon::current_num_threads()
+    ));
+    let rows = bench::direct_kernels(&request.sizes, request.budget);
+    say(bench::table(&rows).trim_end())?;
+    if !request.tree_sizes.is_empty() {
+        let rows = bench::tree_code(
+            &request.tree_sizes,
+            &request.thetas,
+            request.leaf_size,
+            request.budget,
+        );
+        say("")?;
+        say(bench::tree_table(&rows).trim_end())?;
+    }
+    Ok(())
+}

@@ -1,0 +1,109 @@
+//! From the request's output flags to the sinks of a recording, with the checks that need the
+//! scene: its default file name and the size of its recording.
+
+use super::request::Outputs;
+use super::signals::wait_for_stop;
+use super::terminal::tell;
+use anyhow::{bail, Result};
+use confine::output::file;
+use confine::output::{Output, SinkSpec};
+use confine::scene::clipped;
+use std::path::{Component, PathBuf};
+
+/// "1.2 GB" for a message.
+fn bytes(n: f64) -> String {
+    match n {
+        n if n >= 1e9 => format!("{:.1} GB", n / 1e9),
+        n if n >= 1e6 => format!("{:.1} MB", n / 1e6),
+        n => format!("{:.0} kB", n / 1e3),
+    }
+}
+
+/// The default recording of a scene: `<name>.rrd` in the working folder, one plain file name
+/// (scene names are checked when the scene is read; this holds whatever the name).
+fn default_recording(name: &str) -> Result<PathBuf> {
+    let file = PathBuf::from(format!("{name}.rrd"));
+    let mut components = file.components();
+    match (components.next(), components.next()) {
+        (Some(Component::Normal(_)), None) => Ok(file),
+        _ => bail!(
+            "the scene name {:?} does not make a plain file name; pass --save FILE.rrd",
+            clipped(name, 100)
+        ),
+    }
+}
+
+/// The sinks the flags ask for; with none, `<default_name>.rrd` in the working directory.
+pub fn sinks(outputs: &Outputs, default_name: &str) -> Result<Vec<SinkSpec>> {
+    let mut sinks = Vec::new();
+    if let Some((path, replace)) = &outputs.save {
+        sinks.push(SinkSpec::Save {
+            path: path.clone(),
+            replace: *replace,
+        });
+    }
+    if let Some(url) = &outputs.connect {
+        sinks.push(SinkSpec::Connect(url.clone()));
+    }
+    if outputs.spawn {
+        sinks.push(SinkSpec::Spawn);
+    }
+    if let Some((bind, port)) = &outputs.serve {
+        sinks.push(SinkSpec::Serve {
+            bind: bind.clone(),
+            port: *port,
+            memory_limit: outputs.serve_memory_limit.clone(),
+        });
+    }
+    if sinks.is_empty() {
+        // The default file is the simulator's own output, named after the scene: a rerun
+        // replaces it. Files named with --save are the user's and are kept unless --force.
+        sinks.push(SinkSpec::Save {
+            path: default_recording(default_name)?,
+            replace: true,
+        });
+    }
+    Ok(sinks)
+}
+
+/// Refuses a run whose recording would not fit: beyond `--max-recording`, or beyond the free
+/// space of the folder it goes to.
+pub fn check_recording_size(outputs: &Outputs, sinks: &[SinkSpec], estimate: f64) -> Result<()> {
+    let (limit, as_given) = &outputs.max_recording;
+    for sink in sinks {
+        let SinkSpec::Save { path, replace } = sink else {
+            continue;
+        };
+        // A file that cannot be written at all says so first.
+        file::check(path, *replace)?;
+        if estimate > *limit {
+            bail!(
+                "the recording {} would take about {}, more than --max-recording {as_given}; log positions less often (--log-every), shorten the run, or raise the limit",
+                path.display(),
+                bytes(estimate)
+            );
+        }
+        if let Some(free) = file::free_bytes(path) {
+            if estimate > free as f64 {
+                bail!(
+                    "the recording {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
+                    path.display(),
+                    bytes(estimate),
+                    bytes(free as f64)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A served recording stays available to late viewers until the first Ctrl-C; the stream (and
+/// with it the server) lives as long as `output`.
+pub fn keep_serving(output: &Output) {
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "still serving at {url} for late viewers; press Ctrl-C to stop"
+        ));
+        wait_for_stop();
+    }
+}

@@ -1,0 +1,118 @@
+//! A single run: the scene read and checked, its sinks opened, the run recorded, the files
+//! finished, and the summary.
+
+use super::files::{failure_message, finish_files, written_note};
+use super::outputs::{self, keep_serving};
+use super::request::RunRequest;
+use super::signals::STOP;
+use super::terminal::{say, tell, Progress};
+use anyhow::{bail, Context, Result};
+use confine::output::{self, blueprint, estimated_bytes, run_progress, RerunRecorder};
+use confine::physics::num::Num;
+use confine::physics::simulation;
+use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
+use std::io::IsTerminal;
+use std::time::Instant;
+
+/// "scene \"horseshoe\"", the context of every error about the scene.
+pub fn scene_context(arg: &str) -> String {
+    format!("scene {:?}", clipped(arg, 200))
+}
+
+/// A scene validated, its initial data placed and its first step checked, before any sink is
+/// touched: a scene that cannot run leaves nothing behind.
+pub fn ready_scene(file: SceneFile, overrides: &Overrides, context: &str) -> Result<Scene> {
+    let scene = file
+        .into_scene(overrides)
+        .with_context(|| context.to_string())?;
+    let initial = scene
+        .setup
+        .initial_positions()
+        .with_context(|| context.to_string())?;
+    // A poorly resolved start is only a warning, which the run itself reports.
+    simulation::check_start(&scene.setup, &initial).with_context(|| context.to_string())?;
+    Ok(scene)
+}
+
+/// A single run of a scene, recorded to the sinks the request names.
+pub fn single_run(request: &RunRequest) -> Result<bool> {
+    let context = scene_context(&request.scene);
+    let file = catalog::load(&request.scene).with_context(|| context.clone())?;
+    let scene = ready_scene(file, &request.overrides, &context)?;
+    let run = scene.setup.run;
+    if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
+        bail!(
+            "--track {id}: the scene has particles 0 to {} only",
+            run.n - 1
+        );
+    }
+    let options = request.recorder.clone();
+    let sinks = outputs::sinks(&request.outputs, &scene.name)?;
+    if !run.method.is_adaptive() {
+        let estimate = estimated_bytes(run.steps(), run.log_every, run.n, &options);
+        outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
+    }
+    let output = output::open(
+        &scene.name,
+        &sinks,
+        blueprint(&scene, request.follow || request.outputs.live()),
+        run_progress(),
+    )
+    .context("opening the recording")?;
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "serving the recording at {url}; connect with `rerun --connect {url}`"
+        ));
+    }
+    let visible = !request.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
+    let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)
+        .watching(output.watch.clone(), progress.warnings());
+    let started = Instant::now();
+    let result = simulation::run_until(&scene.setup, (&mut recorder, &mut progress), &STOP);
+    let wall = started.elapsed().as_secs_f64();
+    drop(recorder);
+    let (written, problems) = finish_files(&output);
+    let summary = match result {
+        Ok(summary) => {
+            if let Some(message) = failure_message(None, &problems) {
+                bail!(message);
+            }
+            summary
+        }
+        Err(error) => {
+            let failed = format!("simulating {}: {:#}", scene.name, anyhow::Error::new(error));
+            bail!(failure_message(Some(failed), &problems).unwrap_or_default());
+        }
+    };
+    if summary.interrupted {
+        say(&format!(
+            "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
+            scene.name,
+            summary.steps,
+            Num(summary.time),
+            Num(run.t_end)
+        ))?;
+    }
+    say(&format!(
+        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        scene.name,
+        summary.steps,
+        run.method.name(),
+        if run.method.is_adaptive() {
+            format!("(first {})", Num(run.dt))
+        } else {
+            Num(run.dt).to_string()
+        },
+        Num(summary.time),
+        wall,
+        summary.steps as f64 / wall.max(1e-9),
+        summary.final_energy,
+        summary.initial_energy,
+        summary.on_boundary,
+        summary.n,
+        written_note(&written)
+    ))?;
+    keep_serving(&output);
+    Ok(summary.interrupted)
+}

@@ -1,0 +1,81 @@
+//! What the terminal shows: lines on standard output and error that never panic, and the
+//! progress bar.
+
+use anyhow::{Context, Result};
+use confine::output::WarningSink;
+use confine::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use std::io::Write;
+
+/// Writes one line to standard output; a closed or full output is an error that names it, not a
+/// panic.
+pub fn say(line: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "{line}")
+        .and_then(|()| out.flush())
+        .context("cannot write to standard output")
+}
+
+/// Writes one line to standard error; if even that is closed there is nobody left to tell.
+pub fn tell(line: &str) {
+    let _ = writeln!(std::io::stderr(), "{line}");
+}
+
+/// Shows steps and simulated time on a terminal; draws nothing otherwise.
+pub struct Progress {
+    bar: ProgressBar,
+}
+
+impl Progress {
+    /// Prints warnings above the bar instead of through it.
+    pub fn warnings(&self) -> WarningSink {
+        let bar = self.bar.clone();
+        Box::new(move |warning| bar.suspend(|| tell(&format!("warning: {warning}"))))
+    }
+
+    /// A bar on standard error when `visible`, nothing otherwise.
+    pub fn new(visible: bool) -> Progress {
+        let bar = ProgressBar::with_draw_target(
+            None,
+            if visible {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {msg}  eta {eta}",
+            )
+            .expect("valid progress template"),
+        );
+        Progress { bar }
+    }
+}
+
+impl Observer for Progress {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        self.bar.set_length(run.steps);
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        if let Some(warning) = frame.warning {
+            self.bar
+                .suspend(|| tell(&format!("warning: step {}: {warning}", frame.step)));
+        }
+        self.bar.set_position(frame.step);
+        if frame.step.is_multiple_of(10) {
+            self.bar.set_message(format!(
+                "t = {:.1}  E = {:.6}  on wall {}",
+                frame.time, frame.energy, frame.on_boundary
+            ));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
+        self.bar.finish_and_clear();
+        Ok(())
+    }
+}

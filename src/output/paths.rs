@@ -1,0 +1,47 @@
+//! Entity paths of a recording, shared with the tests that read recordings back.
+
+/// Origin of the 2D view.
+pub const WORLD: &str = "world";
+/// The plane of Ω with x₂ pointing up (the 2D view itself draws y downwards, like images).
+pub const DOMAIN: &str = "world/domain";
+/// ∂Ω as line strips.
+pub const BOUNDARY: &str = "world/domain/boundary";
+/// All particles as one `Points2D`.
+pub const PARTICLES: &str = "world/domain/particles";
+/// Halos behind the particles on ∂Ω, coloured by contact state.
+pub const CONTACTS: &str = "world/domain/contacts";
+/// E(X), every step.
+pub const ENERGY: &str = "energy";
+/// Particles on ∂Ω, every step.
+pub const ON_BOUNDARY: &str = "contacts/on_boundary";
+/// Attach events in the step.
+pub const ATTACHED: &str = "contacts/attached";
+/// Detach events in the step.
+pub const DETACHED: &str = "contacts/detached";
+/// Largest F·ν among sliding particles: how hard the walls push back.
+pub const MAX_PUSH: &str = "diagnostics/max_push";
+/// Distance of the closest pair.
+pub const CLOSEST: &str = "diagnostics/closest_distance";
+/// Largest displacement in the last step over the closest distance: near 1, the explicit
+/// step no longer resolves the closest pair and a blow-up is near.
+pub const STEP_OVER_CLOSEST: &str = "diagnostics/step_over_closest_distance";
+/// The step size that led to this step (the adaptive integrator's accepted Δt).
+pub const DT: &str = "diagnostics/dt";
+/// Attempts the adaptive integrator rejected before the step.
+pub const REJECTED: &str = "diagnostics/rejected_steps";
+/// E(step) − E(step − 1).
+pub const ENERGY_CHANGE: &str = "diagnostics/energy_change";
+/// Attach and detach events, energy rises: one line each.
+pub const EVENTS: &str = "events";
+/// `--compare`: one energy series per run.
+pub const COMPARE: &str = "compare";
+/// `--compare`: one summary line per run.
+pub const COMPARE_LOG: &str = "compare_runs";
+/// `--arrows`: the force F near the wall.
+pub const FORCE_ARROWS: &str = "world/domain/arrows/force";
+/// `--arrows`: the projected velocity P(x, F) near the wall.
+pub const VELOCITY_ARROWS: &str = "world/domain/arrows/velocity";
+/// `--track`: trajectories, `world/domain/tracks/<id>`.
+pub const TRACKS: &str = "world/domain/tracks";
+/// `--track`: per-step scalars, `tracks/<id>/distance_to_wall` and `tracks/<id>/f_dot_nu`.
+pub const TRACKS_SERIES: &str = "tracks";

@@ -1,0 +1,433 @@
+//! The observer that turns a run into a recording: the walls, the particles and their contact
+//! halos, energy and diagnostics every step, events, and with `--track` and `--arrows` the
+//! followed particles and the wall forces.
+
+use super::connection::{ConnectionWatch, WarningSink, Watcher};
+use super::palette::{
+    class_id, rerun_colour, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB, DETACHING_CLASS,
+    DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, FORCE_ARROW_RGB, MAX_PUSH_RGB, RED_CLASS,
+    RED_RGB, REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB, STEP_OVER_CLOSEST_RGB, TRACK_RGB,
+    VELOCITY_ARROW_RGB, WALL_RGB,
+};
+use super::paths;
+use super::trajectory::Trajectory;
+use crate::physics::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGREES};
+use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::physics::vectors::{Positions, Vec2};
+use crate::scene::{ColourRule, Scene};
+use rerun::RecordingStream;
+use std::time::Duration;
+
+/// What to log besides the essentials.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct RecorderOptions {
+    /// Arrows for the force F and the projected velocity P(x, F) of particles on or near ∂Ω.
+    pub arrows: bool,
+    /// Particles whose trajectories and own diagnostics are logged.
+    pub track: Vec<usize>,
+}
+
+/// About how many bytes a run's recording takes (measured on the shipped scenes: about 350 bytes
+/// of series per step, and per logged frame 400 bytes and 12 per particle; arrows and tracks on
+/// top). Compressed positions leave no room for doing much better than this in advance.
+pub fn estimated_bytes(steps: u64, log_every: u64, n: usize, options: &RecorderOptions) -> f64 {
+    let steps = steps as f64;
+    let frames = steps / log_every as f64 + 1.0;
+    let per_frame_particle = 12.0 + if options.arrows { 16.0 } else { 0.0 };
+    let per_step = 350.0 + 150.0 * options.track.len() as f64;
+    50e3 + steps * per_step + frames * (400.0 + n as f64 * per_frame_particle)
+}
+
+/// Observer that logs a run to a Rerun recording.
+pub struct RerunRecorder {
+    rec: RecordingStream,
+    options: RecorderOptions,
+    domain: Domain,
+    colours: ColourRule,
+    drawn_x_range: (f64, f64),
+    visited_x_range: (f64, f64),
+    line_radius: f32,
+    point_radius: f64,
+    /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
+    arrow_scale: Option<f64>,
+    /// The trajectory of every tracked particle, thinned to a bounded number of points.
+    tracks: Vec<Trajectory>,
+    flush_timeout: Duration,
+    watcher: Watcher,
+}
+
+impl RerunRecorder {
+    /// A recorder of runs of `scene` into `rec`.
+    pub fn new(rec: RecordingStream, scene: &Scene, options: RecorderOptions) -> RerunRecorder {
+        let tracks = vec![Trajectory::default(); options.track.len()];
+        RerunRecorder {
+            rec,
+            options,
+            domain: scene.setup.domain.clone(),
+            colours: scene.colours,
+            drawn_x_range: scene.view.wall_x_range,
+            visited_x_range: (f64::INFINITY, f64::NEG_INFINITY),
+            // Walls are drawn thinner than particles so that a particle on the wall stays
+            // visible.
+            line_radius: (0.35 * scene.view.point_radius) as f32,
+            point_radius: scene.view.point_radius,
+            arrow_scale: None,
+            tracks,
+            flush_timeout: Duration::from_secs(20),
+            watcher: Watcher::none(),
+        }
+    }
+
+    /// Checks the live connections every step: a viewer that goes away is reported through
+    /// `warn`, and ends the run when it was the only sink.
+    pub fn watching(mut self, watch: ConnectionWatch, warn: WarningSink) -> RerunRecorder {
+        self.watcher = Watcher { watch, warn };
+        self
+    }
+
+    /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
+    fn log_arrows(&mut self, frame: &Frame<'_>, pos: &Positions) -> Result<(), ObserverError> {
+        let domain = &self.domain;
+        let forces = frame.forces;
+        let scale = *self.arrow_scale.get_or_insert_with(|| {
+            let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
+            magnitudes.sort_by(f64::total_cmp);
+            let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
+            6.0 * self.point_radius / median
+        });
+        let near = 4.0 * self.point_radius;
+        let mut origins = Vec::new();
+        let mut force_vectors = Vec::new();
+        let mut velocity_vectors = Vec::new();
+        for (i, p) in pos.iter().enumerate() {
+            if domain.signed_distance(p) < -near {
+                continue;
+            }
+            let f = forces.get(i);
+            let velocity = if frame.contacts.states()[i].on_wall() {
+                let normal = frame.contacts.normal(i);
+                f - f.dot(&normal).max(0.0) * normal
+            } else {
+                f
+            };
+            let arrow = |v: Vec2| [(scale * v.x) as f32, (scale * v.y) as f32];
+            origins.push([p.x as f32, p.y as f32]);
+            force_vectors.push(arrow(f));
+            velocity_vectors.push(arrow(velocity));
+        }
+        let radius = (0.25 * self.point_radius) as f32;
+        self.rec.log(
+            paths::FORCE_ARROWS,
+            &rerun::Arrows2D::from_vectors(force_vectors)
+                .with_origins(origins.clone())
+                .with_radii([radius])
+                .with_colors([rerun_colour(FORCE_ARROW_RGB)]),
+        )?;
+        self.rec.log(
+            paths::VELOCITY_ARROWS,
+            &rerun::Arrows2D::from_vectors(velocity_vectors)
+                .with_origins(origins)
+                .with_radii([radius])
+                .with_colors([rerun_colour(VELOCITY_ARROW_RGB)]),
+        )?;
+        Ok(())
+    }
+
+    /// Per-step diagnostics of the tracked particles; their trajectories with the positions.
+    fn log_tracks(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        let domain = &self.domain;
+        let current = frame.current;
+        for (k, &id) in self.options.track.iter().enumerate() {
+            let p = current.get(id);
+            self.tracks[k].push([p.x as f32, p.y as f32]);
+            let b = domain.nearest(p);
+            let base = format!("{}/{id}", paths::TRACKS_SERIES);
+            self.rec.log(
+                format!("{base}/distance_to_wall"),
+                &rerun::Scalars::single(-b.signed_distance),
+            )?;
+            self.rec.log(
+                format!("{base}/f_dot_nu"),
+                &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
+            )?;
+            if frame.positions.is_some() {
+                let strip = self.tracks[k].strip([p.x as f32, p.y as f32]);
+                let path = format!("{}/{id}", paths::TRACKS);
+                self.rec.log(
+                    path.as_str(),
+                    &rerun::LineStrips2D::new([strip])
+                        .with_radii([(0.3 * self.point_radius) as f32])
+                        .with_colors([rerun_colour(TRACK_RGB)]),
+                )?;
+                self.rec.log(
+                    format!("{path}/now"),
+                    &rerun::Points2D::new([[p.x as f32, p.y as f32]])
+                        .with_radii([(1.4 * self.point_radius) as f32])
+                        .with_colors([rerun_colour(TRACK_RGB)])
+                        .with_labels([format!("{id}")])
+                        .with_show_labels(true),
+                )?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The stream it logs to.
+    pub fn stream(&self) -> &RecordingStream {
+        &self.rec
+    }
+
+    fn log_boundary(&self, x_range: (f64, f64)) -> Result<(), ObserverError> {
+        let strips: Vec<Vec<[f32; 2]>> = self
+            .domain
+            .polylines(1e-4, x_range)
+            .into_iter()
+            .map(|line| line.iter().map(|p| [p.x as f32, p.y as f32]).collect())
+            .collect();
+        self.rec.log_static(
+            paths::BOUNDARY,
+            &rerun::LineStrips2D::new(strips)
+                .with_colors([rerun_colour(WALL_RGB)])
+                .with_radii([self.line_radius]),
+        )?;
+        Ok(())
+    }
+}
+
+impl Observer for RerunRecorder {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        let (red, blue) = self.colours.legend();
+        let colour = |c: [u8; 3]| rerun::Rgba32::from_rgb(c[0], c[1], c[2]);
+        self.rec.log_static(
+            paths::DOMAIN,
+            &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)),
+        )?;
+        self.rec.log_static(
+            paths::WORLD,
+            &rerun::AnnotationContext::new([
+                (RED_CLASS, red.as_str(), colour(RED_RGB)),
+                (BLUE_CLASS, blue.as_str(), colour(BLUE_RGB)),
+                (
+                    SLIDING_CLASS,
+                    "on ∂Ω, pushed outward (F·ν > 0): sliding",
+                    colour(SLIDING_RGB),
+                ),
+                (
+                    DETACHING_CLASS,
+                    "on ∂Ω, not pushed (F·ν ≤ 0): free to leave",
+                    colour(DETACHING_RGB),
+                ),
+            ]),
+        )?;
+        self.log_boundary(self.drawn_x_range)?;
+        // Colour classes and radius never change: logged once, the per-step data is positions.
+        self.rec.log_static(
+            paths::PARTICLES,
+            &rerun::Points2D::update_fields()
+                .with_class_ids(
+                    run.initial.iter().map(|p| {
+                        rerun::components::ClassId::from(class_id(self.colours.group_of(p)))
+                    }),
+                )
+                .with_radii([self.point_radius as f32])
+                .with_draw_order(31.0),
+        )?;
+        // Halos behind the particles on the wall, drawn wider than the particles themselves.
+        self.rec.log_static(
+            paths::CONTACTS,
+            &rerun::Points2D::update_fields()
+                .with_radii([1.9 * self.point_radius as f32])
+                .with_show_labels(false)
+                .with_draw_order(30.0),
+        )?;
+        self.rec.log_static(
+            paths::ENERGY,
+            &rerun::SeriesLines::new()
+                .with_names(["E(X)"])
+                .with_colors([rerun_colour(ENERGY_RGB)]),
+        )?;
+        for (path, name, rgb) in [
+            (paths::ON_BOUNDARY, "on ∂Ω", SLIDING_RGB),
+            (paths::ATTACHED, "attached in the step", ATTACHED_RGB),
+            (paths::DETACHED, "detached in the step", DETACHING_RGB),
+            (
+                paths::MAX_PUSH,
+                "max F·ν of sliding particles",
+                MAX_PUSH_RGB,
+            ),
+            (paths::ENERGY_CHANGE, "ΔE per step", ENERGY_CHANGE_RGB),
+            (paths::CLOSEST, "closest pair distance", CLOSEST_RGB),
+            (paths::DT, "Δt", DT_RGB),
+            (paths::REJECTED, "rejected attempts", REJECTED_RGB),
+            (
+                paths::STEP_OVER_CLOSEST,
+                "largest step / closest distance",
+                STEP_OVER_CLOSEST_RGB,
+            ),
+        ] {
+            self.rec.log_static(
+                path,
+                &rerun::SeriesLines::new()
+                    .with_names([name])
+                    .with_colors([rerun_colour(rgb)]),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.rec.set_time_sequence("step", frame.step as i64);
+        self.watcher.check(&self.rec, paths::EVENTS, frame.step)?;
+        self.rec.set_duration_secs("sim_time", frame.time);
+        self.rec
+            .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
+        let contacts = frame.contacts;
+        for (path, value) in [
+            (paths::ON_BOUNDARY, frame.on_boundary as f64),
+            (paths::ATTACHED, contacts.attached() as f64),
+            (paths::DETACHED, contacts.detached() as f64),
+            (paths::MAX_PUSH, contacts.max_push()),
+            (paths::CLOSEST, frame.closest_distance),
+            (
+                paths::STEP_OVER_CLOSEST,
+                frame.max_displacement / frame.closest_distance,
+            ),
+            (paths::DT, frame.step_taken),
+            (paths::REJECTED, frame.rejected as f64),
+        ] {
+            self.rec.log(path, &rerun::Scalars::single(value))?;
+        }
+        if let Some(change) = frame.energy_change {
+            self.rec
+                .log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
+            if frame.energy_rose {
+                self.rec.log(
+                    paths::EVENTS,
+                    &rerun::TextLog::new(format!(
+                        "step {}: E rose by {:.3e} (relative {:.1e}) to {:.9}; the exact flow never increases E (Prop. 3.2), so the time step is too large here",
+                        frame.step,
+                        change,
+                        change / frame.energy.abs(),
+                        frame.energy
+                    ))
+                    .with_level(rerun::TextLogLevel::WARN),
+                )?;
+            }
+        }
+        if let Some(warning) = frame.warning {
+            self.rec.log(
+                paths::EVENTS,
+                &rerun::TextLog::new(format!("step {}: {warning}", frame.step))
+                    .with_level(rerun::TextLogLevel::WARN),
+            )?;
+        }
+        for event in contacts.events() {
+            let p = event.position;
+            let (text, level) = match event.kind {
+                EventKind::Attach => (
+                    format!(
+                        "particle {} attached to ∂Ω at ({:.5}, {:.5}), t = {}",
+                        event.particle, p.x, p.y, frame.time
+                    ),
+                    rerun::TextLogLevel::INFO,
+                ),
+                EventKind::Detach { angle_degrees } => {
+                    let warn = angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
+                    (
+                        format!(
+                            "particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",
+                            event.particle,
+                            p.x,
+                            p.y,
+                            frame.time,
+                            angle_degrees,
+                            if warn {
+                                " — not tangential (Prop. 2.5): Δt is large for the forces here"
+                            } else {
+                                ""
+                            }
+                        ),
+                        if warn {
+                            rerun::TextLogLevel::WARN
+                        } else {
+                            rerun::TextLogLevel::INFO
+                        },
+                    )
+                }
+            };
+            self.rec
+                .log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
+        }
+        if !self.options.track.is_empty() {
+            self.log_tracks(frame)?;
+        }
+        if let (true, Some(pos)) = (self.options.arrows, frame.positions) {
+            self.log_arrows(frame, pos)?;
+        }
+        if let Some(pos) = frame.positions {
+            for &x in &pos.x {
+                self.visited_x_range.0 = self.visited_x_range.0.min(x);
+                self.visited_x_range.1 = self.visited_x_range.1.max(x);
+            }
+            self.rec.log(
+                paths::PARTICLES,
+                &rerun::Points2D::update_fields().with_positions(
+                    pos.x
+                        .iter()
+                        .zip(&pos.y)
+                        .map(|(&x, &y)| [x as f32, y as f32]),
+                ),
+            )?;
+            // Halos for the particles on the wall (an empty batch clears the previous ones).
+            let on_wall: Vec<(usize, ContactState)> = contacts
+                .states()
+                .iter()
+                .enumerate()
+                .filter(|(_, s)| s.on_wall())
+                .map(|(i, s)| (i, *s))
+                .collect();
+            self.rec.log(
+                paths::CONTACTS,
+                &rerun::Points2D::update_fields()
+                    .with_positions(
+                        on_wall
+                            .iter()
+                            .map(|&(i, _)| [pos.x[i] as f32, pos.y[i] as f32]),
+                    )
+                    .with_class_ids(on_wall.iter().map(|&(_, s)| {
+                        rerun::components::ClassId::from(if s == ContactState::Sliding {
+                            SLIDING_CLASS
+                        } else {
+                            DETACHING_CLASS
+                        })
+                    }))
+                    .with_labels(on_wall.iter().map(|&(i, _)| format!("particle {i}"))),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        // Unbounded walls were drawn over the scene's estimate of where the particles would go;
+        // now that the run is over, draw them exactly over the visited range and the wall's
+        // features (static data: the viewer shows the last version at every time).
+        if !self.domain.is_bounded() {
+            let (mut lo, mut hi) = self.visited_x_range;
+            if let Some((a, b)) = self.domain.curved_x_range() {
+                lo = lo.min(a);
+                hi = hi.max(b);
+            }
+            let margin = 0.05 * (hi - lo).max(1.0);
+            self.drawn_x_range = (lo - margin, hi + margin);
+            self.log_boundary(self.drawn_x_range)?;
+        }
+        self.watcher
+            .check(&self.rec, paths::EVENTS, summary.steps)?;
+        self.rec.flush_with_timeout(self.flush_timeout)?;
+        // A viewer that went away while the last data were sent is reported too.
+        self.watcher
+            .check(&self.rec, paths::EVENTS, summary.steps)?;
+        Ok(())
+    }
+}

@@ -1,0 +1,171 @@
+//! Wall contact of every particle, step by step: whether it is inside Ω, on ∂Ω and pushed
+//! outward (the projection P is active: it slides), or on ∂Ω and free to leave (F·ν ≤ 0), and
+//! the moments it attaches to and detaches from the wall.
+//!
+//! Proposition 2.5 of the paper: a particle leaves ∂Ω only with F·ν = 0 and velocity F, i.e.
+//! tangentially. The angle between a detaching particle's step and the wall's tangent is
+//! therefore reported with every detach event: for the discrete scheme it is O(Δt), and a large
+//! one points at a time step too large for the local geometry or forces.
+
+use crate::physics::geometry::{BoundaryQuery, Domain, ON_WALL_TOLERANCE};
+use crate::physics::vectors::{Forces, Positions, Vec2};
+use rayon::prelude::*;
+
+/// Detach angles above this many degrees are reported as warnings.
+pub const DETACH_ANGLE_WARNING_DEGREES: f64 = 10.0;
+
+/// Where a particle is with respect to ∂Ω.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ContactState {
+    /// In the open set Ω.
+    Interior,
+    /// On ∂Ω with F·ν > 0: the wall holds the particle and it slides along it.
+    Sliding,
+    /// On ∂Ω with F·ν ≤ 0: nothing holds it there, it is about to leave.
+    Detaching,
+}
+
+impl ContactState {
+    /// Whether the particle is on ∂Ω.
+    pub fn on_wall(self) -> bool {
+        self != ContactState::Interior
+    }
+}
+
+/// What happened at the wall.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    /// The particle reached ∂Ω in the step that led to this state.
+    Attach,
+    /// The particle left ∂Ω in the step that led to this state; `angle_degrees` is the angle
+    /// between its displacement in that step and the wall's tangent where it left.
+    Detach {
+        /// Angle of the last step to the wall's tangent.
+        angle_degrees: f64,
+    },
+}
+
+/// A particle reaching or leaving ∂Ω.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactEvent {
+    /// The particle.
+    pub particle: usize,
+    /// Attach or detach.
+    pub kind: EventKind,
+    /// Where it reached the wall, or the wall point it left from.
+    pub position: Vec2,
+}
+
+/// Per-particle contact states and the events between consecutive states.
+#[derive(Debug, Clone, Default)]
+pub struct ContactTracker {
+    states: Vec<ContactState>,
+    /// Outward normal at each particle's wall point (meaningful for particles on the wall).
+    normals: Vec<Vec2>,
+    previous: Positions,
+    events: Vec<ContactEvent>,
+    max_push: f64,
+    initialised: bool,
+}
+
+impl ContactTracker {
+    /// No particles tracked yet.
+    pub fn new() -> ContactTracker {
+        ContactTracker::default()
+    }
+
+    /// Classifies every particle at positions `pos` under forces `force` and records the
+    /// attach and detach events since the previous call.
+    pub fn update(&mut self, domain: &Domain, pos: &Positions, force: &Forces) {
+        let n = pos.len();
+        let classified: Vec<(ContactState, Vec2, f64)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let b = domain.nearest(pos.get(i));
+                if b.signed_distance <= -ON_WALL_TOLERANCE {
+                    return (ContactState::Interior, b.normal, 0.0);
+                }
+                let push = force.get(i).dot(&b.normal);
+                let state = if push > 0.0 {
+                    ContactState::Sliding
+                } else {
+                    ContactState::Detaching
+                };
+                (state, b.normal, push)
+            })
+            .collect();
+        self.events.clear();
+        self.max_push = classified
+            .iter()
+            .filter(|c| c.0 == ContactState::Sliding)
+            .map(|c| c.2)
+            .fold(0.0, f64::max);
+        if self.initialised {
+            for (i, &(state, _, _)) in classified.iter().enumerate() {
+                let was = self.states[i];
+                if !was.on_wall() && state.on_wall() {
+                    self.events.push(ContactEvent {
+                        particle: i,
+                        kind: EventKind::Attach,
+                        position: pos.get(i),
+                    });
+                } else if was.on_wall() && !state.on_wall() {
+                    let from = self.previous.get(i);
+                    let step = pos.get(i) - from;
+                    let normal = self.normals[i];
+                    let along_normal = step.dot(&normal).abs();
+                    let along_wall = (step - step.dot(&normal) * normal).norm();
+                    self.events.push(ContactEvent {
+                        particle: i,
+                        kind: EventKind::Detach {
+                            angle_degrees: along_normal.atan2(along_wall).to_degrees(),
+                        },
+                        position: from,
+                    });
+                }
+            }
+        }
+        self.states = classified.iter().map(|c| c.0).collect();
+        self.normals = classified.iter().map(|c| c.1).collect();
+        self.previous.clone_from(pos);
+        self.initialised = true;
+    }
+
+    /// Every particle's state.
+    pub fn states(&self) -> &[ContactState] {
+        &self.states
+    }
+
+    /// The events of the last step.
+    pub fn events(&self) -> &[ContactEvent] {
+        &self.events
+    }
+
+    /// Particles on ∂Ω.
+    pub fn on_boundary(&self) -> usize {
+        self.states.iter().filter(|s| s.on_wall()).count()
+    }
+
+    /// Attach events in the last step.
+    pub fn attached(&self) -> usize {
+        self.events
+            .iter()
+            .filter(|e| e.kind == EventKind::Attach)
+            .count()
+    }
+
+    /// Detach events in the last step.
+    pub fn detached(&self) -> usize {
+        self.events.len() - self.attached()
+    }
+
+    /// Outward normal at particle `i`'s nearest wall point.
+    pub fn normal(&self, i: usize) -> Vec2 {
+        self.normals[i]
+    }
+
+    /// Largest F·ν among sliding particles (0 when none slides).
+    pub fn max_push(&self) -> f64 {
+        self.max_push
+    }
+}

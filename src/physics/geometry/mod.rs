@@ -1,0 +1,18 @@
+//! The domain Ω: signed distance, outward normal and nearest boundary point, all exact to
+//! round-off because every boundary piece is a line, a ray or a circular arc.
+
+mod contour;
+mod domain;
+mod error;
+mod piece;
+mod polyline;
+mod query;
+mod separation;
+mod tolerances;
+
+pub use contour::{build_path, Closure, Contour, Edge, PathSpec};
+pub use domain::{Domain, Role};
+pub use error::GeometryError;
+pub use piece::{Closest, Piece, RayEnd};
+pub use query::{BoundaryPoint, BoundaryQuery};
+pub use tolerances::{MIN_WALL_GAP, ON_WALL_TOLERANCE};

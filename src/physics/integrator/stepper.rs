@@ -1,0 +1,372 @@
+//! Time stepping. The default is the paper's scheme (Section 4): one classical RK4 step of
+//! dx_i/dt = F_i(X) that ignores the wall, then every particle that ended outside Ω is moved to
+//! its nearest boundary point, i.e. projected back along the normal ν. The alternatives exist to
+//! tell a real effect from an integrator artefact:
+//!
+//! | method | reference | order away from the wall | at the wall |
+//! |---|---|---|---|
+//! | `rk4` RK4 + projection | the paper, Section 4 | 4 | 1 (a projection per step) |
+//! | `euler` projected explicit Euler | Maury & Venel's catching-up scheme (Maury, Venel 2011) | 1 | 1 |
+//! | `penalty` the penalty ODE ẋ = F − k d∇d | the paper's Problem 2 | 4 | 2 in Δt for fixed k; → the projected flow as k → ∞ (the paper's approximation theorem) |
+//! | `adaptive` Bogacki–Shampine 3(2) + projection | Bogacki & Shampine 1989 | 3, step size from the error estimate | 1; the step size also bounds the projection's error; steps that raise E are rejected |
+//!
+//! The penalty term is stiff (rate k), so it is not integrated explicitly: along the normal line
+//! through a point outside Ω̄ the nearest boundary point q stays the same, and the exact flow of
+//! ẋ = −k d∇d is x(t) = q + e^{−kt}(x₀ − q). A Strang splitting puts half a step of this exact
+//! relaxation on each side of an RK4 step of F; it is stable for every k and Δt, and at
+//! k Δt ≫ 1 it becomes the projection scheme.
+
+use super::method::Method;
+use crate::physics::energy::{energy_rose, Energy, Evaluation};
+use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::pairs::KernelChoice;
+use crate::physics::vectors::{Forces, Positions, Vec2};
+use rayon::prelude::*;
+
+/// An integrator with its stage buffers allocated once.
+#[derive(Debug, Clone)]
+pub struct Integrator {
+    method: Method,
+    k1: Forces,
+    k2: Forces,
+    k3: Forces,
+    k4: Forces,
+    stage: Positions,
+    /// F, E and the closest pair at the current positions, when known.
+    prepared: Option<Evaluation>,
+    /// The adaptive method's next step size.
+    next_dt: f64,
+}
+
+/// What one step did.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StepReport {
+    /// Particles that ended the unconstrained step outside Ω̄ and were moved back (projected,
+    /// or for the penalty method relaxed towards ∂Ω).
+    pub projected: usize,
+    /// Largest distance a particle moved in the step.
+    pub max_displacement: f64,
+    /// The step size taken.
+    pub dt: f64,
+    /// Attempts the adaptive method rejected before this step (error too large or E rising).
+    pub rejected: usize,
+}
+
+fn axpy_into(out: &mut Positions, base: &Positions, a: f64, k: &Forces) {
+    out.x
+        .par_iter_mut()
+        .zip(out.y.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (x, y))| {
+            *x = base.x[i] + a * k.x[i];
+            *y = base.y[i] + a * k.y[i];
+        });
+}
+
+/// Moves every particle outside Ω̄ onto ∂Ω; returns how many moved.
+fn project_all(domain: &Domain, pos: &mut Positions) -> usize {
+    relax_all(domain, pos, 0.0)
+}
+
+/// Moves every particle outside Ω̄ to q + factor (x − q), q its nearest boundary point (factor
+/// 0 is the projection); returns how many were outside.
+fn relax_all(domain: &Domain, pos: &mut Positions, factor: f64) -> usize {
+    pos.x
+        .par_iter_mut()
+        .zip(pos.y.par_iter_mut())
+        .map(|(x, y)| {
+            let p = Vec2::new(*x, *y);
+            let nearest = domain.nearest(p);
+            if nearest.signed_distance > 0.0 {
+                let moved = nearest.point + factor * (p - nearest.point);
+                *x = moved.x;
+                *y = moved.y;
+                1
+            } else {
+                0
+            }
+        })
+        .sum()
+}
+
+/// Local error of projecting the unconstrained step `from → to` back onto ∂Ω, largest over the
+/// particles that left Ω̄: a step that moves a distance s along a wall of curvature κ and ends
+/// δ outside is put back with an error of about κ s δ (zero on straight walls, where the
+/// projection of a constant force is exact).
+fn projection_error(domain: &Domain, from: &Positions, to: &Positions) -> f64 {
+    (0..to.len())
+        .into_par_iter()
+        .map(|i| {
+            let nearest = domain.nearest(to.get(i));
+            if nearest.signed_distance <= 0.0 {
+                return 0.0;
+            }
+            let step = to.get(i) - from.get(i);
+            let along = (step - step.dot(&nearest.normal) * nearest.normal).norm();
+            nearest.curvature * along * nearest.signed_distance
+        })
+        .reduce(|| 0.0, f64::max)
+}
+
+fn max_distance(a: &Positions, b: &Positions) -> f64 {
+    a.x.par_iter()
+        .zip(a.y.par_iter())
+        .zip(b.x.par_iter().zip(b.y.par_iter()))
+        .map(|((ax, ay), (bx, by))| (ax - bx).hypot(ay - by))
+        .reduce(|| 0.0, f64::max)
+}
+
+impl Integrator {
+    /// `dt` is the fixed step, or the adaptive method's first trial step.
+    pub fn new(method: Method, n: usize, dt: f64) -> Integrator {
+        Integrator {
+            method,
+            k1: Forces::zeros(n),
+            k2: Forces::zeros(n),
+            k3: Forces::zeros(n),
+            k4: Forces::zeros(n),
+            stage: Positions::zeros(n),
+            prepared: None,
+            next_dt: dt,
+        }
+    }
+
+    /// The method it steps with.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Evaluates F, E and the closest pair at the current positions (reusing the evaluation the
+    /// adaptive method made when it accepted the step). F is the first stage of every method, so
+    /// the energy that is logged every step costs no extra pass over the pairs.
+    pub fn prepare(&mut self, energy: &Energy, pos: &Positions) -> Evaluation {
+        if let Some(evaluation) = self.prepared {
+            return evaluation;
+        }
+        let evaluation = energy.evaluate_full(KernelChoice::Best, pos, &mut self.k1);
+        self.prepared = Some(evaluation);
+        evaluation
+    }
+
+    /// The force F(X) found by the last [`Integrator::prepare`].
+    pub fn current_force(&self) -> &Forces {
+        &self.k1
+    }
+
+    /// Advances `pos` by one step of at most `dt` (fixed methods take exactly `dt`).
+    pub fn advance(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        pos: &mut Positions,
+        dt: f64,
+    ) -> StepReport {
+        let before_energy = self.prepare(energy, pos).energy;
+        let start = pos.clone();
+        self.prepared = None;
+        let (projected, dt_taken, rejected) = match self.method {
+            Method::Rk4Projection => {
+                self.rk4_into_stage(energy, pos, dt);
+                std::mem::swap(pos, &mut self.stage);
+                (project_all(domain, pos), dt, 0)
+            }
+            Method::ProjectedEuler => {
+                axpy_into(&mut self.stage, pos, dt, &self.k1);
+                std::mem::swap(pos, &mut self.stage);
+                (project_all(domain, pos), dt, 0)
+            }
+            Method::Penalty { k } => {
+                let half = (-0.5 * k * dt).exp();
+                if relax_all(domain, pos, half) > 0 {
+                    energy.evaluate_with(KernelChoice::Best, pos, &mut self.k1, false);
+                }
+                self.rk4_into_stage(energy, pos, dt);
+                std::mem::swap(pos, &mut self.stage);
+                (relax_all(domain, pos, half), dt, 0)
+            }
+            Method::Adaptive { tolerance } => {
+                self.adaptive(energy, domain, pos, dt, tolerance, before_energy)
+            }
+        };
+        StepReport {
+            projected,
+            max_displacement: max_distance(&start, pos),
+            dt: dt_taken,
+            rejected,
+        }
+    }
+
+    /// One classical RK4 step from `pos` (with k1 = F(pos) already in place) into `stage`.
+    fn rk4_into_stage(&mut self, energy: &Energy, pos: &Positions, dt: f64) {
+        axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
+        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k2, false);
+        axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k2);
+        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k3, false);
+        axpy_into(&mut self.stage, pos, dt, &self.k3);
+        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k4, false);
+        let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
+        let w = dt / 6.0;
+        self.stage
+            .x
+            .par_iter_mut()
+            .zip(self.stage.y.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (x, y))| {
+                *x = pos.x[i] + w * (k1.x[i] + 2.0 * k2.x[i] + 2.0 * k3.x[i] + k4.x[i]);
+                *y = pos.y[i] + w * (k1.y[i] + 2.0 * k2.y[i] + 2.0 * k3.y[i] + k4.y[i]);
+            });
+    }
+
+    /// Bogacki–Shampine 3(2): the difference of the third- and second-order solutions estimates
+    /// the step's error. A step is accepted when that error is within `tolerance` and the
+    /// projected state does not raise E; otherwise it is retried with a smaller Δt.
+    fn adaptive(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        pos: &mut Positions,
+        max_dt: f64,
+        tolerance: f64,
+        before_energy: f64,
+    ) -> (usize, f64, usize) {
+        let n = pos.len();
+        let mut rejected = 0;
+        let mut candidate = Positions::zeros(n);
+        let mut candidate_force = Positions::zeros(n);
+        loop {
+            let dt = self.next_dt.min(max_dt);
+            axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
+            energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k2, false);
+            axpy_into(&mut self.stage, pos, 0.75 * dt, &self.k2);
+            energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k3, false);
+            let (k1, k2, k3) = (&self.k1, &self.k2, &self.k3);
+            candidate
+                .x
+                .par_iter_mut()
+                .zip(candidate.y.par_iter_mut())
+                .enumerate()
+                .for_each(|(i, (x, y))| {
+                    *x =
+                        pos.x[i] + dt * (2.0 / 9.0 * k1.x[i] + k2.x[i] / 3.0 + 4.0 / 9.0 * k3.x[i]);
+                    *y =
+                        pos.y[i] + dt * (2.0 / 9.0 * k1.y[i] + k2.y[i] / 3.0 + 4.0 / 9.0 * k3.y[i]);
+                });
+            energy.evaluate_with(KernelChoice::Best, &candidate, &mut self.k4, false);
+            let k4 = &self.k4;
+            // Third minus second order solution: dt Σ (b_i − b*_i) k_i; and the projection's own
+            // error, which the pair cannot see.
+            let pair_error = (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    let e = |a: &[f64], b: &[f64], c: &[f64], d: &[f64]| {
+                        dt * ((2.0 / 9.0 - 7.0 / 24.0) * a[i]
+                            + (1.0 / 3.0 - 0.25) * b[i]
+                            + (4.0 / 9.0 - 1.0 / 3.0) * c[i]
+                            - 0.125 * d[i])
+                    };
+                    e(&k1.x, &k2.x, &k3.x, &k4.x).hypot(e(&k1.y, &k2.y, &k3.y, &k4.y))
+                })
+                .reduce(|| 0.0, f64::max);
+            let error = pair_error.max(projection_error(domain, pos, &candidate));
+            // The usual controller for a third-order pair, with a safety factor and bounds.
+            let factor = (0.9 * (tolerance / error.max(f64::MIN_POSITIVE)).cbrt()).clamp(0.2, 5.0);
+            if error > tolerance {
+                self.next_dt = dt * factor;
+                rejected += 1;
+                continue;
+            }
+            let projected = project_all(domain, &mut candidate);
+            let evaluation =
+                energy.evaluate_full(KernelChoice::Best, &candidate, &mut candidate_force);
+            // The exact flow never raises E (Prop. 3.2): a step that does is too long. A step
+            // already at round-off size is taken anyway, so that the run cannot stall.
+            if energy_rose(before_energy, evaluation.energy, energy.rise_tolerance())
+                && dt > 1e-12 * max_dt.max(1.0)
+            {
+                self.next_dt = 0.5 * dt;
+                rejected += 1;
+                continue;
+            }
+            std::mem::swap(pos, &mut candidate);
+            std::mem::swap(&mut self.k1, &mut candidate_force);
+            self.prepared = Some(evaluation);
+            self.next_dt = dt * factor;
+            return (projected, dt, rejected);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::energy::Drive;
+    use crate::physics::geometry::{Contour, Role};
+
+    /// The harness every integrator runs: a particle driven into the unit circle reaches the
+    /// wall, stays in Ω̄ after every step, never raises E, and slides to the point where the
+    /// drive is normal to the wall, F/|F|.
+    #[test]
+    fn every_method_drives_a_particle_to_the_wall_and_along_it_to_rest() {
+        let domain = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
+        let energy = Energy {
+            drive: Some(Drive {
+                force: Vec2::new(1.0, 0.5),
+                weight: 1.0,
+            }),
+            ..Default::default()
+        };
+        // A stiff penalty: its relaxation is then the projection to round-off.
+        for name in Method::NAMES {
+            let method = Method::from_name(name, 1e9, 1e-6).unwrap();
+            let mut pos = Positions::new(&[Vec2::new(-0.5, -0.5)]);
+            let mut stepper = Integrator::new(method, 1, 0.05);
+            let mut time: f64 = 0.0;
+            let mut previous = energy.energy(&pos);
+            while time < 20.0 {
+                let report = stepper.advance(&energy, &domain, &mut pos, (20.0 - time).min(0.05));
+                time += report.dt;
+                for p in pos.iter() {
+                    assert!(domain.signed_distance(p) <= 1e-15, "{name}: {p} outside");
+                }
+                let now = energy.energy(&pos);
+                assert!(now <= previous + 1e-12 * previous.abs(), "{name}: E rose");
+                previous = now;
+            }
+            // It slides to the point of the circle where the drive is normal to the wall: F/|F|.
+            let target = Vec2::new(1.0, 0.5).normalize();
+            let end = pos.get(0);
+            assert!((end - target).norm() < 1e-3, "{name}: ended at {end}");
+        }
+    }
+
+    #[test]
+    fn interior_two_body_motion_is_fourth_order() {
+        let domain =
+            Domain::new(vec![(Contour::circle(Vec2::zeros(), 10.0), Role::Outer)]).unwrap();
+        let energy = Energy::default();
+        let start = Positions::new(&[
+            Vec2::new(-0.3, 0.0),
+            Vec2::new(0.3, 0.1),
+            Vec2::new(0.0, 0.4),
+        ]);
+        let horizon = 2.0;
+        let run = |steps: usize| {
+            let mut pos = start.clone();
+            let mut stepper = Integrator::new(Method::Rk4Projection, 3, 1.0);
+            for _ in 0..steps {
+                stepper.advance(&energy, &domain, &mut pos, horizon / steps as f64);
+            }
+            pos.get(0)
+        };
+        let reference = run(8192);
+        let errors: Vec<f64> = [32, 64, 128]
+            .iter()
+            .map(|&s| (run(s) - reference).norm())
+            .collect();
+        let order = (errors[1] / errors[2]).log2();
+        assert!(
+            (3.7..4.3).contains(&order),
+            "errors {errors:?}, order {order}"
+        );
+    }
+}

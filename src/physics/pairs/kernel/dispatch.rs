@@ -1,0 +1,256 @@
+//! The all-pairs inner loop: for one target x_i, the sums over sources j of
+//! (x_i − x_j)/|x_i − x_j|³ and of 1/|x_i − x_j|, skipping r = 0 (the target itself).
+//!
+//! The exact loop spends its time in the f64 square root and divide. The fast kernels replace
+//! both by a reciprocal square root estimate refined with Newton steps in f64,
+//! y ← y (3 − r² y²)/2, each of which squares the relative error: AVX2's f32 `rsqrt` (2⁻¹²) and
+//! AVX-512's `rsqrt14` (2⁻¹⁴) both reach f64 round-off (about 1e-15) in two steps. The kernel
+//! is chosen at run time from the CPU's features, and the exact loop, which the compiler
+//! vectorises for any target, is the portable fallback. Every kernel sums each target in a fixed
+//! order, so results do not depend on the thread count.
+//!
+//! [`super::pairwise::all_pairs`] visits each pair once and adds its contribution to both particles (Newton's
+//! third law), which halves the square roots of the all-pairs sum; it is the AVX-512 path of the
+//! direct summation.
+
+use super::exact::exact;
+use crate::physics::pairs::sums::TargetSums;
+use std::sync::OnceLock;
+
+/// A pair kernel: how the inner loop computes 1/r.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kernel {
+    /// IEEE square root and divide per pair, vectorised by the compiler: the portable kernel.
+    Exact,
+    /// AVX2 `rsqrt_ps` estimate and two Newton steps in f64, four pairs at a time.
+    Avx2,
+    /// AVX-512 `rsqrt14` estimate and two Newton steps, eight pairs at a time.
+    Avx512,
+}
+
+impl Kernel {
+    /// The fastest kernel this CPU supports (detected once).
+    pub fn best() -> Kernel {
+        static BEST: OnceLock<Kernel> = OnceLock::new();
+        *BEST.get_or_init(|| {
+            let available = Kernel::available();
+            available[available.len() - 1]
+        })
+    }
+
+    /// Every kernel this CPU can run, slowest first.
+    pub fn available() -> Vec<Kernel> {
+        let mut kernels = vec![Kernel::Exact];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
+                kernels.push(Kernel::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                kernels.push(Kernel::Avx512);
+            }
+        }
+        kernels
+    }
+
+    /// Whether this CPU can run the kernel.
+    pub fn is_supported(&self) -> bool {
+        static AVAILABLE: OnceLock<Vec<Kernel>> = OnceLock::new();
+        AVAILABLE.get_or_init(Kernel::available).contains(self)
+    }
+
+    /// The kernel in words, for tables.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Kernel::Exact => "exact sqrt+div",
+            Kernel::Avx2 => "AVX2 rsqrt + 2 Newton",
+            Kernel::Avx512 => "AVX-512 rsqrt14 + 2 Newton",
+        }
+    }
+
+    /// The sums for target (xi, yi) over all sources. A kernel the CPU lacks falls back to the
+    /// exact one.
+    pub fn sums(&self, xi: f64, yi: f64, x: &[f64], y: &[f64]) -> TargetSums {
+        assert_eq!(x.len(), y.len());
+        if !self.is_supported() {
+            return exact(xi, yi, x, y);
+        }
+        match self {
+            Kernel::Exact => exact(xi, yi, x, y),
+            // SAFETY (both): `supported` checked that the CPU has the features.
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => unsafe { super::simd::avx2_sums(xi, yi, x, y) },
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx512 => unsafe { super::simd::avx512_sums::<true, true>(xi, yi, x, y) },
+            #[cfg(not(target_arch = "x86_64"))]
+            Kernel::Avx2 | Kernel::Avx512 => exact(xi, yi, x, y),
+        }
+    }
+}
+
+impl Kernel {
+    /// The tree code's near field: [`Kernel::sums`] to a relative error of 4e-9 per pair, far
+    /// below the tree's own truncation error; the AVX-512 kernel then takes one Newton step
+    /// instead of two (2⁻¹⁴ squared once), and skips Σ 1/r and max 1/r without `stats`.
+    pub fn near_field_sums(
+        &self,
+        xi: f64,
+        yi: f64,
+        x: &[f64],
+        y: &[f64],
+        stats: bool,
+    ) -> TargetSums {
+        #[cfg(target_arch = "x86_64")]
+        if *self == Kernel::Avx512 && self.is_supported() {
+            assert_eq!(x.len(), y.len());
+            // SAFETY: `supported` checked that the CPU has AVX-512F.
+            return unsafe {
+                if stats {
+                    super::simd::avx512_sums::<true, false>(xi, yi, x, y)
+                } else {
+                    super::simd::avx512_sums::<false, false>(xi, yi, x, y)
+                }
+            };
+        }
+        self.sums(xi, yi, x, y)
+    }
+}
+
+/// Which pair kernel to use: the fastest the CPU has unless a particular one is asked for
+/// (benchmarks and tests compare them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum KernelChoice {
+    /// The fastest kernel this CPU has, each pair once where it can.
+    #[default]
+    Best,
+    /// This kernel (each pair once where it has that version).
+    Use(Kernel),
+    /// The kernel target by target even where it has a version that visits each pair once.
+    PerTarget(Kernel),
+}
+
+impl KernelChoice {
+    /// The kernel this choice stands for on this CPU.
+    pub fn kernel(self) -> Kernel {
+        match self {
+            KernelChoice::Best => Kernel::best(),
+            KernelChoice::Use(kernel) | KernelChoice::PerTarget(kernel) => kernel,
+        }
+    }
+
+    /// Whether the each-pair-once sum may stand in for the per-target kernel.
+    pub fn pairwise_allowed(self) -> bool {
+        !matches!(self, KernelChoice::PerTarget(_))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::pairwise::all_pairs;
+    use super::*;
+
+    fn cloud(n: usize, spread: f64) -> (Vec<f64>, Vec<f64>) {
+        (0..n)
+            .map(|k| {
+                let r = spread * ((k as f64 + 0.5) / n as f64).sqrt();
+                let a = k as f64 * 2.399_963_229_728_653;
+                (r * a.cos(), r * a.sin())
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn fast_kernels_agree_with_the_exact_one_to_1e_13() {
+        // Sizes that exercise full blocks and every remainder length; scales from clustered to wide.
+        for (n, spread) in [
+            (1, 1.0),
+            (7, 1.0),
+            (16, 1e-3),
+            (23, 1.0),
+            (1000, 1.0),
+            (1001, 50.0),
+        ] {
+            let (x, y) = cloud(n, spread);
+            for kernel in Kernel::available() {
+                for i in [0, n / 2, n - 1] {
+                    let exact = Kernel::Exact.sums(x[i], y[i], &x, &y);
+                    let fast = kernel.sums(x[i], y[i], &x, &y);
+                    // Relative to the sum of magnitudes, the scale the round-off lives on.
+                    let scale: f64 = x
+                        .iter()
+                        .zip(&y)
+                        .map(|(xj, yj)| {
+                            let r2 = (x[i] - xj).powi(2) + (y[i] - yj).powi(2);
+                            if r2 > 0.0 {
+                                1.0 / r2
+                            } else {
+                                0.0
+                            }
+                        })
+                        .sum::<f64>()
+                        .max(f64::MIN_POSITIVE);
+                    let phi_scale = exact.potential.max(f64::MIN_POSITIVE);
+                    assert!(
+                        (fast.fx - exact.fx).abs() <= 1e-13 * scale,
+                        "{kernel:?} n={n}"
+                    );
+                    assert!(
+                        (fast.fy - exact.fy).abs() <= 1e-13 * scale,
+                        "{kernel:?} n={n}"
+                    );
+                    assert!(
+                        (fast.potential - exact.potential).abs() <= 1e-13 * phi_scale,
+                        "{kernel:?} n={n}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn each_pair_once_agrees_with_the_exact_per_target_sums_to_1e_13() {
+        if !Kernel::available().contains(&Kernel::Avx512) {
+            assert!(all_pairs(Kernel::Avx512, &[0.0, 1.0], &[0.0, 0.0], true).is_none());
+            return;
+        }
+        // Sizes around the tile edges and the 8- and 16-lane blocks.
+        for n in [2, 9, 17, 255, 256, 257, 513, 1000] {
+            let (x, y) = cloud(n, 1.0);
+            for stats in [false, true] {
+                let sums = all_pairs(Kernel::Avx512, &x, &y, stats).unwrap();
+                for i in 0..n {
+                    let exact = Kernel::Exact.sums(x[i], y[i], &x, &y);
+                    let scale: f64 = (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| 1.0 / ((x[i] - x[j]).powi(2) + (y[i] - y[j]).powi(2)))
+                        .sum();
+                    assert!((sums.x[i] - exact.fx).abs() <= 1e-13 * scale, "n={n} i={i}");
+                    assert!((sums.y[i] - exact.fy).abs() <= 1e-13 * scale, "n={n} i={i}");
+                    if stats {
+                        assert!(
+                            (sums.potential[i] - exact.potential).abs() <= 1e-13 * exact.potential
+                        );
+                        assert!(
+                            (sums.nearest_inverse[i] - exact.nearest_inverse).abs()
+                                <= 1e-13 * exact.nearest_inverse
+                        );
+                    } else {
+                        assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_target_itself_contributes_nothing() {
+        for kernel in Kernel::available() {
+            assert_eq!(kernel.sums(0.3, 0.4, &[0.3], &[0.4]), TargetSums::default());
+            let s = kernel.sums(0.0, 0.0, &[0.0, 2.0, 5.0], &[0.0, 0.0, 0.0]);
+            assert!((s.fx + 0.25 + 0.04).abs() < 1e-15 && s.fy == 0.0);
+            assert!((s.potential - 0.7).abs() < 1e-15 && (s.nearest_inverse - 0.5).abs() < 1e-15);
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! The pair kernels: for one target, the sums over all sources, by the fastest route the CPU has.
+
+mod dispatch;
+mod exact;
+mod pairwise;
+#[cfg(target_arch = "x86_64")]
+mod simd;
+
+pub use dispatch::{Kernel, KernelChoice};
+pub use exact::LANES;
+pub use pairwise::all_pairs;

@@ -1,0 +1,78 @@
+//! The direct sum that visits each pair once and adds it to both particles (Newton's third law),
+//! halving the square roots of the all-pairs sum: tiles of [`TILE`] particles, dealt to a fixed
+//! number of accumulators so that the result does not depend on the thread count. The AVX-512
+//! path of the direct summation.
+
+use super::dispatch::Kernel;
+use crate::physics::pairs::sums::PairSums;
+use rayon::prelude::*;
+
+/// Particles per tile: a tile's accumulators (4 × 256 f64) stay in L1 while a row of the other
+/// tile streams past.
+pub(super) const TILE: usize = 256;
+
+/// Tile pairs are dealt round-robin to this many accumulators, fixed whatever the thread count,
+/// and the accumulators are added in order: the result is the same on any number of threads.
+const CHUNKS: usize = 8;
+
+/// The accumulators' memory, kept between evaluations: freshly allocated pages would be faulted
+/// in and zeroed by the kernel on every call, which cost 8 % of a run at n = 3000.
+static ACCUMULATORS: std::sync::Mutex<Vec<f64>> = std::sync::Mutex::new(Vec::new());
+
+/// The sums for every particle, each pair computed once, when `kernel` has a pairwise version
+/// (AVX-512); `None` otherwise. `stats` adds Σ 1/r and max 1/r.
+pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<PairSums> {
+    assert_eq!(x.len(), y.len());
+    if kernel != Kernel::Avx512 || !kernel.is_supported() {
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        let n = x.len();
+        let tiles = n.div_ceil(TILE);
+        let pairs: Vec<(usize, usize)> = (0..tiles)
+            .flat_map(|i| (i..tiles).map(move |j| (i, j)))
+            .collect();
+        // Per chunk: x and y sums, then with `stats` potential and nearest, n each.
+        let width = if stats { 4 * n } else { 2 * n };
+        let chunks = CHUNKS.min(pairs.len());
+        // A concurrent evaluation (parallel comparison runs) gets memory of its own.
+        let mut pooled = ACCUMULATORS.try_lock().ok();
+        let mut own = Vec::new();
+        let buffer = pooled.as_deref_mut().unwrap_or(&mut own);
+        buffer.clear();
+        buffer.resize(chunks * width, 0.0);
+        buffer
+            .par_chunks_mut(width)
+            .enumerate()
+            .for_each(|(chunk, acc)| {
+                for &(ti, tj) in pairs.iter().skip(chunk).step_by(CHUNKS) {
+                    // SAFETY: `supported` checked that the CPU has AVX-512F, and `acc` holds
+                    // the arrays the kernel writes.
+                    unsafe {
+                        if stats {
+                            super::simd::avx512_tile::<true>(x, y, ti, tj, acc);
+                        } else {
+                            super::simd::avx512_tile::<false>(x, y, ti, tj, acc);
+                        }
+                    }
+                }
+            });
+        let mut total = PairSums::zeros(n);
+        for acc in buffer.chunks_exact(width) {
+            for i in 0..n {
+                total.x[i] += acc[i];
+                total.y[i] += acc[n + i];
+            }
+            if stats {
+                for i in 0..n {
+                    total.potential[i] += acc[2 * n + i];
+                    total.nearest_inverse[i] = total.nearest_inverse[i].max(acc[3 * n + i]);
+                }
+            }
+        }
+        Some(total)
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    None
+}

@@ -1,0 +1,270 @@
+//! The x86-64 kernels: a reciprocal square root estimate refined by Newton steps in f64 instead
+//! of the square root and divide, with AVX2 (four pairs at a time) and AVX-512 (eight), and the
+//! AVX-512 tile of the each-pair-once sum. One cohesive set of intrinsics; only
+//! [`super::dispatch`] calls it, after checking the CPU's features.
+
+use super::exact::exact;
+use crate::physics::pairs::sums::TargetSums;
+use std::arch::x86_64::*;
+
+/// # Safety
+/// The CPU must support AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn avx2_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> TargetSums {
+    let n = x.len();
+    let (vxi, vyi) = (_mm256_set1_pd(xi), _mm256_set1_pd(yi));
+    let (half, three_halves, zero) = (
+        _mm256_set1_pd(0.5),
+        _mm256_set1_pd(1.5),
+        _mm256_setzero_pd(),
+    );
+    let mut acc = [[zero; 4]; 2];
+    let step = |acc: &mut [__m256d; 4], xj: __m256d, yj: __m256d| {
+        let dx = _mm256_sub_pd(vxi, xj);
+        let dy = _mm256_sub_pd(vyi, yj);
+        let r2 = _mm256_fmadd_pd(dx, dx, _mm256_mul_pd(dy, dy));
+        let h = _mm256_mul_pd(half, r2);
+        let mut inv = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(r2)));
+        inv = _mm256_mul_pd(
+            inv,
+            _mm256_fnmadd_pd(h, _mm256_mul_pd(inv, inv), three_halves),
+        );
+        inv = _mm256_mul_pd(
+            inv,
+            _mm256_fnmadd_pd(h, _mm256_mul_pd(inv, inv), three_halves),
+        );
+        // r2 = 0 (the target itself) gives an infinite estimate: zero it.
+        let inv = _mm256_and_pd(inv, _mm256_cmp_pd::<_CMP_GT_OQ>(r2, zero));
+        let inv3 = _mm256_mul_pd(_mm256_mul_pd(inv, inv), inv);
+        acc[0] = _mm256_fmadd_pd(dx, inv3, acc[0]);
+        acc[1] = _mm256_fmadd_pd(dy, inv3, acc[1]);
+        acc[2] = _mm256_add_pd(acc[2], inv);
+        acc[3] = _mm256_max_pd(acc[3], inv);
+    };
+    let blocks = n / 8;
+    for c in 0..blocks {
+        let base = 8 * c;
+        // SAFETY: base + 8 <= n, and x, y have length n.
+        let (x0, y0, x1, y1) = unsafe {
+            (
+                _mm256_loadu_pd(x.as_ptr().add(base)),
+                _mm256_loadu_pd(y.as_ptr().add(base)),
+                _mm256_loadu_pd(x.as_ptr().add(base + 4)),
+                _mm256_loadu_pd(y.as_ptr().add(base + 4)),
+            )
+        };
+        step(&mut acc[0], x0, y0);
+        step(&mut acc[1], x1, y1);
+    }
+    let lanes = |v: __m256d| {
+        let mut lanes = [0.0; 4];
+        // SAFETY: `lanes` has room for four f64.
+        unsafe { _mm256_storeu_pd(lanes.as_mut_ptr(), v) };
+        lanes
+    };
+    let sum = |i: usize| {
+        lanes(_mm256_add_pd(acc[0][i], acc[1][i]))
+            .iter()
+            .sum::<f64>()
+    };
+    let nearest = lanes(_mm256_max_pd(acc[0][3], acc[1][3]))
+        .iter()
+        .fold(0.0f64, |a, &b| a.max(b));
+    let done = 8 * blocks;
+    let tail = exact(xi, yi, &x[done..], &y[done..]);
+    TargetSums {
+        fx: sum(0) + tail.fx,
+        fy: sum(1) + tail.fy,
+        potential: sum(2) + tail.potential,
+        nearest_inverse: nearest.max(tail.nearest_inverse),
+    }
+}
+
+/// 1/√r² by the `rsqrt14` estimate (2⁻¹⁴) refined by Newton steps y ← y (3 − r² y²)/2: two
+/// reach f64 round-off, one (`PRECISE = false`) 4e-9. Zero where r² = 0 (the target itself),
+/// whose estimate is infinite.
+#[target_feature(enable = "avx512f")]
+#[inline]
+fn avx512_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
+    let h = _mm512_mul_pd(_mm512_set1_pd(0.5), r2);
+    let three_halves = _mm512_set1_pd(1.5);
+    let newton =
+        |y: __m512d| _mm512_mul_pd(y, _mm512_fnmadd_pd(h, _mm512_mul_pd(y, y), three_halves));
+    let mut inv = newton(_mm512_rsqrt14_pd(r2));
+    if PRECISE {
+        inv = newton(inv);
+    }
+    _mm512_maskz_mov_pd(
+        _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd()),
+        inv,
+    )
+}
+
+/// Adds the pairs (i, j), i in tile `ti`, j in tile `tj` (j > i when they are the same tile),
+/// to both particles' sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n], and with
+/// STATS Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
+///
+/// # Safety
+/// The CPU must support AVX-512F; `acc` must hold 2n values, 4n with STATS.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_tile<const STATS: bool>(
+    x: &[f64],
+    y: &[f64],
+    ti: usize,
+    tj: usize,
+    acc: &mut [f64],
+) {
+    let n = x.len();
+    debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
+    let (i0, i1) = (
+        ti * super::pairwise::TILE,
+        ((ti + 1) * super::pairwise::TILE).min(n),
+    );
+    let j1 = ((tj + 1) * super::pairwise::TILE).min(n);
+    let zero = _mm512_setzero_pd();
+    let base = acc.as_mut_ptr();
+    // SAFETY: `acc` holds 2n values, 4n with STATS.
+    let (ax_ptr, ay_ptr) = unsafe { (base, base.add(n)) };
+    let (phi_ptr, near_ptr) = if STATS {
+        // SAFETY: as above.
+        unsafe { (base.add(2 * n), base.add(3 * n)) }
+    } else {
+        (base, base)
+    };
+    for i in i0..i1 {
+        let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
+        // Per chain k: Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r.
+        let mut sums = [[zero; 4]; 2];
+        let mut j = if ti == tj {
+            i + 1
+        } else {
+            tj * super::pairwise::TILE
+        };
+        // One block of up to 8 sources at j; masked lanes hold the target's own position
+        // and contribute zero.
+        let mut block = |j: usize, mask: __mmask8, k: usize| {
+            // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
+            unsafe {
+                let xj = _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j));
+                let yj = _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j));
+                let dx = _mm512_sub_pd(vxi, xj);
+                let dy = _mm512_sub_pd(vyi, yj);
+                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+                let inv = avx512_inverse_distance::<true>(r2);
+                let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+                let fx = _mm512_mul_pd(dx, inv3);
+                let fy = _mm512_mul_pd(dy, inv3);
+                let s = &mut sums[k];
+                s[0] = _mm512_add_pd(s[0], fx);
+                s[1] = _mm512_add_pd(s[1], fy);
+                let jx = _mm512_mask_loadu_pd(zero, mask, ax_ptr.add(j));
+                _mm512_mask_storeu_pd(ax_ptr.add(j), mask, _mm512_sub_pd(jx, fx));
+                let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
+                _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
+                if STATS {
+                    s[2] = _mm512_add_pd(s[2], inv);
+                    s[3] = _mm512_max_pd(s[3], inv);
+                    let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
+                    _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, inv));
+                    let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
+                    _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
+                }
+            }
+        };
+        // Two blocks per iteration give the out-of-order core two independent chains.
+        while j + 16 <= j1 {
+            block(j, 0xFF, 0);
+            block(j + 8, 0xFF, 1);
+            j += 16;
+        }
+        while j < j1 {
+            let count = (j1 - j).min(8);
+            block(j, ((1u16 << count) - 1) as __mmask8, 0);
+            j += 8;
+        }
+        // SAFETY: i < n; every access to the accumulators goes through these pointers.
+        unsafe {
+            let total = |q: usize| _mm512_reduce_add_pd(_mm512_add_pd(sums[0][q], sums[1][q]));
+            *ax_ptr.add(i) += total(0);
+            *ay_ptr.add(i) += total(1);
+            if STATS {
+                *phi_ptr.add(i) += total(2);
+                let near = near_ptr.add(i);
+                *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(sums[0][3], sums[1][3])));
+            }
+        }
+    }
+}
+
+/// # Safety
+/// The CPU must support AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
+    xi: f64,
+    yi: f64,
+    x: &[f64],
+    y: &[f64],
+) -> TargetSums {
+    let n = x.len();
+    let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+    let zero = _mm512_setzero_pd();
+    // Two sets of accumulators hide the latency of the dependent adds.
+    let mut acc = [[zero; 4]; 2];
+    let step = |acc: &mut [__m512d; 4], xj: __m512d, yj: __m512d| {
+        let dx = _mm512_sub_pd(vxi, xj);
+        let dy = _mm512_sub_pd(vyi, yj);
+        let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+        let inv = avx512_inverse_distance::<PRECISE>(r2);
+        let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+        acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
+        acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
+        if STATS {
+            acc[2] = _mm512_add_pd(acc[2], inv);
+            acc[3] = _mm512_max_pd(acc[3], inv);
+        }
+    };
+    let pairs = n / 16;
+    for c in 0..pairs {
+        let base = 16 * c;
+        // SAFETY: base + 16 <= n, and x, y have length n.
+        let (x0, y0, x1, y1) = unsafe {
+            (
+                _mm512_loadu_pd(x.as_ptr().add(base)),
+                _mm512_loadu_pd(y.as_ptr().add(base)),
+                _mm512_loadu_pd(x.as_ptr().add(base + 8)),
+                _mm512_loadu_pd(y.as_ptr().add(base + 8)),
+            )
+        };
+        step(&mut acc[0], x0, y0);
+        step(&mut acc[1], x1, y1);
+    }
+    let done = 16 * pairs;
+    let rest = n - done;
+    if rest > 0 {
+        // The last partial blocks, with the missing lanes masked off (they load nothing and
+        // are set to the target's own position, which contributes zero).
+        for (k, block) in [0usize, 8].iter().enumerate() {
+            if rest <= *block {
+                break;
+            }
+            let count = (rest - block).min(8);
+            let mask: __mmask8 = ((1u16 << count) - 1) as __mmask8;
+            // SAFETY: the mask keeps every load within x[done + block .. done + block + count].
+            let (xj, yj) = unsafe {
+                (
+                    _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(done + block)),
+                    _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(done + block)),
+                )
+            };
+            step(&mut acc[k], xj, yj);
+        }
+    }
+    let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
+    let nearest = _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]));
+    TargetSums {
+        fx: total(0),
+        fy: total(1),
+        potential: total(2),
+        nearest_inverse: nearest,
+    }
+}

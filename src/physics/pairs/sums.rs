@@ -1,0 +1,44 @@
+//! What a pair sum yields per target: Σ (x_i − x_j)/r³ (the force of the 1/|x| law before its
+//! prefactor), Σ 1/r (the potential) and max 1/r (the nearest neighbour), for one target or for
+//! all of them.
+
+/// The sums for one target over its sources; `nearest_inverse` gives the distance of its nearest
+/// neighbour at the cost of one max per pair.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TargetSums {
+    /// Σ_j (x_i − x_j)/r³.
+    pub fx: f64,
+    /// Σ_j (y_i − y_j)/r³.
+    pub fy: f64,
+    /// Σ_j 1/r.
+    pub potential: f64,
+    /// max_j 1/r.
+    pub nearest_inverse: f64,
+}
+
+/// Sums of every target over all others (by the pairwise kernel or the tree code), in the
+/// particles' order.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PairSums {
+    /// Σ_j (x_i − x_j)/r³.
+    pub x: Vec<f64>,
+    /// Σ_j (y_i − y_j)/r³.
+    pub y: Vec<f64>,
+    /// Σ_j 1/r (zero unless asked for).
+    pub potential: Vec<f64>,
+    /// max_j 1/r (zero unless asked for); from the tree, over the neighbouring leaves, where the
+    /// nearest neighbour lies unless a particle is far from every other one.
+    pub nearest_inverse: Vec<f64>,
+}
+
+impl PairSums {
+    /// All sums zero, for `n` targets.
+    pub fn zeros(n: usize) -> PairSums {
+        PairSums {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            potential: vec![0.0; n],
+            nearest_inverse: vec![0.0; n],
+        }
+    }
+}

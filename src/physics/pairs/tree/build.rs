@@ -1,0 +1,223 @@
+//! The quadtree: particles sorted along a Morton curve, so that every node is a contiguous range
+//! of the sorted arrays, with the multipole moments of every node (leaves from their particles,
+//! parents by shifting their children's).
+
+use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
+use crate::physics::vectors::Positions;
+use rayon::prelude::*;
+
+/// Deepest level of the quadtree: 31 bits per axis in the Morton code.
+pub(super) const MAX_LEVEL: u32 = 31;
+
+#[derive(Debug, Clone)]
+pub(super) struct Node {
+    /// The node's particles: sorted[start..end].
+    pub(super) start: usize,
+    pub(super) end: usize,
+    /// Indices of the children in `Tree::nodes`; empty for a leaf.
+    pub(super) children: Vec<u32>,
+    pub(super) centre: (f64, f64),
+    /// Largest distance of a particle from the centre (an upper bound for inner nodes).
+    pub(super) radius: f64,
+    /// Nodes are stored in depth-first pre-order: this node's subtree is nodes[id..subtree_end].
+    pub(super) subtree_end: u32,
+    pub(super) level: u32,
+}
+
+impl Node {
+    pub(super) fn is_leaf(&self) -> bool {
+        self.children.is_empty()
+    }
+}
+
+/// The quadtree over one set of positions.
+pub(super) struct Tree {
+    /// Sorted position k is original particle `order[k]`.
+    pub(super) order: Vec<usize>,
+    pub(super) x: Vec<f64>,
+    pub(super) y: Vec<f64>,
+    pub(super) nodes: Vec<Node>,
+    pub(super) moments: Vec<[f64; TERMS]>,
+    /// Leaves in Morton order: their ranges tile 0..n.
+    pub(super) leaves: Vec<u32>,
+}
+
+/// Spreads the low 32 bits of v to the even bits of a u64.
+fn spread_bits(v: u64) -> u64 {
+    let mut v = v & 0xFFFF_FFFF;
+    v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
+    v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
+    v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
+    v = (v | (v << 2)) & 0x3333_3333_3333_3333;
+    v = (v | (v << 1)) & 0x5555_5555_5555_5555;
+    v
+}
+
+impl Tree {
+    pub(super) fn build(pos: &Positions, leaf_size: usize) -> Tree {
+        let n = pos.len();
+        let (mut xmin, mut xmax, mut ymin, mut ymax) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for (&x, &y) in pos.x.iter().zip(&pos.y) {
+            xmin = xmin.min(x);
+            xmax = xmax.max(x);
+            ymin = ymin.min(y);
+            ymax = ymax.max(y);
+        }
+        let side = (xmax - xmin).max(ymax - ymin);
+        let cells = (1u64 << MAX_LEVEL) as f64;
+        let scale = if side > 0.0 { cells / side } else { 0.0 };
+        let quantise = |v: f64, low: f64| ((v - low) * scale).clamp(0.0, cells - 1.0) as u64;
+        let mut keyed: Vec<(u64, usize)> = (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let code = spread_bits(quantise(pos.x[i], xmin))
+                    | (spread_bits(quantise(pos.y[i], ymin)) << 1);
+                (code, i)
+            })
+            .collect();
+        // Keys are unique (the index breaks ties), so the order is the same for any thread count.
+        keyed.par_sort_unstable();
+        let codes: Vec<u64> = keyed.iter().map(|k| k.0).collect();
+        let order: Vec<usize> = keyed.iter().map(|k| k.1).collect();
+        let x: Vec<f64> = order.iter().map(|&i| pos.x[i]).collect();
+        let y: Vec<f64> = order.iter().map(|&i| pos.y[i]).collect();
+
+        let mut tree = Tree {
+            order,
+            x,
+            y,
+            nodes: Vec::new(),
+            moments: Vec::new(),
+            leaves: Vec::new(),
+        };
+        if n > 0 {
+            tree.split(&codes, 0, n, 0, leaf_size.max(1));
+            tree.compute_moments();
+        }
+        tree
+    }
+
+    /// Adds the node for sorted[start..end] at `level` and, below it, its children; returns its
+    /// index. Children are split by the Morton digit of `level`.
+    fn split(
+        &mut self,
+        codes: &[u64],
+        start: usize,
+        end: usize,
+        level: u32,
+        leaf_size: usize,
+    ) -> u32 {
+        let id = self.nodes.len() as u32;
+        self.nodes.push(Node {
+            start,
+            end,
+            children: Vec::new(),
+            centre: (0.0, 0.0),
+            radius: 0.0,
+            subtree_end: id + 1,
+            level,
+        });
+        if end - start <= leaf_size || level >= MAX_LEVEL {
+            self.leaves.push(id);
+            return id;
+        }
+        let shift = 2 * (MAX_LEVEL - 1 - level);
+        let mut children = Vec::with_capacity(4);
+        let mut from = start;
+        for d in 0..4u64 {
+            // Within the node every higher digit is equal, so the codes are sorted by this one.
+            let to = from + codes[from..end].partition_point(|&c| (c >> shift) & 3 <= d);
+            if to > from {
+                children.push(self.split(codes, from, to, level + 1, leaf_size));
+            }
+            from = to;
+        }
+        let subtree_end = self.nodes.len() as u32;
+        let node = &mut self.nodes[id as usize];
+        node.children = children;
+        node.subtree_end = subtree_end;
+        id
+    }
+
+    fn compute_moments(&mut self) {
+        let mut moments = vec![[0.0; TERMS]; self.nodes.len()];
+        // Children always have larger indices than their parent: visit in reverse.
+        for id in (0..self.nodes.len()).rev() {
+            let node = &self.nodes[id];
+            let (start, end) = (node.start, node.end);
+            let count = (end - start) as f64;
+            let cx = self.x[start..end].iter().sum::<f64>() / count;
+            let cy = self.y[start..end].iter().sum::<f64>() / count;
+            let mut m = [0.0; TERMS];
+            let mut radius: f64 = 0.0;
+            if node.is_leaf() {
+                for k in start..end {
+                    let (ux, uy) = (self.x[k] - cx, self.y[k] - cy);
+                    radius = radius.max(ux.hypot(uy));
+                    let powers = monomials(ux, uy);
+                    for (mi, p) in m.iter_mut().zip(powers) {
+                        *mi += p;
+                    }
+                }
+            } else {
+                for &child in &node.children {
+                    let c = &self.nodes[child as usize];
+                    let (dx, dy) = (c.centre.0 - cx, c.centre.1 - cy);
+                    radius = radius.max(dx.hypot(dy) + c.radius);
+                    apply(
+                        multipole_shift_terms(),
+                        &moments[child as usize],
+                        &monomials(dx, dy),
+                        &mut m,
+                    );
+                }
+            }
+            moments[id] = m;
+            let node = &mut self.nodes[id];
+            node.centre = (cx, cy);
+            node.radius = radius;
+        }
+        self.moments = moments;
+    }
+}
+
+/// Depth at which the tree is cut into independent pieces of work: up to 4⁴ = 256 subtrees,
+/// enough to balance any thread count this runs on.
+pub(super) const WORK_LEVEL: u32 = 4;
+
+impl Tree {
+    /// The roots of the pieces of work: nodes at WORK_LEVEL and leaves above it, in pre-order.
+    pub(super) fn work_roots(&self) -> Vec<u32> {
+        let mut roots = Vec::new();
+        let mut stack = vec![0u32];
+        while let Some(id) = stack.pop() {
+            let node = &self.nodes[id as usize];
+            if node.level >= WORK_LEVEL || node.is_leaf() {
+                roots.push(id);
+            } else {
+                stack.extend(node.children.iter().rev());
+            }
+        }
+        roots
+    }
+
+    pub(super) fn node(&self, id: u32) -> &Node {
+        &self.nodes[id as usize]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spread_bits_interleaves() {
+        assert_eq!(spread_bits(0b1011), 0b1000101);
+        assert_eq!(spread_bits(u32::MAX as u64), 0x5555_5555_5555_5555);
+    }
+}

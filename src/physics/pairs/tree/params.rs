@@ -1,0 +1,36 @@
+//! The tree code's parameters and the accuracy they give.
+
+/// Total degree of the multipole and local expansions; the error falls like θ^(ORDER+1).
+pub const ORDER: usize = 6;
+
+/// How the tree is built and how far it reaches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreeParams {
+    /// Opening angle θ: a node acts through its expansion on a leaf when the sum of their radii
+    /// is below θ times the distance of their centroids. Smaller is more accurate and slower; 0
+    /// is the direct sum.
+    pub theta: f64,
+    /// Most particles in a leaf (more only where particles coincide to 31 bits).
+    pub leaf_size: usize,
+}
+
+/// θ = 0.45 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
+/// a regular grid, whose forces nearly cancel (7.2e-5; a uniform disk: 6e-7), at about 1.2 × 10⁶
+/// particles/s for n = 10⁶ on 2 cores. Error and speed for other θ: `confine bench`.
+pub const DEFAULT_THETA: f64 = 0.45;
+
+/// A bound on the relative energy error at [`DEFAULT_THETA`] (measured: at most 7.3e-7 on the
+/// distributions of tests/scale.rs, which checks it).
+pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 2e-6;
+
+/// Leaves of up to 128 particles balance the direct near-field work against the expansions.
+pub const DEFAULT_LEAF_SIZE: usize = 128;
+
+impl Default for TreeParams {
+    fn default() -> TreeParams {
+        TreeParams {
+            theta: DEFAULT_THETA,
+            leaf_size: DEFAULT_LEAF_SIZE,
+        }
+    }
+}

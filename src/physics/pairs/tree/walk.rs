@@ -1,0 +1,208 @@
+//! A tree code for the pair sums at large n: the same (Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r) per
+//! target as the direct kernel, in O(n log n) instead of O(n²).
+//!
+//! Particles are sorted along a Morton (Z-order) curve, so every node of the quadtree is a
+//! contiguous range of the sorted arrays. Each node carries the Cartesian multipole moments
+//! M_α = Σ_s (s − c)^α of its particles about their centroid c, up to total degree [`ORDER`]
+//! (leaves from their particles, parents by shifting their children's moments). For every target
+//! leaf T the tree is walked once: a node C whose radius r_C and T's radius r_T satisfy
+//! r_C + r_T < θ |c_C − c_T| is far, and its moments are converted into a local Taylor expansion
+//! of the potential about T's centroid; any other leaf is near, and its particles interact with
+//! T's through the direct SIMD kernel. The potential at each target is then its local expansion
+//! plus the near sums, and the force is minus the expansion's gradient plus the near sums.
+//!
+//! The kernel 1/|x| in the plane is not the planar harmonic one (log |x|), so the complex-variable
+//! expansions of 2D FMM do not apply; the Taylor coefficients of 1/|x| come from the recurrence
+//! k |x|² a_α + (2k − 1) Σ_i x_i a_{α−e_i} + (k − 1) Σ_i a_{α−2e_i} = 0, k = |α|
+//! (Lindsay and Krasny, J. Comput. Phys. 172, 2001), which holds in any dimension.
+//!
+//! Every target leaf is evaluated independently in a fixed order, so the result does not depend
+//! on the number of threads. θ → 0 opens every node and gives the direct sum, to the 4e-9 per
+//! pair of the near-field kernel (one Newton step: far below the expansions' error).
+
+use super::build::Tree;
+use super::expansion::{
+    apply, exponents, index, local_shift_terms, monomials, multipole_to_local_terms,
+    taylor_coefficients, TERMS,
+};
+use super::params::TreeParams;
+use crate::physics::pairs::kernel::Kernel;
+use crate::physics::pairs::sums::{PairSums, TargetSums};
+use crate::physics::vectors::Positions;
+use rayon::prelude::*;
+
+/// One independent piece of the evaluation: a subtree of target nodes with their local
+/// expansions, and the near-field pairs of its leaves.
+struct Subtree<'a> {
+    root: u32,
+    /// Local expansions of nodes[root..subtree_end].
+    locals: &'a mut [[f64; TERMS]],
+}
+
+/// Walks target node `a` against source node `b` (dual tree traversal): a far pair becomes a
+/// multipole-to-local conversion, two near leaves a direct pair, and otherwise the larger node
+/// is opened.
+fn interact(
+    tree: &Tree,
+    piece: &mut Subtree,
+    near: &mut Vec<(u32, u32)>,
+    theta2: f64,
+    a: u32,
+    b: u32,
+) {
+    let (target, source) = (tree.node(a), tree.node(b));
+    let (dx, dy) = (
+        target.centre.0 - source.centre.0,
+        target.centre.1 - source.centre.1,
+    );
+    let reach = target.radius + source.radius;
+    if reach * reach < theta2 * (dx * dx + dy * dy) {
+        apply(
+            multipole_to_local_terms(),
+            &tree.moments[b as usize],
+            &taylor_coefficients(dx, dy),
+            &mut piece.locals[(a - piece.root) as usize],
+        );
+        return;
+    }
+    match (target.is_leaf(), source.is_leaf()) {
+        (true, true) => near.push((a, b)),
+        (false, true) => {
+            for &child in &target.children {
+                interact(tree, piece, near, theta2, child, b);
+            }
+        }
+        (true, false) => {
+            for &child in &source.children {
+                interact(tree, piece, near, theta2, a, child);
+            }
+        }
+        (false, false) => {
+            if target.radius >= source.radius {
+                for &child in &target.children {
+                    interact(tree, piece, near, theta2, child, b);
+                }
+            } else {
+                for &child in &source.children {
+                    interact(tree, piece, near, theta2, a, child);
+                }
+            }
+        }
+    }
+}
+
+/// The per-target sums by the tree code, with the pair kernel `kernel` for the near field;
+/// without `with_potential` the potential and the nearest neighbour are left at zero, which
+/// saves a tenth of the near-field work.
+pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel, with_potential: bool) -> PairSums {
+    let n = pos.len();
+    let tree = Tree::build(pos, params.leaf_size);
+    let mut sorted = vec![TargetSums::default(); n];
+    if n == 0 {
+        return PairSums::default();
+    }
+    let roots = tree.work_roots();
+    // Split the locals and the sorted output into one disjoint piece per work root (each
+    // subtree is a contiguous range of nodes and of particles).
+    let mut locals = vec![[0.0; TERMS]; tree.nodes.len()];
+    let mut pieces = Vec::with_capacity(roots.len());
+    let (mut locals_rest, mut out_rest) = (&mut locals[..], &mut sorted[..]);
+    let (mut node_offset, mut particle_offset) = (0u32, 0usize);
+    for &root in &roots {
+        let node = tree.node(root);
+        // Work roots are in pre-order, so only ancestors (which hold no locals) lie between.
+        let (_, tail) = locals_rest.split_at_mut((root - node_offset) as usize);
+        let (mine, tail) = tail.split_at_mut((node.subtree_end - root) as usize);
+        locals_rest = tail;
+        node_offset = node.subtree_end;
+        debug_assert_eq!(node.start, particle_offset);
+        let (out, tail) = out_rest.split_at_mut(node.end - node.start);
+        out_rest = tail;
+        particle_offset = node.end;
+        pieces.push((Subtree { root, locals: mine }, out));
+    }
+    let theta2 = params.theta * params.theta;
+    pieces.par_iter_mut().for_each(|(piece, out)| {
+        evaluate_subtree(&tree, piece, theta2, kernel, with_potential, out);
+    });
+    let mut result = PairSums::zeros(n);
+    for (k, s) in sorted.into_iter().enumerate() {
+        let i = tree.order[k];
+        result.x[i] = s.fx;
+        result.y[i] = s.fy;
+        result.potential[i] = s.potential;
+        result.nearest_inverse[i] = s.nearest_inverse;
+    }
+    result
+}
+
+fn evaluate_subtree(
+    tree: &Tree,
+    piece: &mut Subtree,
+    theta2: f64,
+    kernel: Kernel,
+    with_potential: bool,
+    out: &mut [TargetSums],
+) {
+    let mut near = Vec::new();
+    interact(tree, piece, &mut near, theta2, piece.root, 0);
+    // Downward pass: pre-order visits parents before children.
+    let root = piece.root;
+    let end = tree.node(root).subtree_end;
+    for id in root..end {
+        let node = tree.node(id);
+        for &child in &node.children {
+            let c = tree.node(child);
+            let shift = monomials(c.centre.0 - node.centre.0, c.centre.1 - node.centre.1);
+            let (parent_local, child_local) = {
+                let (head, tail) = piece.locals.split_at_mut((child - root) as usize);
+                (head[(id - root) as usize], &mut tail[0])
+            };
+            apply(local_shift_terms(), &parent_local, &shift, child_local);
+        }
+    }
+    // Near field per target leaf, sources gathered into one contiguous buffer.
+    near.sort_by_key(|&(a, _)| a);
+    let first_particle = tree.node(root).start;
+    let (mut near_x, mut near_y) = (Vec::new(), Vec::new());
+    let exps = exponents();
+    for group in near.chunk_by(|p, q| p.0 == q.0) {
+        let leaf = group[0].0;
+        let target = tree.node(leaf);
+        near_x.clear();
+        near_y.clear();
+        for &(_, b) in group {
+            let source = tree.node(b);
+            near_x.extend_from_slice(&tree.x[source.start..source.end]);
+            near_y.extend_from_slice(&tree.y[source.start..source.end]);
+        }
+        let local = &piece.locals[(leaf - root) as usize];
+        let (tx, ty) = target.centre;
+        for k in target.start..target.end {
+            let (xi, yi) = (tree.x[k], tree.y[k]);
+            let near = kernel.near_field_sums(xi, yi, &near_x, &near_y, with_potential);
+            // The local expansion φ(v) = Σ L_β v^β and its gradient at v = x_i − c_T.
+            let powers = monomials(xi - tx, yi - ty);
+            let (mut far_phi, mut far_gx, mut far_gy) = (0.0, 0.0, 0.0);
+            for (beta, &(a, b)) in exps.iter().enumerate() {
+                let l = local[beta];
+                if with_potential {
+                    far_phi += l * powers[beta];
+                }
+                if a > 0 {
+                    far_gx += l * a as f64 * powers[index(a - 1, b)];
+                }
+                if b > 0 {
+                    far_gy += l * b as f64 * powers[index(a, b - 1)];
+                }
+            }
+            // Σ (x_i − x_j)/r³ = −∇_i Σ 1/r.
+            out[k - first_particle] = TargetSums {
+                fx: near.fx - far_gx,
+                fy: near.fy - far_gy,
+                potential: near.potential + far_phi,
+                nearest_inverse: near.nearest_inverse,
+            };
+        }
+    }
+}

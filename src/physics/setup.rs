@@ -1,0 +1,107 @@
+//! The physics of a scene: the domain Ω, the energy E, the initial data X° and how far and by
+//! which method to integrate. Everything else a scene file holds (its name, colours, how it is
+//! drawn) belongs to the scene layer.
+
+use super::energy::Energy;
+use super::geometry::Domain;
+use super::initial::{self, PlacementError, Region};
+use super::integrator::Method;
+use super::simulation::Clock;
+use super::vectors::Vec2;
+
+/// How a run goes: particles, time step, horizon, seed, method and limits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunParams {
+    /// Number of particles.
+    pub n: usize,
+    /// The configured time step (the adaptive method's first trial step).
+    pub dt: f64,
+    /// The final time.
+    pub t_end: f64,
+    /// Seed of the random initial data.
+    pub seed: u64,
+    /// Positions are reported every this many steps (and at the last one).
+    pub log_every: u64,
+    /// The integrator.
+    pub method: Method,
+    /// The most steps the run may take (see [`DEFAULT_MAX_STEPS`]).
+    pub max_steps: u64,
+}
+
+/// Runs of more steps than this are refused unless the limit is raised (`--max-steps`): a Δt or
+/// t_end off by orders of magnitude would otherwise run until the disk is full. Ten million
+/// steps are over a thousand times the paper's longest run.
+pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
+
+impl RunParams {
+    /// The run's clock at t = 0.
+    pub fn clock(&self) -> Clock {
+        Clock::new(self.dt, self.t_end, !self.method.is_adaptive())
+    }
+
+    /// Number of steps the run plans (an estimate for the adaptive method); see [`Clock`].
+    pub fn steps(&self) -> u64 {
+        self.clock().planned_steps()
+    }
+}
+
+/// How the initial positions X° are made.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Initial {
+    /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart (the paper's G₁,
+    /// G₂), giving up after `max_attempts` candidates.
+    Uniform {
+        /// Where the particles start.
+        region: Region,
+        /// The smallest distance between two particles.
+        separation: f64,
+        /// Candidates drawn before placement gives up.
+        max_attempts: u64,
+    },
+    /// A regular square grid filling the rectangle.
+    Grid {
+        /// Lower left corner.
+        min: Vec2,
+        /// Upper right corner.
+        max: Vec2,
+    },
+    /// Exactly these positions.
+    Points(Vec<Vec2>),
+}
+
+/// A problem the simulator can run: Ω, E, X° and the run's parameters, all validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Setup {
+    /// The domain.
+    pub domain: Domain,
+    /// The energy and how its pair sums are computed.
+    pub energy: Energy,
+    /// Particles, steps, method.
+    pub run: RunParams,
+    /// How X° is made.
+    pub initial: Initial,
+}
+
+impl Setup {
+    /// The initial positions, reproducible from the run's seed.
+    pub fn initial_positions(&self) -> Result<Vec<Vec2>, PlacementError> {
+        match &self.initial {
+            Initial::Uniform {
+                region,
+                separation,
+                max_attempts,
+            } => initial::uniform_separated(
+                &self.domain,
+                *region,
+                self.run.n,
+                *separation,
+                self.run.seed,
+                *max_attempts,
+            ),
+            Initial::Grid { min, max } => {
+                initial::square_grid(&self.domain, *min, *max, self.run.n)
+            }
+            Initial::Points(points) => initial::check_points(&self.domain, points),
+        }
+    }
+}

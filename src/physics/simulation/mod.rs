@@ -1,0 +1,12 @@
+//! Running a setup: the loop, its clock, the start check and why a run stops early.
+
+mod clock;
+mod closest;
+mod error;
+mod run;
+mod start;
+
+pub use clock::{Clock, Stalled};
+pub use error::{Advice, SimError};
+pub use run::{run, run_until, COLLAPSE_FRACTION};
+pub use start::{check_start, START_MOTION_LIMIT};

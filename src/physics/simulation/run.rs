@@ -1,0 +1,213 @@
+//! The run loop: the initial data, one step after another, the checks that stop a run that has
+//! broken down, and the reports to the observer.
+
+use super::clock::Clock;
+use super::closest::{closest_partner, coincident_pair};
+use super::error::{Advice, SimError};
+use super::start::judge_start;
+use crate::physics::contact::ContactTracker;
+use crate::physics::energy::{energy_rose, Energy, Evaluation};
+use crate::physics::integrator::Integrator;
+use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
+use crate::physics::setup::Setup;
+use crate::physics::vectors::Positions;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Particles closer than this fraction of the initial closest distance stop the run: their pair
+/// force is 10¹² times what it was, which an explicit step cannot follow. (Circle case 2 at the
+/// paper's unstable Δt = 3 comes within 1e-3 of it and recovers, as in the paper.)
+pub const COLLAPSE_FRACTION: f64 = 1e-6;
+
+/// A time step that resolves a pair at distance `r`: the pair force s/r² changes by 2s/r³ per
+/// unit distance, so Δt·2s/r³ ≤ 1/2 keeps one step from overshooting; a further factor 10
+/// allows for the many neighbours that push together in a dense packing (for circle case 2,
+/// r = 0.012 gives 0.39, and the paper finds Δt = 0.5 stable and Δt = 3 not).
+fn resolving_dt(r: f64, n: usize) -> f64 {
+    r.powi(3) / (40.0 * Energy::pair_prefactor(n))
+}
+
+/// The state the explicit scheme can no longer follow, if it is one: not finite, two particles
+/// on one point, or a pair closer than [`COLLAPSE_FRACTION`] × the initial closest distance.
+fn collapse(
+    setup: &Setup,
+    clock: &Clock,
+    pos: &Positions,
+    evaluation: &Evaluation,
+    collapse_below: f64,
+    previous_closest: f64,
+) -> Option<SimError> {
+    let (energy, closest) = (evaluation.energy, evaluation.closest_distance);
+    let coincident = coincident_pair(pos);
+    let what = if !energy.is_finite() || pos.x.iter().chain(&pos.y).any(|v| !v.is_finite()) {
+        format!("the energy became {energy}")
+    } else if coincident.is_some() {
+        "two particles landed on the same point".to_string()
+    } else if closest < collapse_below {
+        format!("two particles came closer than {COLLAPSE_FRACTION} × the initial closest distance")
+    } else {
+        return None;
+    };
+    let (first, second, distance) = match coincident {
+        Some((a, b)) => (a, b, 0.0),
+        None => {
+            let first = evaluation.closest_particle;
+            (first, closest_partner(pos, first), closest)
+        }
+    };
+    // The last distance the scheme still resolved (at step 0, the current one).
+    let reference = if previous_closest.is_finite() {
+        previous_closest
+    } else {
+        closest
+    };
+    let last_step = clock.last_step();
+    Some(SimError::Collapse {
+        step: clock.step(),
+        time: clock.time(),
+        what,
+        first,
+        second,
+        distance,
+        previous: previous_closest,
+        advice: Advice::new(
+            resolving_dt(reference, pos.len()).min(
+                0.5 * if last_step > 0.0 {
+                    last_step
+                } else {
+                    setup.run.dt
+                },
+            ),
+            setup.run.t_end,
+            setup.run.max_steps,
+        ),
+    })
+}
+
+/// Runs the setup to its end, reporting every step to `observer`.
+pub fn run(setup: &Setup, observer: impl Observer) -> Result<Summary, SimError> {
+    run_until(setup, observer, &AtomicBool::new(false))
+}
+
+/// [`run`], stopping early (after the step in progress, with a final frame and `finish`) once
+/// `stop` is set, e.g. by a Ctrl-C handler.
+pub fn run_until(
+    setup: &Setup,
+    mut observer: impl Observer,
+    stop: &AtomicBool,
+) -> Result<Summary, SimError> {
+    let initial = setup.initial_positions()?;
+    let mut pos = Positions::new(&initial);
+    let mut clock = setup.run.clock();
+    observer
+        .start(&RunInfo {
+            setup,
+            initial: &pos,
+            steps: clock.planned_steps(),
+        })
+        .map_err(|source| SimError::Observer { step: 0, source })?;
+
+    let mut stepper = Integrator::new(setup.run.method, pos.len(), setup.run.dt);
+    let mut contacts = ContactTracker::new();
+    let mut projected = 0;
+    let mut initial_energy = f64::NAN;
+    let mut previous_energy = None;
+    let mut previous_closest = f64::INFINITY;
+    let mut collapse_below = 0.0;
+    let mut max_displacement = 0.0;
+    let mut rejected = 0;
+    loop {
+        let step = clock.step();
+        let evaluation = stepper.prepare(&setup.energy, &pos);
+        let energy = evaluation.energy;
+        let closest = evaluation.closest_distance;
+        if step == 0 {
+            initial_energy = energy;
+            collapse_below = COLLAPSE_FRACTION * closest;
+        }
+        if let Some(error) = collapse(
+            setup,
+            &clock,
+            &pos,
+            &evaluation,
+            collapse_below,
+            previous_closest,
+        ) {
+            return Err(error);
+        }
+        let warning = if step == 0 {
+            judge_start(
+                setup,
+                &pos,
+                stepper.current_force(),
+                evaluation.closest_particle,
+                closest,
+            )?
+        } else {
+            None
+        };
+        contacts.update(&setup.domain, &pos, stepper.current_force());
+        let on_boundary = contacts.on_boundary();
+        let interrupted = stop.load(Ordering::Relaxed);
+        let last = clock.at_end() || interrupted;
+        let frame = Frame {
+            step,
+            time: clock.time(),
+            energy,
+            energy_change: previous_energy.map(|before| energy - before),
+            energy_rose: previous_energy
+                .is_some_and(|before| energy_rose(before, energy, setup.energy.rise_tolerance())),
+            on_boundary,
+            projected,
+            positions: (step.is_multiple_of(setup.run.log_every) || last).then_some(&pos),
+            current: &pos,
+            forces: stepper.current_force(),
+            contacts: &contacts,
+            closest_distance: closest,
+            max_displacement,
+            step_taken: clock.last_step(),
+            rejected,
+            warning: warning.as_deref(),
+        };
+        previous_energy = Some(energy);
+        previous_closest = closest;
+        observer
+            .frame(&frame)
+            .map_err(|source| SimError::Observer { step, source })?;
+        if last {
+            let summary = Summary {
+                interrupted: interrupted && !clock.at_end(),
+                steps: step,
+                time: clock.time(),
+                final_energy: energy,
+                initial_energy,
+                on_boundary,
+                n: pos.len(),
+            };
+            observer
+                .finish(&summary)
+                .map_err(|source| SimError::Observer { step, source })?;
+            return Ok(summary);
+        }
+        if step >= setup.run.max_steps {
+            return Err(SimError::TooManySteps {
+                steps: step,
+                time: clock.time(),
+                t_end: setup.run.t_end,
+            });
+        }
+        let report = stepper.advance(&setup.energy, &setup.domain, &mut pos, clock.budget());
+        let time = clock.time();
+        // A step that no longer moves time on would repeat for ever.
+        clock
+            .advance(report.dt)
+            .map_err(|stalled| SimError::StepUnderflow {
+                step,
+                time,
+                t_end: setup.run.t_end,
+                dt: stalled.taken,
+            })?;
+        projected = report.projected;
+        max_displacement = report.max_displacement;
+        rejected = report.rejected;
+    }
+}

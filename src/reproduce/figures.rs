@@ -1,0 +1,96 @@
+//! The SVG figures of the reproduction: snapshots at the paper's times and the energy plots.
+
+use super::collect::Collected;
+use super::collect::Finished;
+use super::plan::{ComparisonPlan, Membership};
+use crate::output::palette::SERIES_COLOURS;
+use crate::output::svg::{self, Panel, Series, View};
+use crate::physics::vectors::Vec2;
+
+/// Drawn width of one snapshot panel of the unit disk, in pixels.
+const DISK_PANEL_PX: f64 = 250.0;
+
+/// The snapshots of a run at the paper's times, with the walls.
+pub(super) fn snapshot_figure(f: &Finished) -> String {
+    let domain = &f.scene.setup.domain;
+    let (mut lo, mut hi) = domain.finite_bounding_box();
+    if !domain.is_bounded() {
+        // Channels: the walls' drawn range widened to wherever the particles went.
+        lo.x = f.scene.view.wall_x_range.0;
+        hi.x = f.scene.view.wall_x_range.1;
+        for p in f.data.snapshots.iter().flat_map(|s| s.1.iter()) {
+            lo.x = lo.x.min(p.x);
+            hi.x = hi.x.max(p.x);
+        }
+    }
+    let pad = 0.04 * (hi.y - lo.y);
+    let (lo, hi) = (lo - Vec2::repeat(pad), hi + Vec2::repeat(pad));
+    let aspect = (hi.x - lo.x) / (hi.y - lo.y);
+    let (width_px, columns) = if !domain.is_bounded() {
+        (1000.0, 1)
+    } else if aspect > 1.5 {
+        (DISK_PANEL_PX * aspect * 0.8, 2)
+    } else {
+        (DISK_PANEL_PX, f.data.snapshots.len())
+    };
+    let titles: Vec<String> = f
+        .data
+        .snapshots
+        .iter()
+        .map(|(t, _)| format!("{}: t = {}", f.plan.key, round_time(*t)))
+        .collect();
+    let panels: Vec<Panel<'_>> = f
+        .data
+        .snapshots
+        .iter()
+        .zip(&titles)
+        .map(|((_, points), title)| Panel {
+            title,
+            points,
+            groups: &f.data.groups,
+        })
+        .collect();
+    svg::snapshots(
+        domain,
+        View { lo, hi, width_px },
+        &panels,
+        f.scene.view.point_radius,
+        columns,
+    )
+}
+
+pub(super) fn round_time(t: f64) -> String {
+    let rounded = (t * 1000.0).round() / 1000.0;
+    format!("{rounded}")
+}
+
+pub(super) fn energy_figure(finished: &[Finished], index: usize, plan: &ComparisonPlan) -> String {
+    let mut curves: Vec<(&Membership, &Collected)> = finished
+        .iter()
+        .flat_map(|f| {
+            f.plan
+                .compare
+                .iter()
+                .filter(|m| m.comparison == index)
+                .map(move |m| (m, &f.data))
+        })
+        .collect();
+    if plan.timeline == "rescaled_time" {
+        // In the order of n (time scale 1/n), which is the order of the curves from the bottom.
+        curves.sort_by(|a, b| b.0.time_scale.total_cmp(&a.0.time_scale));
+    }
+    let series: Vec<Series> = curves
+        .iter()
+        .enumerate()
+        .map(|(k, (m, data))| Series {
+            label: m.label.replace('=', " = "),
+            colour: SERIES_COLOURS[k % SERIES_COLOURS.len()],
+            points: data
+                .energy
+                .iter()
+                .map(|&(t, e)| (t * m.time_scale, e))
+                .collect(),
+        })
+        .collect();
+    svg::line_plot(&plan.title, plan.x_label, "E(X(t))", &series)
+}

@@ -1,0 +1,317 @@
+//! `confine reproduce`: every experiment of the paper's Section 4 in one command. Each run is a
+//! scene of the catalog simulated by [`simulation::run_until`]; it is recorded by the same
+//! observers as a single run ([`RerunRecorder`], [`CompareRecorder`]), and a collector keeps
+//! what the figures and the table of observations need. Writes one `.rrd` per experiment, SVG
+//! figures (snapshots at the paper's times and the energy plots), `table.md` and
+//! `observations.csv`.
+
+use super::collect::{Collected, Fanout, Finished};
+use super::figures::{energy_figure, snapshot_figure};
+use super::observations::observations;
+use super::plan::{plans, Options};
+use super::report::Report;
+use crate::output::file::{FileError, Placed, ProgressEntities};
+use crate::output::palette::{COMPARE_COLOURS, SERIES_COLOURS};
+use crate::output::svg::{self, Series};
+use crate::output::{
+    self as recording, CompareRecorder, Output, RecorderOptions, RecordingError, RerunRecorder,
+    SinkSpec,
+};
+use crate::physics::observer::Observer;
+use crate::physics::simulation::{self, SimError};
+use crate::scene::catalog::{self, CatalogError};
+use crate::scene::SceneError;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+/// Why the reproduction stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum ReproduceError {
+    /// The output folder cannot be made.
+    #[error("cannot create the output folder {path}")]
+    CreateDir {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A file cannot be written.
+    #[error("cannot write {path}")]
+    Write {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// An experiment's scene is missing.
+    #[error("experiment {experiment}")]
+    Catalog {
+        /// The experiment.
+        experiment: String,
+        /// Why.
+        source: CatalogError,
+    },
+    /// An experiment's scene is invalid.
+    #[error("experiment {experiment}")]
+    Scene {
+        /// The experiment.
+        experiment: String,
+        /// Why.
+        source: SceneError,
+    },
+    /// A recording cannot be opened.
+    #[error("opening the recording {path}")]
+    Recording {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        source: RecordingError,
+    },
+    /// A recording cannot be completed.
+    #[error("cannot finish the recording {path}: {reason}")]
+    Flush {
+        /// The file or folder.
+        path: String,
+        /// Why.
+        reason: String,
+    },
+    /// A recording file failed.
+    #[error(transparent)]
+    File(#[from] FileError),
+    /// A run failed.
+    #[error("simulating {experiment}")]
+    Simulation {
+        /// The experiment.
+        experiment: String,
+        /// Why.
+        source: SimError,
+    },
+}
+
+/// Writes a recording's footer and puts it in place; a recording that could not be completed is
+/// an error of the reproduction.
+fn finish(output: &Output) -> Result<(), ReproduceError> {
+    for placed in output.finish_files() {
+        match placed {
+            Ok(Placed::Complete(_)) => {}
+            Ok(Placed::Failed { failure, at }) => {
+                return Err(ReproduceError::Flush {
+                    path: at.display().to_string(),
+                    reason: failure.reason,
+                })
+            }
+            Err(e) => return Err(e.into()),
+        }
+    }
+    Ok(())
+}
+
+fn write_file(path: &Path, text: &str) -> Result<(), ReproduceError> {
+    std::fs::write(path, text).map_err(|source| ReproduceError::Write {
+        path: path.display().to_string(),
+        source,
+    })
+}
+
+/// Runs every experiment, writing recordings and figures into `options.out` (created if
+/// missing; files there are replaced). `progress` gets one line per finished run.
+pub fn run(
+    options: &Options,
+    stop: &AtomicBool,
+    progress: &mut dyn FnMut(&str),
+) -> Result<Report, ReproduceError> {
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(|source| ReproduceError::CreateDir {
+        path: out.display().to_string(),
+        source,
+    })?;
+    let (comparisons, plans) = plans(options.quick);
+    let mut report = Report::default();
+    let mut streams = Vec::with_capacity(comparisons.len());
+    for c in &comparisons {
+        let path = out.join(format!("{}.rrd", c.key));
+        let output = recording::open(
+            c.key,
+            &[SinkSpec::Save {
+                path: path.clone(),
+                // Rerunning the reproduction replaces its own earlier results.
+                replace: true,
+            }],
+            recording::compare_blueprint(&c.title, c.timeline),
+            ProgressEntities::default(),
+        )
+        .map_err(|source| ReproduceError::Recording {
+            path: path.display().to_string(),
+            source,
+        })?;
+        streams.push(output);
+        report.recordings.push(path);
+    }
+    let mut finished: Vec<Finished> = Vec::with_capacity(plans.len());
+    let mut members_so_far = vec![0usize; comparisons.len()];
+    for plan in plans {
+        let scene = catalog::load(plan.scene)
+            .map_err(|source| ReproduceError::Catalog {
+                experiment: plan.key.clone(),
+                source,
+            })?
+            .into_scene(&plan.overrides)
+            .map_err(|source| ReproduceError::Scene {
+                experiment: plan.key.clone(),
+                source,
+            })?;
+        let mut collected = Collected::new(&scene, plan.snapshots.clone());
+        let mut compare: Vec<CompareRecorder> = plan
+            .compare
+            .iter()
+            .map(|m| {
+                let k = members_so_far[m.comparison];
+                members_so_far[m.comparison] += 1;
+                CompareRecorder::new(
+                    streams[m.comparison].rec.clone(),
+                    &m.label,
+                    comparisons[m.comparison].timeline,
+                    m.time_scale,
+                    COMPARE_COLOURS[k % COMPARE_COLOURS.len()],
+                )
+            })
+            .collect();
+        let mut own = if plan.record {
+            let path = out.join(format!("{}.rrd", plan.key));
+            let output = recording::open(
+                &plan.key,
+                &[SinkSpec::Save {
+                    path: path.clone(),
+                    // Rerunning the reproduction replaces its own earlier results.
+                    replace: true,
+                }],
+                recording::blueprint(&scene, false),
+                recording::run_progress(),
+            )
+            .map_err(|source| ReproduceError::Recording {
+                path: path.display().to_string(),
+                source,
+            })?;
+            report.recordings.push(path);
+            let recorder =
+                RerunRecorder::new(output.rec.clone(), &scene, RecorderOptions::default())
+                    .watching(output.watch.clone(), Box::new(|_| {}));
+            Some((recorder, output))
+        } else {
+            None
+        };
+        let started = Instant::now();
+        let summary = {
+            let mut observers: Vec<&mut dyn Observer> = vec![&mut collected];
+            if let Some((recorder, _)) = own.as_mut() {
+                observers.push(recorder);
+            }
+            for c in compare.iter_mut() {
+                observers.push(c);
+            }
+            simulation::run_until(&scene.setup, Fanout(observers), stop).map_err(|source| {
+                ReproduceError::Simulation {
+                    experiment: plan.key.clone(),
+                    source,
+                }
+            })?
+        };
+        if let Some((recorder, output)) = own {
+            drop(recorder);
+            finish(&output)?;
+        }
+        progress(&format!(
+            "{}: n = {}, {} steps of dt = {} to t = {} in {:.1} s",
+            plan.key,
+            scene.setup.run.n,
+            summary.steps,
+            scene.setup.run.dt,
+            summary.time,
+            started.elapsed().as_secs_f64()
+        ));
+        if summary.interrupted {
+            report.interrupted = Some(plan.key.clone());
+            break;
+        }
+        finished.push(Finished {
+            plan,
+            scene,
+            data: collected,
+            summary,
+        });
+    }
+    for output in &streams {
+        finish(output)?;
+    }
+    drop(streams);
+    if report.interrupted.is_some() {
+        return Ok(report);
+    }
+    for f in &finished {
+        if f.plan.record {
+            let path = out.join(format!("{}.svg", f.plan.key));
+            write_file(&path, &snapshot_figure(f))?;
+            report.figures.push(path);
+        }
+    }
+    for (k, c) in comparisons.iter().enumerate() {
+        let path = out.join(format!("{}.svg", c.key));
+        write_file(&path, &energy_figure(&finished, k, c))?;
+        report.figures.push(path);
+    }
+    if let Some(plain) = finished.iter().find(|f| f.plan.key == "channel") {
+        // The drive's term dominates the channels' energies (they fall almost linearly and lie
+        // on top of each other): the difference to the plain channel shows what an obstacle
+        // costs.
+        let series: Vec<Series> = ["channel-bump", "channel-horseshoe"]
+            .iter()
+            .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
+            .enumerate()
+            .map(|(k, f)| Series {
+                label: format!("{} − channel", f.plan.key),
+                colour: SERIES_COLOURS[k + 1],
+                points: f
+                    .data
+                    .energy
+                    .iter()
+                    .zip(&plain.data.energy)
+                    .map(|(&(t, e), &(_, e_plain))| (t, e - e_plain))
+                    .collect(),
+            })
+            .collect();
+        let path = out.join("energy-channels-difference.svg");
+        write_file(
+            &path,
+            &svg::line_plot(
+                "Channels with an obstacle: E minus E of the plain channel",
+                "t",
+                "E − E(channel)",
+                &series,
+            ),
+        )?;
+        report.figures.push(path);
+    }
+    if let Some(case2) = finished.iter().find(|f| f.plan.key == "circle-case2") {
+        let path = out.join("energy-case2.svg");
+        let series = vec![Series {
+            label: "case 2".into(),
+            colour: SERIES_COLOURS[0],
+            points: case2.data.energy.clone(),
+        }];
+        write_file(
+            &path,
+            &svg::line_plot(
+                &format!("Circle case 2 (n = {}, Δt = 0.5)", case2.scene.setup.run.n),
+                "t",
+                "E(X(t))",
+                &series,
+            ),
+        )?;
+        report.figures.push(path);
+    }
+    observations(&finished, options.quick, &mut report);
+    write_file(&out.join("table.md"), &report.markdown())?;
+    write_file(&out.join("observations.csv"), &report.csv())?;
+    Ok(report)
+}

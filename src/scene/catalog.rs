@@ -1,0 +1,231 @@
+//! The scenes that ship with the simulator (the six experiments of the paper's Section 4, and the
+//! disk and the dumbbell at 10⁵ to 10⁶ particles), and
+//! how a `--scene` argument is resolved: a path to a TOML file, or a name of a file in `scenes/`.
+
+use super::error::SceneError;
+use super::file::SceneFile;
+use super::text::clipped;
+use std::path::{Path, PathBuf};
+
+/// Built into the binary so that names resolve from any working directory.
+pub const BUILTIN: &[(&str, &str)] = &[
+    (
+        "circle-case1",
+        include_str!("../../scenes/circle-case1.toml"),
+    ),
+    (
+        "circle-case2",
+        include_str!("../../scenes/circle-case2.toml"),
+    ),
+    ("dumbbell", include_str!("../../scenes/dumbbell.toml")),
+    ("channel", include_str!("../../scenes/channel.toml")),
+    (
+        "channel-bump",
+        include_str!("../../scenes/channel-bump.toml"),
+    ),
+    (
+        "channel-horseshoe",
+        include_str!("../../scenes/channel-horseshoe.toml"),
+    ),
+    ("disk-large", include_str!("../../scenes/disk-large.toml")),
+    (
+        "dumbbell-large",
+        include_str!("../../scenes/dumbbell-large.toml"),
+    ),
+];
+
+/// Short names users already type.
+pub const ALIASES: &[(&str, &str)] =
+    &[("horseshoe", "channel-horseshoe"), ("bump", "channel-bump")];
+
+/// The folder searched for scene files by name, before the built-in scenes.
+pub const SCENE_DIR: &str = "scenes";
+
+/// Why `--scene` found no scene.
+#[derive(Debug, thiserror::Error)]
+pub enum CatalogError {
+    /// A path that names no file.
+    #[error("no scene file at {0}")]
+    NoSuchFile(String),
+    /// A path that names a folder or a device.
+    #[error("{path} is {what}, not a scene file")]
+    NotAFile {
+        /// The path.
+        path: String,
+        /// "a folder", "a device", "a socket".
+        what: &'static str,
+    },
+    /// A name no scene has.
+    #[error("no scene named {name:?}; available: {available}")]
+    UnknownName {
+        /// The name asked for.
+        name: String,
+        /// The names there are.
+        available: String,
+    },
+    /// The scene file itself is wrong.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}
+
+/// One entry of `--list-scenes`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Listing {
+    /// The name to pass to `--scene`.
+    pub name: String,
+    /// Its one line.
+    pub description: String,
+    /// "built in", or the file it comes from.
+    pub source: String,
+}
+
+fn canonical_name(name: &str) -> &str {
+    ALIASES
+        .iter()
+        .find(|(alias, _)| *alias == name)
+        .map_or(name, |(_, target)| target)
+}
+
+fn looks_like_path(arg: &str) -> bool {
+    arg.contains('/') || arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml")
+}
+
+/// Resolves `--scene`: an existing file, else `scenes/<name>.toml`, else a built-in scene.
+pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
+    let as_path = Path::new(arg);
+    if let Ok(metadata) = std::fs::metadata(as_path) {
+        use std::os::unix::fs::FileTypeExt;
+        let kind = metadata.file_type();
+        // Pipes are read like files (`--scene <(generate-scene)`); folders and devices are not
+        // scene files, whatever their name.
+        if kind.is_file() || kind.is_fifo() {
+            return Ok(SceneFile::read(as_path)?);
+        }
+        let what = if kind.is_dir() {
+            "a folder"
+        } else if kind.is_char_device() || kind.is_block_device() {
+            "a device"
+        } else {
+            "a socket"
+        };
+        return Err(CatalogError::NotAFile {
+            path: clipped(arg, 200),
+            what,
+        });
+    }
+    if looks_like_path(arg) {
+        return Err(CatalogError::NoSuchFile(clipped(arg, 200)));
+    }
+    let name = canonical_name(arg);
+    let local: PathBuf = Path::new(SCENE_DIR).join(format!("{name}.toml"));
+    if local.is_file() {
+        return Ok(SceneFile::read(&local)?);
+    }
+    match BUILTIN.iter().find(|(builtin, _)| *builtin == name) {
+        Some((builtin, text)) => {
+            let mut file = SceneFile::parse(text, &format!("built-in scene {builtin}"))?;
+            file.name.get_or_insert_with(|| builtin.to_string());
+            Ok(file)
+        }
+        None => Err(CatalogError::UnknownName {
+            name: clipped(arg, 200),
+            available: list()
+                .iter()
+                .map(|l| l.name.clone())
+                .collect::<Vec<_>>()
+                .join(", "),
+        }),
+    }
+}
+
+/// Built-in scenes, plus any other `scenes/*.toml` in the working directory.
+pub fn list() -> Vec<Listing> {
+    let mut listings: Vec<Listing> = BUILTIN
+        .iter()
+        .map(|(name, text)| Listing {
+            name: name.to_string(),
+            description: SceneFile::parse(text, name)
+                .map(|f| f.description)
+                .unwrap_or_else(|e| format!("(invalid: {e})")),
+            source: "built in".to_string(),
+        })
+        .collect();
+    if let Ok(entries) = std::fs::read_dir(SCENE_DIR) {
+        let mut extra: Vec<PathBuf> = entries
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+            .collect();
+        extra.sort();
+        for path in extra {
+            let name = path
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            if listings.iter().any(|l| l.name == name) {
+                continue;
+            }
+            let description = SceneFile::read(&path)
+                .map(|f| f.description)
+                .unwrap_or_else(|e| format!("(invalid: {e})"));
+            listings.push(Listing {
+                name,
+                description,
+                source: path.display().to_string(),
+            });
+        }
+    }
+    listings
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::geometry::BoundaryQuery;
+    use crate::scene::Overrides;
+
+    #[test]
+    fn every_builtin_scene_validates_and_places_its_particles() {
+        for (name, _) in BUILTIN {
+            let file = load(name).unwrap();
+            let scene = file
+                .into_scene(&Overrides::default())
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let points = scene.setup.initial_positions().unwrap();
+            assert_eq!(points.len(), scene.setup.run.n, "{name}");
+            for p in &points {
+                assert!(scene.setup.domain.signed_distance(*p) < 0.0, "{name}: {p}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_readme_scene_example_is_a_valid_scene() {
+        let readme = include_str!("../../README.md");
+        let start = readme.find("```toml\n").expect("README has a TOML example") + 8;
+        let end = start + readme[start..].find("```").unwrap();
+        let scene = SceneFile::parse(&readme[start..end], "README")
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap();
+        assert_eq!(scene.setup.domain.contours().len(), 2);
+        assert!(scene.setup.energy.drive.is_some());
+        assert_eq!(scene.setup.initial_positions().unwrap().len(), 500);
+    }
+
+    #[test]
+    fn alias_and_unknown_names() {
+        assert_eq!(
+            load("horseshoe").unwrap().name.as_deref(),
+            Some("channel-horseshoe")
+        );
+        let err = load("horsehoe").unwrap_err().to_string();
+        assert!(
+            err.contains("channel-horseshoe") && err.contains("horsehoe"),
+            "{err}"
+        );
+        assert!(matches!(
+            load("nowhere/x.toml"),
+            Err(CatalogError::NoSuchFile(_))
+        ));
+    }
+}

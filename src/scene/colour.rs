@@ -1,0 +1,81 @@
+//! `[colour]`: the two groups of particles, red and blue, told apart by where they start, as in
+//! the paper's figures.
+
+use super::error::SceneError;
+use super::file::ColourSpec;
+use super::values::{finite, finite_point, length};
+use crate::physics::num::Num;
+use crate::physics::vectors::Vec2;
+
+/// A particle's colour group.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Group {
+    /// The particles the rule picks.
+    Red,
+    /// The others.
+    Blue,
+}
+
+/// Which particles are red, by their initial position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ColourRule {
+    /// Red inside the disk.
+    Disk {
+        /// Centre.
+        center: Vec2,
+        /// Radius.
+        radius: f64,
+    },
+    /// Red above the height.
+    Above {
+        /// The height x₂.
+        height: f64,
+    },
+}
+
+impl ColourRule {
+    /// The group of a particle that starts at `initial`.
+    pub fn group_of(&self, initial: Vec2) -> Group {
+        let red = match *self {
+            ColourRule::Disk { center, radius } => (initial - center).norm() < radius,
+            ColourRule::Above { height } => initial.y > height,
+        };
+        if red {
+            Group::Red
+        } else {
+            Group::Blue
+        }
+    }
+
+    /// Legend text for the red and the blue group.
+    pub fn legend(&self) -> (String, String) {
+        match *self {
+            ColourRule::Disk { center, radius } => (
+                format!(
+                    "red: |x° − ({}, {})| < {}",
+                    Num(center.x),
+                    Num(center.y),
+                    Num(radius)
+                ),
+                "blue: the others".to_string(),
+            ),
+            ColourRule::Above { height } => (
+                format!("red: started above x₂ = {}", Num(height)),
+                format!("blue: started below x₂ = {}", Num(height)),
+            ),
+        }
+    }
+}
+
+/// The rule of `[colour]`, checked.
+pub(super) fn rule(spec: ColourSpec) -> Result<ColourRule, SceneError> {
+    Ok(match spec {
+        ColourSpec::Disk { center, radius } => ColourRule::Disk {
+            center: finite_point("colour.center", center)?,
+            radius: length("colour.radius", radius)?,
+        },
+        ColourSpec::Above { height } => ColourRule::Above {
+            height: finite("colour.height", height)?,
+        },
+    })
+}

@@ -1,0 +1,312 @@
+//! The scene file format: TOML, read by serde into these types, which mirror the file's sections
+//! and reject unknown keys (a typo is never silently ignored). Nothing here is checked beyond
+//! its type; [`SceneFile::into_scene`](crate::scene::SceneFile::into_scene) validates.
+
+use super::error::SceneError;
+use super::text::{parse_error_message, safe_name_from};
+use crate::physics::pairs::ForcesChoice;
+use serde::{Deserialize, Deserializer};
+use std::path::Path;
+
+/// A scene file as written.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneFile {
+    /// Short name; defaults to the file name without extension.
+    pub name: Option<String>,
+    /// One line for `--list-scenes`.
+    pub description: String,
+    /// `[run]`: particles, time step, horizon.
+    pub run: RunSpec,
+    /// `[[boundary]]`: the curves that bound Ω.
+    pub boundary: Vec<BoundarySpec>,
+    /// `[drive]`: the linear external potential.
+    pub drive: Option<DriveSpec>,
+    /// `[initial]`: how X° is made.
+    pub initial: InitialSpec,
+    /// `[colour]`: which particles are red.
+    pub colour: ColourSpec,
+    /// `[view]`: how the scene is drawn.
+    #[serde(default)]
+    pub view: ViewSpec,
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunSpec {
+    /// Particles.
+    pub n: usize,
+    /// Time step.
+    pub dt: f64,
+    /// Final time.
+    pub t_end: f64,
+    /// Seed of the random initial data.
+    #[serde(default)]
+    pub seed: u64,
+    /// Positions are logged every this many steps.
+    #[serde(default = "default_log_every")]
+    pub log_every: u64,
+    /// How the pair sums are computed: "auto" (by n), "direct" or "tree".
+    #[serde(default, deserialize_with = "forces_choice")]
+    pub forces: ForcesChoice,
+    /// The tree code's opening angle θ in [0, 1).
+    pub theta: Option<f64>,
+}
+
+fn default_log_every() -> u64 {
+    10
+}
+
+/// A [`ForcesChoice`] by the names it defines, with serde's message for any other.
+fn forces_choice<'de, D: Deserializer<'de>>(deserializer: D) -> Result<ForcesChoice, D::Error> {
+    let name = String::deserialize(deserializer)?;
+    ForcesChoice::from_name(&name)
+        .ok_or_else(|| serde::de::Error::unknown_variant(&name, ForcesChoice::NAMES))
+}
+
+/// What a closed curve (or a wall) is to Ω.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum RoleSpec {
+    /// Ω lies inside.
+    #[default]
+    Outer,
+    /// Ω lies outside: an obstacle.
+    Hole,
+    /// An unbounded wall (a path with infinite ends).
+    Wall,
+}
+
+/// Which side of a wall Ω is on, walking along it.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum SideSpec {
+    /// On the left.
+    #[default]
+    Left,
+    /// On the right.
+    Right,
+}
+
+/// How a path ends.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum EndsSpec {
+    /// It closes on its start (with a straight edge if needed).
+    #[default]
+    Closed,
+    /// Its first and last edges continue to infinity.
+    Infinite,
+}
+
+/// `[[boundary]]`: one curve.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum BoundarySpec {
+    /// A circle; `role` says whether Ω is inside (outer) or outside (hole).
+    Circle {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+        /// Outer or hole.
+        #[serde(default)]
+        role: RoleSpec,
+    },
+    /// A closed polygon whose corners are rounded with radius `fillet`.
+    Polygon {
+        /// The corners, in order.
+        vertices: Vec<[f64; 2]>,
+        /// The radius every corner is rounded with.
+        fillet: f64,
+        /// Outer or hole.
+        #[serde(default)]
+        role: RoleSpec,
+    },
+    /// A path of straight and circular edges with filleted corners, closed or running off to
+    /// infinity at both ends (a wall, with Ω on its `interior` side).
+    Path {
+        /// Where the path starts.
+        start: [f64; 2],
+        /// The edges, in order.
+        edges: Vec<EdgeSpec>,
+        /// Default corner radius.
+        fillet: Option<f64>,
+        /// Closed, or infinite at both ends.
+        #[serde(default)]
+        ends: EndsSpec,
+        /// Outer, hole or wall.
+        #[serde(default)]
+        role: RoleSpec,
+        /// For walls: the side Ω is on.
+        interior: Option<SideSpec>,
+    },
+}
+
+/// One edge of a path: `line_to`, or `arc_to` with `center` and `ccw`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeSpec {
+    /// End point of a straight edge.
+    pub line_to: Option<[f64; 2]>,
+    /// End point of a circular edge.
+    pub arc_to: Option<[f64; 2]>,
+    /// Centre of a circular edge.
+    pub center: Option<[f64; 2]>,
+    /// Direction of a circular edge.
+    pub ccw: Option<bool>,
+    /// Fillet radius at the corner where this edge ends.
+    pub fillet: Option<f64>,
+}
+
+/// How the drive's term enters the energy.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum Normalisation {
+    /// −∇W acts on every particle in full; the energy is … + Σ_i W(x_i).
+    #[default]
+    PerParticle,
+    /// Eq. (E) literally: … + (1/n) Σ_i W(x_i), so each particle feels −∇W/n.
+    Paper,
+}
+
+/// `[drive]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveSpec {
+    /// −∇W, the constant force of the linear potential W(x) = −force·x.
+    pub force: [f64; 2],
+    /// Per particle or the paper's 1/n.
+    #[serde(default)]
+    pub normalisation: Normalisation,
+}
+
+/// Where random initial data are drawn.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum RegionSpec {
+    /// A disk.
+    Disk {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+    },
+    /// An axis-aligned rectangle.
+    Rectangle {
+        /// Lower left corner.
+        min: [f64; 2],
+        /// Upper right corner.
+        max: [f64; 2],
+    },
+}
+
+/// `[initial]`.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum InitialSpec {
+    /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart; or, for scenes
+    /// meant to be run at many n, at least `separation_per_spacing` times the mean spacing
+    /// √(area of the region / n), so the same file places 10⁵ or 10⁶ particles alike.
+    Uniform {
+        /// Where the particles start.
+        region: RegionSpec,
+        /// The smallest distance between two particles.
+        separation: Option<f64>,
+        /// The smallest distance as a multiple of the mean spacing.
+        separation_per_spacing: Option<f64>,
+        /// Candidates drawn before placement gives up (default 2000 n).
+        max_attempts: Option<u64>,
+    },
+    /// A regular square grid filling the rectangle.
+    Grid {
+        /// Lower left corner.
+        min: [f64; 2],
+        /// Upper right corner.
+        max: [f64; 2],
+    },
+    /// Exactly these positions (their number must equal n).
+    Points {
+        /// The positions.
+        positions: Vec<[f64; 2]>,
+    },
+}
+
+/// `[colour]`: which particles are red (the others are blue).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
+pub enum ColourSpec {
+    /// Red when |x° − center| < radius, blue otherwise.
+    Disk {
+        /// Centre.
+        center: [f64; 2],
+        /// Radius.
+        radius: f64,
+    },
+    /// Red when the initial height x°₂ is above `height`, blue otherwise.
+    Above {
+        /// The height.
+        height: f64,
+    },
+}
+
+/// `[view]`.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ViewSpec {
+    /// Drawn radius of a particle; by default a fraction of the typical spacing.
+    pub point_radius: Option<f64>,
+    /// x range over which unbounded walls are drawn (extended to what the particles visit).
+    pub x_range: Option<[f64; 2]>,
+}
+
+/// Scene files larger than this are refused: even 10⁶ explicit positions take about 40 MB, and a
+/// device such as /dev/zero would otherwise be read until memory runs out.
+pub const MAX_SCENE_FILE_BYTES: u64 = 64 << 20;
+
+impl SceneFile {
+    /// Parses scene text; `origin` names it in messages.
+    pub fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
+        toml::from_str(text).map_err(|e| SceneError::Parse {
+            path: origin.to_string(),
+            message: parse_error_message(text, &e),
+        })
+    }
+
+    /// Reads a scene file: a regular file or a pipe, at most [`MAX_SCENE_FILE_BYTES`] long.
+    pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
+        use std::io::Read;
+        let shown = path.display().to_string();
+        let read_error = |source: std::io::Error| SceneError::Read {
+            path: shown.clone(),
+            source,
+        };
+        let mut bytes = Vec::new();
+        std::fs::File::open(path)
+            .map_err(read_error)?
+            .take(MAX_SCENE_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(read_error)?;
+        if bytes.len() as u64 > MAX_SCENE_FILE_BYTES {
+            return Err(SceneError::TooLarge {
+                path: shown,
+                limit_mib: MAX_SCENE_FILE_BYTES >> 20,
+            });
+        }
+        let text = String::from_utf8(bytes).map_err(|e| SceneError::Parse {
+            path: shown.clone(),
+            message: format!(
+                "it is not UTF-8 text (invalid byte at offset {})",
+                e.utf8_error().valid_up_to()
+            ),
+        })?;
+        let mut file = SceneFile::parse(&text, &shown)?;
+        if file.name.is_none() {
+            file.name = path
+                .file_stem()
+                .map(|s| safe_name_from(&s.to_string_lossy()));
+        }
+        Ok(file)
+    }
+}

@@ -1,0 +1,137 @@
+//! `[run]` and the command line's overrides of it: particles, time step, horizon, method, and the
+//! limits that keep a run finite.
+
+use super::error::{invalid, SceneError};
+use super::file::RunSpec;
+use super::values::positive;
+use crate::physics::geometry::Domain;
+use crate::physics::integrator::Method;
+use crate::physics::num::{Approx, Num};
+use crate::physics::pairs::ForcesChoice;
+use crate::physics::{RunParams, DEFAULT_MAX_STEPS};
+
+/// Overrides of the run parameters from the command line.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Overrides {
+    /// Particles.
+    pub n: Option<usize>,
+    /// Time step.
+    pub dt: Option<f64>,
+    /// Final time.
+    pub t_end: Option<f64>,
+    /// Seed of the random initial data.
+    pub seed: Option<u64>,
+    /// Positions every this many steps.
+    pub log_every: Option<u64>,
+    /// The integrator (the scene's is the paper's RK4 + projection).
+    pub method: Option<Method>,
+    /// How the pair sums are computed.
+    pub forces: Option<ForcesChoice>,
+    /// The tree's opening angle.
+    pub theta: Option<f64>,
+    /// The most steps the run may take.
+    pub max_steps: Option<u64>,
+}
+
+/// More particles than this are refused: 10⁶ is the largest n the tree code is measured and
+/// tested at (about a second per force evaluation on 2 cores), and a typo such as n = 1e9 would
+/// otherwise first exhaust memory while the initial data are placed.
+pub const MAX_PARTICLES: usize = 1_000_000;
+
+/// The run parameters: the file's `[run]` with the overrides, each checked.
+pub(super) fn params(spec: &RunSpec, overrides: &Overrides) -> Result<RunParams, SceneError> {
+    let run = RunParams {
+        n: overrides.n.unwrap_or(spec.n),
+        dt: overrides.dt.unwrap_or(spec.dt),
+        t_end: overrides.t_end.unwrap_or(spec.t_end),
+        seed: overrides.seed.unwrap_or(spec.seed),
+        log_every: overrides.log_every.unwrap_or(spec.log_every),
+        method: overrides.method.unwrap_or(Method::Rk4Projection),
+        max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
+    };
+    match run.method {
+        Method::Penalty { k } => {
+            positive("penalty k", k)?;
+        }
+        Method::Adaptive { tolerance } => {
+            positive("tolerance", tolerance)?;
+        }
+        Method::Rk4Projection | Method::ProjectedEuler => {}
+    }
+    if run.n > MAX_PARTICLES {
+        return Err(invalid(
+            "n",
+            format!(
+                "{} particles are more than the {MAX_PARTICLES} the all-pairs forces can step in any reasonable time",
+                run.n
+            ),
+        ));
+    }
+    if run.n < 2 {
+        return Err(invalid(
+            "n",
+            format!(
+                "need at least 2 particles for an interaction energy, got {}",
+                run.n
+            ),
+        ));
+    }
+    positive("dt", run.dt)?;
+    positive("t_end", run.t_end)?;
+    if run.dt > run.t_end {
+        return Err(invalid(
+            "dt",
+            format!(
+                "the time step {} is longer than the whole run t_end = {}",
+                Num(run.dt),
+                Num(run.t_end)
+            ),
+        ));
+    }
+    if run.max_steps == 0 {
+        return Err(invalid("max_steps", "must be at least 1"));
+    }
+    let steps = run.t_end / run.dt;
+    if !run.method.is_adaptive() && steps > run.max_steps as f64 {
+        return Err(invalid(
+            "dt",
+            format!(
+                "the run to t_end = {} in steps of {} takes {} steps, more than the limit of {}; lengthen the step, shorten the run, or raise the limit with --max-steps",
+                Num(run.t_end),
+                Num(run.dt),
+                Num(steps.ceil()),
+                run.max_steps
+            ),
+        ));
+    }
+    if run.log_every == 0 {
+        return Err(invalid(
+            "log_every",
+            "must be at least 1 (log positions every K steps)",
+        ));
+    }
+    Ok(run)
+}
+
+/// The adaptive method's tolerance against what f64 positions resolve in `domain`.
+pub(super) fn check_tolerance(run: &RunParams, domain: &Domain) -> Result<(), SceneError> {
+    if let Method::Adaptive { tolerance } = run.method {
+        // Positions carry about 16 digits: a displacement error far below their round-off
+        // cannot be met, and the step would shrink until time stands still.
+        let (lo, hi) = domain.finite_bounding_box();
+        let scale = lo.abs().max().max(hi.abs().max()).max(1.0);
+        let floor = 1e3 * f64::EPSILON * scale;
+        if tolerance < floor {
+            return Err(invalid(
+                "tolerance",
+                format!(
+                    "{} is below what the positions can resolve in this domain ({} at coordinates up to {}); ask for at least that",
+                    Num(tolerance),
+                    Approx(floor),
+                    Num(scale)
+                ),
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,187 @@
+//! A scene validated: its physics as a [`Setup`], and what only the scene knows (its name, its
+//! colour groups, how it is drawn). [`SceneFile::into_scene`] checks every section in the order
+//! the file has them, so that the first problem is the one reported.
+
+use super::boundary;
+use super::colour::{self, ColourRule, Group};
+use super::energy;
+use super::error::{invalid, SceneError};
+use super::file::SceneFile;
+use super::initial;
+use super::run::{self, Overrides};
+use super::text::{clipped, is_safe_name, QUOTED_LINE_CHARS};
+use super::view::{self, ViewSettings};
+use crate::physics::vectors::Vec2;
+use crate::physics::Setup;
+
+/// A scene the simulator can run and record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Short name: the default recording is `<name>.rrd`.
+    pub name: String,
+    /// One line for `--list-scenes`.
+    pub description: String,
+    /// The physics.
+    pub setup: Setup,
+    /// Which particles are red.
+    pub colours: ColourRule,
+    /// How it is drawn.
+    pub view: ViewSettings,
+}
+
+impl Scene {
+    /// The colour group of every particle of `initial`.
+    pub fn groups(&self, initial: &[Vec2]) -> Vec<Group> {
+        initial.iter().map(|&p| self.colours.group_of(p)).collect()
+    }
+}
+
+impl SceneFile {
+    /// Applies the overrides and validates everything.
+    pub fn into_scene(self, overrides: &Overrides) -> Result<Scene, SceneError> {
+        let name = self.name.unwrap_or_else(|| "scene".to_string());
+        if !is_safe_name(&name) {
+            return Err(invalid(
+                "name",
+                format!(
+                    "{:?} cannot name the default recording file <name>.rrd: use letters, digits, '-', '_', '.' and '+' only, not starting with '.' (at most 100 characters)",
+                    clipped(&name, QUOTED_LINE_CHARS)
+                ),
+            ));
+        }
+        let run = run::params(&self.run, overrides)?;
+        let domain = boundary::domain(&self.boundary)?;
+        run::check_tolerance(&run, &domain)?;
+        let energy = energy::energy(&self.run, self.drive, overrides, run.n)?;
+        let initial = initial::initial(self.initial, &domain, run.n)?;
+        let colours = colour::rule(self.colour)?;
+        let view = view::settings(&self.view, &domain, &initial, run.n)?;
+        Ok(Scene {
+            name,
+            description: self.description,
+            setup: Setup {
+                domain,
+                energy,
+                run,
+                initial,
+            },
+            colours,
+            view,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::integrator::Method;
+    use crate::physics::RunParams;
+
+    const DISK: &str = r#"
+description = "unit disk"
+[run]
+n = 50
+dt = 0.5
+t_end = 10.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[initial]
+kind = "uniform"
+region = { shape = "disk", center = [0.0, 0.0], radius = 1.0 }
+separation = 0.05
+[colour]
+rule = "disk"
+center = [0.0, 0.0]
+radius = 0.5
+"#;
+
+    #[test]
+    fn minimal_scene_validates() {
+        let scene = SceneFile::parse(DISK, "test")
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap();
+        assert_eq!(scene.setup.run.steps(), 20);
+        assert_eq!(scene.setup.initial_positions().unwrap().len(), 50);
+    }
+
+    #[test]
+    fn unknown_keys_are_rejected_with_their_line() {
+        let text = DISK.replace("dt = 0.5", "dt = 0.5\nseperation = 3");
+        let err = SceneFile::parse(&text, "test").unwrap_err().to_string();
+        assert!(err.contains("seperation"), "{err}");
+        assert!(err.contains("line 6"), "{err}");
+    }
+
+    #[test]
+    fn impossible_run_parameters_are_rejected() {
+        let file = SceneFile::parse(DISK, "test").unwrap();
+        for (overrides, field) in [
+            (
+                Overrides {
+                    n: Some(1),
+                    ..Default::default()
+                },
+                "n",
+            ),
+            (
+                Overrides {
+                    dt: Some(0.0),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    dt: Some(f64::NAN),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    dt: Some(20.0),
+                    ..Default::default()
+                },
+                "dt",
+            ),
+            (
+                Overrides {
+                    t_end: Some(-1.0),
+                    ..Default::default()
+                },
+                "t_end",
+            ),
+            (
+                Overrides {
+                    log_every: Some(0),
+                    ..Default::default()
+                },
+                "log_every",
+            ),
+        ] {
+            let err = file.clone().into_scene(&overrides).unwrap_err();
+            assert!(
+                matches!(&err, SceneError::Invalid { field: f, .. } if f == field),
+                "{overrides:?}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn uneven_horizon_shortens_the_last_step() {
+        let run = RunParams {
+            n: 2,
+            dt: 0.3,
+            t_end: 1.0,
+            seed: 0,
+            log_every: 1,
+            method: Method::Rk4Projection,
+            max_steps: crate::physics::DEFAULT_MAX_STEPS,
+        };
+        assert_eq!(run.steps(), 4);
+        assert_eq!(run.clock().time_of(4), 1.0);
+    }
+}
