@@ -262,3 +262,27 @@ pub fn free_bytes(path: &Path) -> Option<u64> {
     }
     Some(stats.f_bavail.saturating_mul(stats.f_frsize))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_existing_file_is_kept_unless_replacing_is_asked_for_and_a_leftover_is_named() {
+        let dir = std::env::temp_dir().join(format!("confine-partial-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("kept.rrd");
+        std::fs::write(&path, b"earlier run").unwrap();
+        assert!(matches!(check(&path, false), Err(FileError::Exists { .. })));
+        assert!(check(&path, true).is_ok());
+        assert_eq!(std::fs::read(&path).unwrap(), b"earlier run");
+        let err = check(&dir, true).unwrap_err();
+        assert!(err.to_string().contains("is a folder"), "{err}");
+        std::fs::write(partial_path(&path), b"a killed run").unwrap();
+        assert!(matches!(
+            check(&path, true),
+            Err(FileError::Leftover { .. })
+        ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
