@@ -3,7 +3,7 @@
 //! against the direct sum is printed before its timings.
 
 use confine::bench::{sample_targets, uniform_disk};
-use confine::physics::energy::{reference_energy_and_forces, Energy};
+use confine::physics::energy::{naive_energy_and_forces, Energy};
 use confine::physics::pairs::tree::{self, TreeParams};
 use confine::physics::pairs::Kernel;
 use confine::physics::pairs::KernelChoice;
@@ -22,7 +22,7 @@ fn direct(c: &mut Criterion) {
         let pos = uniform_disk(n, 1);
         group.throughput(Throughput::Elements((n * (n - 1)) as u64));
         group.bench_with_input(BenchmarkId::new("naive double loop", n), &pos, |b, pos| {
-            b.iter(|| black_box(reference_energy_and_forces(&energy, pos)))
+            b.iter(|| black_box(naive_energy_and_forces(&energy, pos)))
         });
         let mut choices: Vec<(String, KernelChoice)> = Kernel::available()
             .into_iter()
@@ -32,7 +32,7 @@ fn direct(c: &mut Criterion) {
         for (name, choice) in choices {
             let mut force = Positions::zeros(n);
             group.bench_with_input(BenchmarkId::new(name, n), &pos, |b, pos| {
-                b.iter(|| black_box(energy.evaluate_with(choice, pos, &mut force, true)))
+                b.iter(|| black_box(energy.evaluate_with(choice, 0.0, pos, &mut force, true)))
             });
         }
     }
@@ -67,7 +67,7 @@ fn tree_code(c: &mut Criterion) {
         if n <= 10_000 {
             // The naive loop at the same n, in particles per second, for the ratio.
             group.bench_with_input(BenchmarkId::new("naive double loop", n), &pos, |b, pos| {
-                b.iter(|| black_box(reference_energy_and_forces(&Energy::default(), pos)))
+                b.iter(|| black_box(naive_energy_and_forces(&Energy::default(), pos)))
             });
         }
     }

@@ -1,7 +1,7 @@
 //! Throughput of the force evaluation, for `confine bench`: every pair kernel against the naive
 //! double loop, measured in the same run so that the ratios are meaningful on a noisy machine.
 
-use crate::physics::energy::{reference_energy_and_forces, Energy};
+use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::pairs::{tree, Kernel, KernelChoice, PairSums};
 use crate::physics::vectors::{Positions, Vec2};
 use rand::{Rng, SeedableRng};
@@ -60,7 +60,7 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
         let pairs = n as f64 * (n as f64 - 1.0);
         let mut reference = (0.0, Vec::new());
         let naive = best_time(budget, || {
-            reference = reference_energy_and_forces(&energy, &pos)
+            reference = naive_energy_and_forces(&energy, &pos)
         });
         let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
         rows.push(Row {
@@ -83,7 +83,7 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
         for (name, choice) in choices {
             let mut force = Positions::zeros(n);
             let seconds = best_time(budget, || {
-                energy.evaluate_with(choice, &pos, &mut force, true);
+                energy.evaluate_with(choice, 0.0, &pos, &mut force, true);
             });
             let error = reference
                 .1
@@ -175,7 +175,7 @@ pub fn tree_code(
         let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
             let mut force = Positions::zeros(n);
             best_time(budget, || {
-                Energy::default().evaluate_with(KernelChoice::Best, &pos, &mut force, false);
+                Energy::default().evaluate_with(KernelChoice::Best, 0.0, &pos, &mut force, false);
             })
         } else {
             let sampled = best_time(budget / 4, || {
@@ -184,7 +184,11 @@ pub fn tree_code(
             sampled * n as f64 / targets.len() as f64
         };
         for &theta in thetas {
-            let params = tree::TreeParams { theta, leaf_size };
+            let params = tree::TreeParams {
+                theta,
+                leaf_size,
+                ..Default::default()
+            };
             let mut sums = PairSums::default();
             // Forces alone, as in three of the four RK4 stages; the error is that of the forces.
             let seconds = best_time(budget, || sums = tree::sums(&pos, params, kernel, false));

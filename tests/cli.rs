@@ -50,7 +50,7 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
     }
     // The energy at step 0 is E(X°) of the scene's own initial data.
     let initial = confine::physics::Positions::new(&scene.setup.initial_positions().unwrap());
-    let e0 = scene.setup.energy.energy(&initial);
+    let e0 = scene.setup.energy.energy(0.0, &initial);
     let logged_e0 = series(recording, &format!("/{}", paths::ENERGY))[0].1;
     assert!(
         (logged_e0 - e0).abs() <= 1e-12 * e0.abs(),

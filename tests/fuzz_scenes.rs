@@ -241,9 +241,9 @@ fn check(text: &str) -> Result<(), TestCaseError> {
             return Ok(());
         }
     };
-    let explicit = matches!(file.initial, InitialSpec::Points { .. });
+    let explicit = matches!(file.initial, Some(InitialSpec::Points { .. }));
     let overrides = Overrides {
-        n: (!explicit).then(|| file.run.n.min(MAX_FUZZ_N)),
+        n: file.run.n.filter(|_| !explicit).map(|n| n.min(MAX_FUZZ_N)),
         ..Default::default()
     };
     let mut scene = match file.into_scene(&overrides) {

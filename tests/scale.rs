@@ -150,7 +150,7 @@ fn tree_gives_bit_identical_results_on_one_and_two_threads() {
 #[test]
 fn tree_energy_and_closest_pair_agree_with_the_direct_evaluation() {
     assert!(matches!(
-        ForcesChoice::Auto.resolve(N, tree::DEFAULT_THETA),
+        ForcesChoice::Auto.resolve(N, TreeParams::default(), false),
         Summation::Tree(_)
     ));
     for (name, pos) in distributions() {
@@ -161,12 +161,13 @@ fn tree_energy_and_closest_pair_agree_with_the_direct_evaluation() {
             };
             let mut force = Positions::zeros(N);
             (
-                energy.evaluate_full(Default::default(), &pos, &mut force),
+                energy.evaluate_full(Default::default(), 0.0, &pos, &mut force),
                 energy.rise_tolerance(),
             )
         };
         let (direct, _) = evaluate(Summation::Direct);
-        let (by_tree, tolerance) = evaluate(ForcesChoice::Auto.resolve(N, tree::DEFAULT_THETA));
+        let (by_tree, tolerance) =
+            evaluate(ForcesChoice::Auto.resolve(N, TreeParams::default(), false));
         let relative = (by_tree.energy - direct.energy).abs() / direct.energy;
         eprintln!("{name}: energy relative error {relative:.2e}");
         // The simulator counts energy rises only above this bound.

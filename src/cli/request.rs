@@ -209,6 +209,7 @@ impl Request {
                 forces,
                 theta: args.theta,
                 max_steps: Some(args.max_steps),
+                model: None,
             },
             recorder: RecorderOptions {
                 arrows: args.arrows,

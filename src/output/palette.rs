@@ -12,6 +12,14 @@ pub const SLIDING_CLASS: u16 = 3;
 /// Class id of the halo of a particle on ∂Ω that nothing holds (F·ν ≤ 0).
 pub const DETACHING_CLASS: u16 = 4;
 
+/// Class id of the first species; species k has class SPECIES_CLASS + k.
+pub const SPECIES_CLASS: u16 = 5;
+
+/// The class id of species k.
+pub fn species_class(k: usize) -> u16 {
+    SPECIES_CLASS + k as u16
+}
+
 /// The red of the red group (the paper's figures' red).
 pub const RED_RGB: [u8; 3] = [214, 39, 40];
 /// The blue of the blue group.

@@ -4,10 +4,10 @@
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
 use super::palette::{
-    class_id, rerun_colour, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB, DETACHING_CLASS,
-    DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, FORCE_ARROW_RGB, MAX_PUSH_RGB, RED_CLASS,
-    RED_RGB, REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB, STEP_OVER_CLOSEST_RGB, TRACK_RGB,
-    VELOCITY_ARROW_RGB, WALL_RGB,
+    class_id, rerun_colour, species_class, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB,
+    DETACHING_CLASS, DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, FORCE_ARROW_RGB,
+    MAX_PUSH_RGB, RED_CLASS, RED_RGB, REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB,
+    STEP_OVER_CLOSEST_RGB, TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
 };
 use super::paths;
 use super::trajectory::Trajectory;
@@ -15,7 +15,7 @@ use crate::physics::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGR
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::physics::vectors::{Positions, Vec2};
-use crate::scene::{ColourRule, Scene};
+use crate::scene::{Colouring, Scene};
 use rerun::RecordingStream;
 use std::time::Duration;
 
@@ -44,7 +44,7 @@ pub struct RerunRecorder {
     rec: RecordingStream,
     options: RecorderOptions,
     domain: Domain,
-    colours: ColourRule,
+    colours: Colouring,
     drawn_x_range: (f64, f64),
     visited_x_range: (f64, f64),
     line_radius: f32,
@@ -65,7 +65,7 @@ impl RerunRecorder {
             rec,
             options,
             domain: scene.setup.domain.clone(),
-            colours: scene.colours,
+            colours: scene.colours.clone(),
             drawn_x_range: scene.view.wall_x_range,
             visited_x_range: (f64::INFINITY, f64::NEG_INFINITY),
             // Walls are drawn thinner than particles so that a particle on the wall stays
@@ -197,39 +197,65 @@ impl RerunRecorder {
 
 impl Observer for RerunRecorder {
     fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
-        let (red, blue) = self.colours.legend();
         let colour = |c: [u8; 3]| rerun::Rgba32::from_rgb(c[0], c[1], c[2]);
         self.rec.log_static(
             paths::DOMAIN,
             &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)),
         )?;
+        let halos = [
+            (
+                SLIDING_CLASS,
+                "on ∂Ω, pushed outward (F·ν > 0): sliding".to_string(),
+                colour(SLIDING_RGB),
+            ),
+            (
+                DETACHING_CLASS,
+                "on ∂Ω, not pushed (F·ν ≤ 0): free to leave".to_string(),
+                colour(DETACHING_RGB),
+            ),
+        ];
+        let classes: Vec<(u16, String, rerun::Rgba32)> = match &self.colours {
+            Colouring::Rule(rule) => {
+                let (red, blue) = rule.legend();
+                [
+                    (RED_CLASS, red, colour(RED_RGB)),
+                    (BLUE_CLASS, blue, colour(BLUE_RGB)),
+                ]
+                .into_iter()
+                .chain(halos)
+                .collect()
+            }
+            Colouring::Species(species) => species
+                .iter()
+                .enumerate()
+                .map(|(k, s)| (species_class(k), s.name.clone(), colour(s.rgb)))
+                .chain(halos)
+                .collect(),
+        };
         self.rec.log_static(
             paths::WORLD,
-            &rerun::AnnotationContext::new([
-                (RED_CLASS, red.as_str(), colour(RED_RGB)),
-                (BLUE_CLASS, blue.as_str(), colour(BLUE_RGB)),
-                (
-                    SLIDING_CLASS,
-                    "on ∂Ω, pushed outward (F·ν > 0): sliding",
-                    colour(SLIDING_RGB),
-                ),
-                (
-                    DETACHING_CLASS,
-                    "on ∂Ω, not pushed (F·ν ≤ 0): free to leave",
-                    colour(DETACHING_RGB),
-                ),
-            ]),
+            &rerun::AnnotationContext::new(
+                classes
+                    .iter()
+                    .map(|(id, label, rgb)| (*id, label.as_str(), *rgb)),
+            ),
         )?;
         self.log_boundary(self.drawn_x_range)?;
         // Colour classes and radius never change: logged once, the per-step data is positions.
         self.rec.log_static(
             paths::PARTICLES,
             &rerun::Points2D::update_fields()
-                .with_class_ids(
-                    run.initial.iter().map(|p| {
-                        rerun::components::ClassId::from(class_id(self.colours.group_of(p)))
-                    }),
-                )
+                .with_class_ids(run.initial.iter().enumerate().map(|(i, p)| {
+                    rerun::components::ClassId::from(match &self.colours {
+                        Colouring::Rule(rule) => class_id(rule.group_of(p)),
+                        Colouring::Species(species) => species_class(
+                            species
+                                .iter()
+                                .position(|s| s.particles.contains(&i))
+                                .unwrap_or(0),
+                        ),
+                    })
+                }))
                 .with_radii([self.point_radius as f32])
                 .with_draw_order(31.0),
         )?;

@@ -112,6 +112,20 @@ pub fn uniform_separated(
     seed: u64,
     max_attempts: u64,
 ) -> Result<Vec<Vec2>, PlacementError> {
+    uniform_separated_among(domain, region, n, separation, seed, max_attempts, &[])
+}
+
+/// [`uniform_separated`], also keeping the separation to the points `placed` before (another
+/// species'); returns only the new points.
+pub fn uniform_separated_among(
+    domain: &Domain,
+    region: Region,
+    n: usize,
+    separation: f64,
+    seed: u64,
+    max_attempts: u64,
+    placed: &[Vec2],
+) -> Result<Vec<Vec2>, PlacementError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = region.bounding_box();
     // Drawing from an empty or infinite range has no meaning (and the sampler would panic).
@@ -129,12 +143,16 @@ pub fn uniform_separated(
         )
     };
     let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    let mut points: Vec<Vec2> = Vec::with_capacity(n);
+    let mut points: Vec<Vec2> = Vec::with_capacity(placed.len() + n);
+    for &p in placed {
+        grid.entry(cell(p)).or_default().push(points.len());
+        points.push(p);
+    }
     let mut attempts = 0u64;
-    while points.len() < n {
+    while points.len() < placed.len() + n {
         if attempts >= max_attempts {
             return Err(PlacementError::TooCrowded {
-                placed: points.len(),
+                placed: points.len() - placed.len(),
                 requested: n,
                 separation,
                 attempts,
@@ -157,7 +175,7 @@ pub fn uniform_separated(
         grid.entry((cx, cy)).or_default().push(points.len());
         points.push(p);
     }
-    Ok(points)
+    Ok(points.split_off(placed.len()))
 }
 
 /// `n` points on a square grid filling the rectangle `[min, max]`, cell-centred. The grid has as

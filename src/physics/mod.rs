@@ -8,6 +8,7 @@ pub mod energy;
 pub mod geometry;
 pub mod initial;
 pub mod integrator;
+pub mod interaction;
 pub mod num;
 pub mod observer;
 pub mod pairs;

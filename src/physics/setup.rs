@@ -67,6 +67,54 @@ pub enum Initial {
     },
     /// Exactly these positions.
     Points(Vec<Vec2>),
+    /// Species one after another, each with its count and its own rule; random placements
+    /// keep their separation to the species placed before them too.
+    Species(Vec<(usize, Initial)>),
+}
+
+/// The seed of species k's random placement: the run's seed for the first, distinct ones for
+/// the others.
+fn species_seed(seed: u64, k: usize) -> u64 {
+    if k == 0 {
+        seed
+    } else {
+        seed ^ (k as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15)
+    }
+}
+
+/// The positions of one placement rule for `n` particles, given the particles `placed` before.
+fn place(
+    domain: &Domain,
+    rule: &Initial,
+    n: usize,
+    seed: u64,
+    placed: &[Vec2],
+) -> Result<Vec<Vec2>, PlacementError> {
+    match rule {
+        Initial::Uniform {
+            region,
+            separation,
+            max_attempts,
+        } => initial::uniform_separated_among(
+            domain,
+            *region,
+            n,
+            *separation,
+            seed,
+            *max_attempts,
+            placed,
+        ),
+        Initial::Grid { min, max } => initial::square_grid(domain, *min, *max, n),
+        Initial::Points(points) => initial::check_points(domain, points),
+        Initial::Species(species) => {
+            let mut all: Vec<Vec2> = placed.to_vec();
+            for (k, (count, rule)) in species.iter().enumerate() {
+                let new = place(domain, rule, *count, species_seed(seed, k), &all)?;
+                all.extend(new);
+            }
+            Ok(all.split_off(placed.len()))
+        }
+    }
 }
 
 /// A problem the simulator can run: Ω, E, X° and the run's parameters, all validated.
@@ -83,25 +131,14 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The initial positions, reproducible from the run's seed.
+    /// The initial positions, reproducible from the run's seed. Under a singular law two
+    /// species' particles may not start on one point.
     pub fn initial_positions(&self) -> Result<Vec<Vec2>, PlacementError> {
-        match &self.initial {
-            Initial::Uniform {
-                region,
-                separation,
-                max_attempts,
-            } => initial::uniform_separated(
-                &self.domain,
-                *region,
-                self.run.n,
-                *separation,
-                self.run.seed,
-                *max_attempts,
-            ),
-            Initial::Grid { min, max } => {
-                initial::square_grid(&self.domain, *min, *max, self.run.n)
-            }
-            Initial::Points(points) => initial::check_points(&self.domain, points),
+        let points = place(&self.domain, &self.initial, self.run.n, self.run.seed, &[])?;
+        if matches!(self.initial, Initial::Species(_)) && self.energy.interaction.is_singular() {
+            initial::check_points(&self.domain, &points)
+        } else {
+            Ok(points)
         }
     }
 }

@@ -27,7 +27,7 @@ impl Collected {
     /// A collector for a run of `scene` that keeps snapshots at `snapshot_times`.
     pub(super) fn new(scene: &Scene, snapshot_times: Vec<f64>) -> Collected {
         Collected {
-            colours: Some(scene.colours),
+            colours: scene.colours.rule(),
             snapshot_times,
             ..Default::default()
         }

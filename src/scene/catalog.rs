@@ -208,7 +208,7 @@ mod tests {
             .into_scene(&Overrides::default())
             .unwrap();
         assert_eq!(scene.setup.domain.contours().len(), 2);
-        assert!(scene.setup.energy.drive.is_some());
+        assert!(!scene.setup.energy.fields.is_empty());
         assert_eq!(scene.setup.initial_positions().unwrap().len(), 500);
     }
 

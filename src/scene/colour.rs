@@ -1,5 +1,5 @@
-//! `[colour]`: the two groups of particles, red and blue, told apart by where they start, as in
-//! the paper's figures.
+//! How particles are coloured: without species the two groups of `[colour]`, red and blue, told
+//! apart by where they start, as in the paper's figures; with species one colour per species.
 
 use super::error::SceneError;
 use super::file::ColourSpec;
@@ -63,6 +63,36 @@ impl ColourRule {
                 format!("red: started above x₂ = {}", Num(height)),
                 format!("blue: started below x₂ = {}", Num(height)),
             ),
+        }
+    }
+}
+
+/// A species as drawn: its name, colour and particle range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeciesLook {
+    /// The name, for the legend.
+    pub name: String,
+    /// Its colour.
+    pub rgb: [u8; 3],
+    /// Its particles, as a range of indices.
+    pub particles: std::ops::Range<usize>,
+}
+
+/// Which class of the legend every particle belongs to.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Colouring {
+    /// Red and blue by the initial position.
+    Rule(ColourRule),
+    /// One class per species.
+    Species(Vec<SpeciesLook>),
+}
+
+impl Colouring {
+    /// The red/blue rule, for a scene without species.
+    pub fn rule(&self) -> Option<ColourRule> {
+        match self {
+            Colouring::Rule(rule) => Some(*rule),
+            Colouring::Species(_) => None,
         }
     }
 }

@@ -20,12 +20,19 @@ pub struct SceneFile {
     pub run: RunSpec,
     /// `[[boundary]]`: the curves that bound Ω.
     pub boundary: Vec<BoundarySpec>,
-    /// `[drive]`: the linear external potential.
+    /// `[interaction]`: the pair law (the paper's 1/|x| without it) and, with species, the
+    /// strength matrix and the laws of particular pairs.
+    pub interaction: Option<InteractionSpec>,
+    /// `[drive]`: the linear external potential, constant or oscillating.
     pub drive: Option<DriveSpec>,
-    /// `[initial]`: how X° is made.
-    pub initial: InitialSpec,
-    /// `[colour]`: which particles are red.
-    pub colour: ColourSpec,
+    /// `[well]`: the quadratic external potential.
+    pub well: Option<WellSpec>,
+    /// `[[species]]`: named groups of particles with their own count, initial data and colour.
+    pub species: Option<Vec<SpeciesSpec>>,
+    /// `[initial]`: how X° is made (without species).
+    pub initial: Option<InitialSpec>,
+    /// `[colour]`: which particles are red (without species).
+    pub colour: Option<ColourSpec>,
     /// `[view]`: how the scene is drawn.
     #[serde(default)]
     pub view: ViewSpec,
@@ -35,8 +42,8 @@ pub struct SceneFile {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct RunSpec {
-    /// Particles.
-    pub n: usize,
+    /// Particles (with species: their total, if given).
+    pub n: Option<usize>,
     /// Time step.
     pub dt: f64,
     /// Final time.
@@ -52,6 +59,8 @@ pub struct RunSpec {
     pub forces: ForcesChoice,
     /// The tree code's opening angle θ in [0, 1).
     pub theta: Option<f64>,
+    /// The interpolation degree of the treecode for laws other than the paper's.
+    pub degree: Option<usize>,
 }
 
 fn default_log_every() -> u64 {
@@ -171,15 +180,163 @@ pub enum Normalisation {
     Paper,
 }
 
-/// `[drive]`.
+/// `[drive]`: W(t, x) = −f(t)·x with f(t) = force + amplitude sin(angular_frequency t + phase).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {
-    /// −∇W, the constant force of the linear potential W(x) = −force·x.
+    /// f₀, the constant part of −∇W.
     pub force: [f64; 2],
-    /// Per particle or the paper's 1/n.
+    /// Per particle (the default) or the paper's 1/n.
     #[serde(default)]
     pub normalisation: Normalisation,
+    /// f₁, the amplitude of the oscillating part.
+    pub amplitude: Option<[f64; 2]>,
+    /// ω of the oscillating part.
+    pub angular_frequency: Option<f64>,
+    /// φ of the oscillating part (default 0).
+    pub phase: Option<f64>,
+}
+
+/// `[well]`: W(x) = (stiffness/2)|x − center|².
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WellSpec {
+    /// k.
+    pub stiffness: f64,
+    /// c.
+    pub center: [f64; 2],
+    /// The paper's 1/n (the default: the mean-field scaling) or per particle.
+    pub normalisation: Option<Normalisation>,
+}
+
+/// The interaction laws by name.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "kebab-case")]
+pub enum LawName {
+    /// |x|^(−s).
+    #[default]
+    Riesz,
+    /// −log|x|.
+    Log,
+    /// exp(−|x|/λ)/|x|.
+    Yukawa,
+    /// ε exp(−|x|²/(2σ²)).
+    Gaussian,
+    /// |x|^a/a − |x|^b/b.
+    AttractRepel,
+}
+
+/// A law and its parameters as written.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LawSpec {
+    /// Which law (default riesz).
+    #[serde(default)]
+    pub law: LawName,
+    /// Riesz exponent s (default 1).
+    pub s: Option<f64>,
+    /// Yukawa screening length λ.
+    pub lambda: Option<f64>,
+    /// Gaussian height ε (default 1).
+    pub epsilon: Option<f64>,
+    /// Gaussian width σ.
+    pub sigma: Option<f64>,
+    /// Attraction exponent a.
+    pub a: Option<f64>,
+    /// Repulsion exponent b.
+    pub b: Option<f64>,
+}
+
+/// `[interaction]`: the law of every pair, and with species the strengths and exceptions.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InteractionSpec {
+    /// Which law (default riesz).
+    #[serde(default)]
+    pub law: LawName,
+    /// Riesz exponent s (default 1).
+    pub s: Option<f64>,
+    /// Yukawa screening length λ.
+    pub lambda: Option<f64>,
+    /// Gaussian height ε (default 1).
+    pub epsilon: Option<f64>,
+    /// Gaussian width σ.
+    pub sigma: Option<f64>,
+    /// Attraction exponent a.
+    pub a: Option<f64>,
+    /// Repulsion exponent b.
+    pub b: Option<f64>,
+    /// With species: the symmetric matrix c_αβ of pair strengths, in species order.
+    pub strength: Option<Vec<Vec<f64>>>,
+    /// `[[interaction.pair]]`: a different law between two species.
+    pub pair: Option<Vec<PairLawSpec>>,
+}
+
+impl InteractionSpec {
+    /// The law written at the top of the section.
+    pub fn law_spec(&self) -> LawSpec {
+        LawSpec {
+            law: self.law,
+            s: self.s,
+            lambda: self.lambda,
+            epsilon: self.epsilon,
+            sigma: self.sigma,
+            a: self.a,
+            b: self.b,
+        }
+    }
+}
+
+/// `[[interaction.pair]]`: the law between two named species (both orders).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PairLawSpec {
+    /// The two species' names.
+    pub species: [String; 2],
+    /// Which law (default riesz).
+    #[serde(default)]
+    pub law: LawName,
+    /// Riesz exponent s (default 1).
+    pub s: Option<f64>,
+    /// Yukawa screening length λ.
+    pub lambda: Option<f64>,
+    /// Gaussian height ε (default 1).
+    pub epsilon: Option<f64>,
+    /// Gaussian width σ.
+    pub sigma: Option<f64>,
+    /// Attraction exponent a.
+    pub a: Option<f64>,
+    /// Repulsion exponent b.
+    pub b: Option<f64>,
+}
+
+impl PairLawSpec {
+    /// The law it gives.
+    pub fn law_spec(&self) -> LawSpec {
+        LawSpec {
+            law: self.law,
+            s: self.s,
+            lambda: self.lambda,
+            epsilon: self.epsilon,
+            sigma: self.sigma,
+            a: self.a,
+            b: self.b,
+        }
+    }
+}
+
+/// `[[species]]`: one named group of particles.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeciesSpec {
+    /// Its name, for the legend and `[[interaction.pair]]`.
+    pub name: String,
+    /// Its particles.
+    pub count: usize,
+    /// Where they start.
+    pub initial: InitialSpec,
+    /// Its colour as [r, g, b] (default from the palette).
+    pub colour: Option<[u8; 3]>,
 }
 
 /// Where random initial data are drawn.

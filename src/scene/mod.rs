@@ -10,19 +10,23 @@ mod energy;
 mod error;
 mod file;
 mod initial;
+mod interaction;
 mod run;
+mod species;
 mod text;
 mod validated;
 mod values;
 mod view;
 
-pub use colour::{ColourRule, Group};
+pub use colour::{ColourRule, Colouring, Group, SpeciesLook};
 pub use error::SceneError;
 pub use file::{
-    BoundarySpec, ColourSpec, DriveSpec, EdgeSpec, EndsSpec, InitialSpec, Normalisation,
-    RegionSpec, RoleSpec, RunSpec, SceneFile, SideSpec, ViewSpec, MAX_SCENE_FILE_BYTES,
+    BoundarySpec, ColourSpec, DriveSpec, EdgeSpec, EndsSpec, InitialSpec, InteractionSpec, LawName,
+    LawSpec, Normalisation, PairLawSpec, RegionSpec, RoleSpec, RunSpec, SceneFile, SideSpec,
+    SpeciesSpec, ViewSpec, WellSpec, MAX_SCENE_FILE_BYTES,
 };
-pub use run::{Overrides, MAX_PARTICLES};
+pub use run::{ModelParameter, Overrides, MAX_PARTICLES};
+pub use species::SPECIES_PALETTE;
 pub use text::{clipped, is_safe_name};
 pub use validated::Scene;
 pub use values::{MAX_COORDINATE, MIN_WALL_LENGTH};

@@ -31,6 +31,70 @@ pub struct Overrides {
     pub theta: Option<f64>,
     /// The most steps the run may take.
     pub max_steps: Option<u64>,
+    /// A parameter of the model set to a value (what `--compare s=0.5,1` varies).
+    pub model: Option<(ModelParameter, f64)>,
+}
+
+/// A parameter of the interaction laws or the fields that a comparison can vary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelParameter {
+    /// The Riesz exponent s.
+    S,
+    /// The Yukawa length λ.
+    Lambda,
+    /// The Gaussian height ε.
+    Epsilon,
+    /// The Gaussian width σ.
+    Sigma,
+    /// The attraction exponent a.
+    A,
+    /// The repulsion exponent b.
+    B,
+    /// The well's stiffness k.
+    Stiffness,
+    /// The drive's angular frequency ω.
+    AngularFrequency,
+}
+
+impl ModelParameter {
+    /// Every parameter, in the order of [`ModelParameter::KEYS`].
+    pub const ALL: [ModelParameter; 8] = [
+        ModelParameter::S,
+        ModelParameter::Lambda,
+        ModelParameter::Epsilon,
+        ModelParameter::Sigma,
+        ModelParameter::A,
+        ModelParameter::B,
+        ModelParameter::Stiffness,
+        ModelParameter::AngularFrequency,
+    ];
+
+    /// The keys as the scene file spells them.
+    pub const KEYS: [&'static str; 8] = [
+        "s",
+        "lambda",
+        "epsilon",
+        "sigma",
+        "a",
+        "b",
+        "stiffness",
+        "angular_frequency",
+    ];
+
+    /// The scene file's key.
+    pub fn key(self) -> &'static str {
+        let k = ModelParameter::ALL
+            .iter()
+            .position(|p| *p == self)
+            .expect("every parameter is listed");
+        ModelParameter::KEYS[k]
+    }
+
+    /// The parameter of that key.
+    pub fn from_key(key: &str) -> Option<ModelParameter> {
+        let k = ModelParameter::KEYS.iter().position(|p| *p == key)?;
+        Some(ModelParameter::ALL[k])
+    }
 }
 
 /// More particles than this are refused: 10⁶ is the largest n the tree code is measured and
@@ -38,10 +102,36 @@ pub struct Overrides {
 /// otherwise first exhaust memory while the initial data are placed.
 pub const MAX_PARTICLES: usize = 1_000_000;
 
-/// The run parameters: the file's `[run]` with the overrides, each checked.
-pub(super) fn params(spec: &RunSpec, overrides: &Overrides) -> Result<RunParams, SceneError> {
+/// The run parameters: the file's `[run]` with the overrides, each checked; `species_total` is
+/// the particle count the species add up to, if the scene has species.
+pub(super) fn params(
+    spec: &RunSpec,
+    overrides: &Overrides,
+    species_total: Option<usize>,
+) -> Result<RunParams, SceneError> {
+    let n = match (species_total, spec.n, overrides.n) {
+        (Some(_), _, Some(_)) => return Err(invalid(
+            "n",
+            "this scene has species, whose counts set n: change the counts in [[species]] instead",
+        )),
+        (Some(total), Some(n), None) if n != total => {
+            return Err(invalid(
+                "run.n",
+                format!(
+                "is {n}, but the species counts add up to {total}; give their total or leave n out"
+            ),
+            ))
+        }
+        (Some(total), _, None) => total,
+        (None, n, over) => over.or(n).ok_or_else(|| {
+            invalid(
+                "run.n",
+                "missing: give the number of particles (or [[species]] with counts)",
+            )
+        })?,
+    };
     let run = RunParams {
-        n: overrides.n.unwrap_or(spec.n),
+        n,
         dt: overrides.dt.unwrap_or(spec.dt),
         t_end: overrides.t_end.unwrap_or(spec.t_end),
         seed: overrides.seed.unwrap_or(spec.seed),

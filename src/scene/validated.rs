@@ -3,15 +3,16 @@
 //! the file has them, so that the first problem is the one reported.
 
 use super::boundary;
-use super::colour::{self, ColourRule, Group};
+use super::colour::{self, Colouring};
 use super::energy;
 use super::error::{invalid, SceneError};
 use super::file::SceneFile;
 use super::initial;
-use super::run::{self, Overrides};
+use super::interaction;
+use super::run::{self, ModelParameter, Overrides};
+use super::species;
 use super::text::{clipped, is_safe_name, QUOTED_LINE_CHARS};
 use super::view::{self, ViewSettings};
-use crate::physics::vectors::Vec2;
 use crate::physics::Setup;
 
 /// A scene the simulator can run and record.
@@ -23,17 +24,10 @@ pub struct Scene {
     pub description: String,
     /// The physics.
     pub setup: Setup,
-    /// Which particles are red.
-    pub colours: ColourRule,
+    /// Which legend class every particle belongs to.
+    pub colours: Colouring,
     /// How it is drawn.
     pub view: ViewSettings,
-}
-
-impl Scene {
-    /// The colour group of every particle of `initial`.
-    pub fn groups(&self, initial: &[Vec2]) -> Vec<Group> {
-        initial.iter().map(|&p| self.colours.group_of(p)).collect()
-    }
 }
 
 impl SceneFile {
@@ -49,12 +43,73 @@ impl SceneFile {
                 ),
             ));
         }
-        let run = run::params(&self.run, overrides)?;
+        let species_total = self
+            .species
+            .as_ref()
+            .map(|list| list.iter().map(|s| s.count).sum::<usize>());
+        let run = run::params(&self.run, overrides, species_total)?;
         let domain = boundary::domain(&self.boundary)?;
         run::check_tolerance(&run, &domain)?;
-        let energy = energy::energy(&self.run, self.drive, overrides, run.n)?;
-        let initial = initial::initial(self.initial, &domain, run.n)?;
-        let colours = colour::rule(self.colour)?;
+        if let Some((parameter, _)) = overrides.model {
+            let in_fields = matches!(
+                parameter,
+                ModelParameter::Stiffness | ModelParameter::AngularFrequency
+            );
+            if !in_fields && !interaction::has_parameter(self.interaction.as_ref(), parameter) {
+                return Err(invalid(
+                    parameter.key(),
+                    "no interaction law of this scene has this parameter",
+                ));
+            }
+        }
+        let species = self
+            .species
+            .map(|list| species::species(list, &domain))
+            .transpose()?;
+        let interaction = interaction::interaction(
+            self.interaction.as_ref(),
+            species.as_ref().map(|s| (&s.names[..], s.counts.clone())),
+            overrides,
+        )?;
+        let energy = energy::energy(
+            &self.run,
+            interaction,
+            (self.drive, self.well),
+            overrides,
+            run.n,
+        )?;
+        let (initial, colours) = match species {
+            Some(species) => {
+                if self.initial.is_some() {
+                    return Err(invalid(
+                        "initial",
+                        "with [[species]] every species has its own initial data; move [initial] into them",
+                    ));
+                }
+                if self.colour.is_some() {
+                    return Err(invalid(
+                        "colour",
+                        "with [[species]] every species has its own colour; leave [colour] out",
+                    ));
+                }
+                (species.initial, Colouring::Species(species.looks))
+            }
+            None => {
+                let spec = self.initial.ok_or_else(|| {
+                    invalid(
+                        "initial",
+                        "missing: say how the particles start ([initial] or [[species]])",
+                    )
+                })?;
+                let rule = self.colour.ok_or_else(|| {
+                    invalid("colour", "missing: say which particles are red ([colour])")
+                })?;
+                (
+                    initial::initial(spec, &domain, run.n)?,
+                    Colouring::Rule(colour::rule(rule)?),
+                )
+            }
+        };
         let view = view::settings(&self.view, &domain, &initial, run.n)?;
         Ok(Scene {
             name,

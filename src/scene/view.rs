@@ -17,14 +17,9 @@ pub struct ViewSettings {
     pub wall_x_range: (f64, f64),
 }
 
-/// The view settings: the file's, or from the initial data's density and Ω's extent.
-pub(super) fn settings(
-    spec: &ViewSpec,
-    domain: &Domain,
-    initial: &Initial,
-    n: usize,
-) -> Result<ViewSettings, SceneError> {
-    let initial_area = match initial {
+/// The area of the region `rule` places `n` particles in.
+fn initial_area(rule: &Initial) -> f64 {
+    match rule {
         Initial::Uniform { region, .. } => region.area(),
         Initial::Grid { min, max } => (max.x - min.x) * (max.y - min.y),
         Initial::Points(points) => {
@@ -34,13 +29,32 @@ pub(super) fn settings(
             );
             ((hi.x - lo.x) * (hi.y - lo.y)).max(f64::MIN_POSITIVE)
         }
-    };
+        Initial::Species(species) => species.iter().map(|(_, r)| initial_area(r)).sum(),
+    }
+}
+
+/// Area per particle where `n` particles placed by `rule` are densest: initially, or spread
+/// over all of Ω.
+fn densest_area(domain: &Domain, rule: &Initial, n: usize) -> f64 {
+    let area = initial_area(rule);
+    domain.area().map_or(area, |a| a.min(area)).max(0.0) / n as f64
+}
+
+/// The view settings: the file's, or from the initial data's density and Ω's extent.
+pub(super) fn settings(
+    spec: &ViewSpec,
+    domain: &Domain,
+    initial: &Initial,
+    n: usize,
+) -> Result<ViewSettings, SceneError> {
     // Area per particle where they are densest: initially, or spread over all of Ω.
-    let area_per_particle = domain
-        .area()
-        .map_or(initial_area, |a| a.min(initial_area))
-        .max(0.0)
-        / n as f64;
+    let area_per_particle = match initial {
+        Initial::Species(species) => species
+            .iter()
+            .map(|(count, rule)| densest_area(domain, rule, *count))
+            .fold(f64::INFINITY, f64::min),
+        rule => densest_area(domain, rule, n),
+    };
     let point_radius = match spec.point_radius {
         Some(r) => length("view.point_radius", r)?,
         None => 0.3 * area_per_particle.sqrt(),

@@ -4,12 +4,13 @@
 
 #![allow(dead_code)]
 
-use confine::physics::energy::{Drive, Energy};
+use confine::physics::energy::Energy;
 use confine::physics::geometry::Domain;
 use confine::physics::integrator::Method;
+use confine::physics::interaction::{Drive, Field};
 use confine::physics::Vec2;
 use confine::physics::{Initial, RunParams, Setup};
-use confine::scene::{ColourRule, Scene, ViewSettings};
+use confine::scene::{ColourRule, Colouring, Scene, ViewSettings};
 use std::io::BufRead;
 use std::net::{TcpListener, TcpStream};
 use std::os::unix::process::CommandExt;
@@ -34,10 +35,12 @@ pub fn points_scene(
         description: String::new(),
         setup: Setup {
             domain,
-            energy: Energy {
-                drive: drive.map(|force| Drive { force, weight: 1.0 }),
-                ..Default::default()
-            },
+            energy: Energy::with_fields(
+                drive
+                    .map(|force| Field::Drive(Drive::constant(force, 1.0)))
+                    .into_iter()
+                    .collect(),
+            ),
             run: RunParams {
                 n: start.len(),
                 dt,
@@ -49,7 +52,7 @@ pub fn points_scene(
             },
             initial: Initial::Points(start),
         },
-        colours: ColourRule::Above { height: 0.0 },
+        colours: Colouring::Rule(ColourRule::Above { height: 0.0 }),
         view: ViewSettings {
             point_radius: 0.01,
             wall_x_range: (-1.0, 1.0),

@@ -17,7 +17,7 @@
 //! k Δt ≫ 1 it becomes the projection scheme.
 
 use super::method::Method;
-use crate::physics::energy::{energy_rose, Energy, Evaluation};
+use crate::physics::energy::{energy_rose_beyond, Energy, Evaluation};
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::pairs::KernelChoice;
 use crate::physics::vectors::{Forces, Positions, Vec2};
@@ -32,8 +32,9 @@ pub struct Integrator {
     k3: Forces,
     k4: Forces,
     stage: Positions,
-    /// F, E and the closest pair at the current positions, when known.
-    prepared: Option<Evaluation>,
+    /// F, E and the closest pair at the current positions and the time they hold for, when
+    /// known.
+    prepared: Option<(f64, Evaluation)>,
     /// The adaptive method's next step size.
     next_dt: f64,
 }
@@ -136,15 +137,17 @@ impl Integrator {
         self.method
     }
 
-    /// Evaluates F, E and the closest pair at the current positions (reusing the evaluation the
-    /// adaptive method made when it accepted the step). F is the first stage of every method, so
-    /// the energy that is logged every step costs no extra pass over the pairs.
-    pub fn prepare(&mut self, energy: &Energy, pos: &Positions) -> Evaluation {
-        if let Some(evaluation) = self.prepared {
-            return evaluation;
+    /// Evaluates F, E and the closest pair at time t and the current positions (reusing the
+    /// evaluation the adaptive method made when it accepted the step). F is the first stage of
+    /// every method, so the energy that is logged every step costs no extra pass over the pairs.
+    pub fn prepare(&mut self, energy: &Energy, t: f64, pos: &Positions) -> Evaluation {
+        if let Some((at, evaluation)) = self.prepared {
+            if at == t || !energy.is_time_dependent() {
+                return evaluation;
+            }
         }
-        let evaluation = energy.evaluate_full(KernelChoice::Best, pos, &mut self.k1);
-        self.prepared = Some(evaluation);
+        let evaluation = energy.evaluate_full(KernelChoice::Best, t, pos, &mut self.k1);
+        self.prepared = Some((t, evaluation));
         evaluation
     }
 
@@ -153,20 +156,22 @@ impl Integrator {
         &self.k1
     }
 
-    /// Advances `pos` by one step of at most `dt` (fixed methods take exactly `dt`).
+    /// Advances `pos` from time t by one step of at most `dt` (fixed methods take exactly
+    /// `dt`).
     pub fn advance(
         &mut self,
         energy: &Energy,
         domain: &Domain,
+        t: f64,
         pos: &mut Positions,
         dt: f64,
     ) -> StepReport {
-        let before_energy = self.prepare(energy, pos).energy;
+        let before_energy = self.prepare(energy, t, pos).energy;
         let start = pos.clone();
         self.prepared = None;
         let (projected, dt_taken, rejected) = match self.method {
             Method::Rk4Projection => {
-                self.rk4_into_stage(energy, pos, dt);
+                self.rk4_into_stage(energy, t, pos, dt);
                 std::mem::swap(pos, &mut self.stage);
                 (project_all(domain, pos), dt, 0)
             }
@@ -178,14 +183,14 @@ impl Integrator {
             Method::Penalty { k } => {
                 let half = (-0.5 * k * dt).exp();
                 if relax_all(domain, pos, half) > 0 {
-                    energy.evaluate_with(KernelChoice::Best, pos, &mut self.k1, false);
+                    energy.evaluate_with(KernelChoice::Best, t, pos, &mut self.k1, false);
                 }
-                self.rk4_into_stage(energy, pos, dt);
+                self.rk4_into_stage(energy, t, pos, dt);
                 std::mem::swap(pos, &mut self.stage);
                 (relax_all(domain, pos, half), dt, 0)
             }
             Method::Adaptive { tolerance } => {
-                self.adaptive(energy, domain, pos, dt, tolerance, before_energy)
+                self.adaptive(energy, domain, t, pos, dt, tolerance, before_energy)
             }
         };
         StepReport {
@@ -196,14 +201,16 @@ impl Integrator {
         }
     }
 
-    /// One classical RK4 step from `pos` (with k1 = F(pos) already in place) into `stage`.
-    fn rk4_into_stage(&mut self, energy: &Energy, pos: &Positions, dt: f64) {
+    /// One classical RK4 step from (t, `pos`) (with k1 = F(t, pos) already in place) into
+    /// `stage`.
+    fn rk4_into_stage(&mut self, energy: &Energy, t: f64, pos: &Positions, dt: f64) {
+        let best = KernelChoice::Best;
         axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
-        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k2, false);
+        energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k2, false);
         axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k2);
-        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k3, false);
+        energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k3, false);
         axpy_into(&mut self.stage, pos, dt, &self.k3);
-        energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k4, false);
+        energy.evaluate_with(best, t + dt, &self.stage, &mut self.k4, false);
         let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
         let w = dt / 6.0;
         self.stage
@@ -219,11 +226,14 @@ impl Integrator {
 
     /// Bogacki–Shampine 3(2): the difference of the third- and second-order solutions estimates
     /// the step's error. A step is accepted when that error is within `tolerance` and the
-    /// projected state does not raise E; otherwise it is retried with a smaller Δt.
+    /// projected state does not raise E beyond the fields' work; otherwise it is retried with a
+    /// smaller Δt.
+    #[allow(clippy::too_many_arguments)]
     fn adaptive(
         &mut self,
         energy: &Energy,
         domain: &Domain,
+        t: f64,
         pos: &mut Positions,
         max_dt: f64,
         tolerance: f64,
@@ -235,10 +245,11 @@ impl Integrator {
         let mut candidate_force = Positions::zeros(n);
         loop {
             let dt = self.next_dt.min(max_dt);
+            let best = KernelChoice::Best;
             axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
-            energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k2, false);
+            energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k2, false);
             axpy_into(&mut self.stage, pos, 0.75 * dt, &self.k2);
-            energy.evaluate_with(KernelChoice::Best, &self.stage, &mut self.k3, false);
+            energy.evaluate_with(best, t + 0.75 * dt, &self.stage, &mut self.k3, false);
             let (k1, k2, k3) = (&self.k1, &self.k2, &self.k3);
             candidate
                 .x
@@ -251,7 +262,7 @@ impl Integrator {
                     *y =
                         pos.y[i] + dt * (2.0 / 9.0 * k1.y[i] + k2.y[i] / 3.0 + 4.0 / 9.0 * k3.y[i]);
                 });
-            energy.evaluate_with(KernelChoice::Best, &candidate, &mut self.k4, false);
+            energy.evaluate_with(best, t + dt, &candidate, &mut self.k4, false);
             let k4 = &self.k4;
             // Third minus second order solution: dt Σ (b_i − b*_i) k_i; and the projection's own
             // error, which the pair cannot see.
@@ -276,12 +287,18 @@ impl Integrator {
                 continue;
             }
             let projected = project_all(domain, &mut candidate);
-            let evaluation =
-                energy.evaluate_full(KernelChoice::Best, &candidate, &mut candidate_force);
-            // The exact flow never raises E (Prop. 3.2): a step that does is too long. A step
-            // already at round-off size is taken anyway, so that the run cannot stall.
-            if energy_rose(before_energy, evaluation.energy, energy.rise_tolerance())
-                && dt > 1e-12 * max_dt.max(1.0)
+            let evaluation = energy.evaluate_full(best, t + dt, &candidate, &mut candidate_force);
+            // The exact flow never raises E beyond the fields' work (Prop. 3.2): a step that
+            // does is too long. A step already at round-off size is taken anyway, so that the
+            // run cannot stall.
+            let allowance =
+                energy.work_allowance(dt, energy.power(t, pos), energy.power(t + dt, &candidate));
+            if energy_rose_beyond(
+                before_energy,
+                evaluation.energy,
+                allowance,
+                energy.rise_tolerance(),
+            ) && dt > 1e-12 * max_dt.max(1.0)
             {
                 self.next_dt = 0.5 * dt;
                 rejected += 1;
@@ -289,7 +306,7 @@ impl Integrator {
             }
             std::mem::swap(pos, &mut candidate);
             std::mem::swap(&mut self.k1, &mut candidate_force);
-            self.prepared = Some(evaluation);
+            self.prepared = Some((t + dt, evaluation));
             self.next_dt = dt * factor;
             return (projected, dt, rejected);
         }
@@ -299,8 +316,8 @@ impl Integrator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::energy::Drive;
     use crate::physics::geometry::{Contour, Role};
+    use crate::physics::interaction::{Drive, Field};
 
     /// The harness every integrator runs: a particle driven into the unit circle reaches the
     /// wall, stays in Ω̄ after every step, never raises E, and slides to the point where the
@@ -308,27 +325,25 @@ mod tests {
     #[test]
     fn every_method_drives_a_particle_to_the_wall_and_along_it_to_rest() {
         let domain = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
-        let energy = Energy {
-            drive: Some(Drive {
-                force: Vec2::new(1.0, 0.5),
-                weight: 1.0,
-            }),
-            ..Default::default()
-        };
+        let energy = Energy::with_fields(vec![Field::Drive(Drive::constant(
+            Vec2::new(1.0, 0.5),
+            1.0,
+        ))]);
         // A stiff penalty: its relaxation is then the projection to round-off.
         for name in Method::NAMES {
             let method = Method::from_name(name, 1e9, 1e-6).unwrap();
             let mut pos = Positions::new(&[Vec2::new(-0.5, -0.5)]);
             let mut stepper = Integrator::new(method, 1, 0.05);
             let mut time: f64 = 0.0;
-            let mut previous = energy.energy(&pos);
+            let mut previous = energy.energy(0.0, &pos);
             while time < 20.0 {
-                let report = stepper.advance(&energy, &domain, &mut pos, (20.0 - time).min(0.05));
+                let report =
+                    stepper.advance(&energy, &domain, time, &mut pos, (20.0 - time).min(0.05));
                 time += report.dt;
                 for p in pos.iter() {
                     assert!(domain.signed_distance(p) <= 1e-15, "{name}: {p} outside");
                 }
-                let now = energy.energy(&pos);
+                let now = energy.energy(time, &pos);
                 assert!(now <= previous + 1e-12 * previous.abs(), "{name}: E rose");
                 previous = now;
             }
@@ -353,8 +368,9 @@ mod tests {
         let run = |steps: usize| {
             let mut pos = start.clone();
             let mut stepper = Integrator::new(Method::Rk4Projection, 3, 1.0);
-            for _ in 0..steps {
-                stepper.advance(&energy, &domain, &mut pos, horizon / steps as f64);
+            let dt = horizon / steps as f64;
+            for k in 0..steps {
+                stepper.advance(&energy, &domain, k as f64 * dt, &mut pos, dt);
             }
             pos.get(0)
         };

@@ -1,11 +1,20 @@
-//! The pair sums of the 1/|x| law: per target, Σ (x_i − x_j)/r³, Σ 1/r and max 1/r, by the
-//! direct kernels or the tree code.
+//! The pair sums of the interaction: per target, Σ c g(r)(x_i − x_j), Σ c V(r) and max 1/r, by
+//! the direct kernels, the tree codes or the cell list.
 
+pub mod cells;
+mod evaluate;
+pub mod interpolation;
 pub mod kernel;
+mod lanes;
+mod morton;
+mod plan;
 mod summation;
 mod sums;
+pub mod terms;
 pub mod tree;
 
-pub use kernel::{all_pairs, Kernel, KernelChoice};
+pub use evaluate::{pair_sums, target_sums};
+pub use kernel::{all_pairs, all_pairs_of, Kernel, KernelChoice};
+pub use plan::{PairPlan, PlannedTerm};
 pub use summation::{ForcesChoice, Summation, AUTO_TREE_FROM};
 pub use sums::{PairSums, TargetSums};

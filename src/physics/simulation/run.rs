@@ -6,7 +6,7 @@ use super::closest::{closest_partner, coincident_pair};
 use super::error::{Advice, SimError};
 use super::start::judge_start;
 use crate::physics::contact::ContactTracker;
-use crate::physics::energy::{energy_rose, Energy, Evaluation};
+use crate::physics::energy::{energy_rose_beyond, Energy, Evaluation};
 use crate::physics::integrator::Integrator;
 use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
 use crate::physics::setup::Setup;
@@ -18,16 +18,18 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// paper's unstable Δt = 3 comes within 1e-3 of it and recovers, as in the paper.)
 pub const COLLAPSE_FRACTION: f64 = 1e-6;
 
-/// A time step that resolves a pair at distance `r`: the pair force s/r² changes by 2s/r³ per
-/// unit distance, so Δt·2s/r³ ≤ 1/2 keeps one step from overshooting; a further factor 10
-/// allows for the many neighbours that push together in a dense packing (for circle case 2,
-/// r = 0.012 gives 0.39, and the paper finds Δt = 0.5 stable and Δt = 3 not).
-fn resolving_dt(r: f64, n: usize) -> f64 {
-    r.powi(3) / (40.0 * Energy::pair_prefactor(n))
+/// A time step that resolves a pair at distance `r`: the pair force s c V'(r) changes by
+/// s c |V''(r)| per unit distance (s the pair prefactor; 2s/r³ for the paper's law), so
+/// Δt s c |V''| ≤ 1/2 keeps one step from overshooting; a further factor 10 allows for the many
+/// neighbours that push together in a dense packing (for circle case 2, r = 0.012 gives 0.39,
+/// and the paper finds Δt = 0.5 stable and Δt = 3 not).
+fn resolving_dt(energy: &Energy, r: f64, n: usize) -> f64 {
+    1.0 / (20.0 * Energy::pair_prefactor(n) * energy.interaction.curvature(r))
 }
 
-/// The state the explicit scheme can no longer follow, if it is one: not finite, two particles
-/// on one point, or a pair closer than [`COLLAPSE_FRACTION`] × the initial closest distance.
+/// The state the explicit scheme can no longer follow, if it is one: not finite, or, under a
+/// singular law, two particles on one point or a pair closer than [`COLLAPSE_FRACTION`] × the
+/// initial closest distance (a bounded law lets particles meet and pass).
 fn collapse(
     setup: &Setup,
     clock: &Clock,
@@ -37,8 +39,12 @@ fn collapse(
     previous_closest: f64,
 ) -> Option<SimError> {
     let (energy, closest) = (evaluation.energy, evaluation.closest_distance);
+    let not_finite = !energy.is_finite() || pos.x.iter().chain(&pos.y).any(|v| !v.is_finite());
+    if !not_finite && !setup.energy.interaction.is_singular() {
+        return None;
+    }
     let coincident = coincident_pair(pos);
-    let what = if !energy.is_finite() || pos.x.iter().chain(&pos.y).any(|v| !v.is_finite()) {
+    let what = if not_finite {
         format!("the energy became {energy}")
     } else if coincident.is_some() {
         "two particles landed on the same point".to_string()
@@ -70,7 +76,7 @@ fn collapse(
         distance,
         previous: previous_closest,
         advice: Advice::new(
-            resolving_dt(reference, pos.len()).min(
+            resolving_dt(&setup.energy, reference, pos.len()).min(
                 0.5 * if last_step > 0.0 {
                     last_step
                 } else {
@@ -110,15 +116,17 @@ pub fn run_until(
     let mut contacts = ContactTracker::new();
     let mut projected = 0;
     let mut initial_energy = f64::NAN;
-    let mut previous_energy = None;
+    // E and ∂E/∂t one step before.
+    let mut previous_energy: Option<(f64, f64)> = None;
     let mut previous_closest = f64::INFINITY;
     let mut collapse_below = 0.0;
     let mut max_displacement = 0.0;
     let mut rejected = 0;
     loop {
         let step = clock.step();
-        let evaluation = stepper.prepare(&setup.energy, &pos);
+        let evaluation = stepper.prepare(&setup.energy, clock.time(), &pos);
         let energy = evaluation.energy;
+        let power = setup.energy.power(clock.time(), &pos);
         let closest = evaluation.closest_distance;
         if step == 0 {
             initial_energy = energy;
@@ -153,9 +161,17 @@ pub fn run_until(
             step,
             time: clock.time(),
             energy,
-            energy_change: previous_energy.map(|before| energy - before),
-            energy_rose: previous_energy
-                .is_some_and(|before| energy_rose(before, energy, setup.energy.rise_tolerance())),
+            energy_change: previous_energy.map(|(before, _)| energy - before),
+            energy_rose: previous_energy.is_some_and(|(before, before_power)| {
+                energy_rose_beyond(
+                    before,
+                    energy,
+                    setup
+                        .energy
+                        .work_allowance(clock.last_step(), before_power, power),
+                    setup.energy.rise_tolerance(),
+                )
+            }),
             on_boundary,
             projected,
             positions: (step.is_multiple_of(setup.run.log_every) || last).then_some(&pos),
@@ -168,7 +184,7 @@ pub fn run_until(
             rejected,
             warning: warning.as_deref(),
         };
-        previous_energy = Some(energy);
+        previous_energy = Some((energy, power));
         previous_closest = closest;
         observer
             .frame(&frame)
@@ -195,8 +211,8 @@ pub fn run_until(
                 t_end: setup.run.t_end,
             });
         }
-        let report = stepper.advance(&setup.energy, &setup.domain, &mut pos, clock.budget());
         let time = clock.time();
+        let report = stepper.advance(&setup.energy, &setup.domain, time, &mut pos, clock.budget());
         // A step that no longer moves time on would repeat for ever.
         clock
             .advance(report.dt)

@@ -66,7 +66,14 @@ pub(super) fn judge_start(
             first: closest,
             second: partner,
             distance,
-            energy: Energy::pair_prefactor(pos.len()) / distance,
+            energy: {
+                let interaction = &setup.energy.interaction;
+                let term = interaction.term(
+                    interaction.species_of(closest),
+                    interaction.species_of(partner),
+                );
+                Energy::pair_prefactor(pos.len()) * term.strength * term.law.potential(distance)
+            },
             advice,
         });
     }
@@ -87,7 +94,7 @@ pub fn check_start(setup: &Setup, initial: &[Vec2]) -> Result<Option<String>, Si
     let mut forces = Positions::zeros(pos.len());
     let evaluation = setup
         .energy
-        .evaluate_full(KernelChoice::Best, &pos, &mut forces);
+        .evaluate_full(KernelChoice::Best, 0.0, &pos, &mut forces);
     judge_start(
         setup,
         &pos,

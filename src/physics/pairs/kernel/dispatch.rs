@@ -14,7 +14,9 @@
 //! direct summation.
 
 use super::exact::exact;
+use super::portable_law::law_sums;
 use crate::physics::pairs::sums::TargetSums;
+use crate::physics::pairs::terms::{with_terms, LawTerms};
 use std::sync::OnceLock;
 
 /// A pair kernel: how the inner loop computes 1/r.
@@ -115,6 +117,49 @@ impl Kernel {
             };
         }
         self.sums(xi, yi, x, y)
+    }
+}
+
+impl Kernel {
+    /// The sums of target (xi, yi) over the sources for any law: Σ w g(r)(x_i − x_j), and with
+    /// `stats` Σ w V(r) and max 1/r, w the `weights` or 1. AVX-512 evaluates the law in the
+    /// vector registers; every other kernel runs the portable loop. Sources at r = 0 are skipped
+    /// unless the law is smooth there (the Gaussian core), where they add V(0): a caller whose
+    /// target is among the sources removes that term.
+    #[allow(clippy::too_many_arguments)]
+    pub fn law_sums(
+        &self,
+        terms: &LawTerms,
+        xi: f64,
+        yi: f64,
+        x: &[f64],
+        y: &[f64],
+        weights: Option<&[f64]>,
+        stats: bool,
+    ) -> TargetSums {
+        assert_eq!(x.len(), y.len());
+        if let Some(w) = weights {
+            assert_eq!(w.len(), x.len());
+        }
+        #[cfg(target_arch = "x86_64")]
+        if *self == Kernel::Avx512 && self.is_supported() {
+            let w = weights.unwrap_or(&[]);
+            // SAFETY: `supported` checked that the CPU has AVX-512F; `w` has the sources'
+            // length when weighted.
+            return with_terms!(*terms, t => unsafe {
+                match (stats, weights.is_some()) {
+                    (true, true) => super::simd::avx512_law_sums::<_, true, true>(&t, xi, yi, x, y, w),
+                    (true, false) => super::simd::avx512_law_sums::<_, true, false>(&t, xi, yi, x, y, w),
+                    (false, true) => super::simd::avx512_law_sums::<_, false, true>(&t, xi, yi, x, y, w),
+                    (false, false) => super::simd::avx512_law_sums::<_, false, false>(&t, xi, yi, x, y, w),
+                }
+            });
+        }
+        with_terms!(*terms, t => if stats {
+            law_sums::<_, true>(&t, xi, yi, x, y, weights)
+        } else {
+            law_sums::<_, false>(&t, xi, yi, x, y, weights)
+        })
     }
 }
 

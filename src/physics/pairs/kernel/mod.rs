@@ -3,9 +3,10 @@
 mod dispatch;
 mod exact;
 mod pairwise;
+mod portable_law;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 
 pub use dispatch::{Kernel, KernelChoice};
 pub use exact::LANES;
-pub use pairwise::all_pairs;
+pub use pairwise::{all_pairs, all_pairs_of};

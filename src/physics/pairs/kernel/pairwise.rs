@@ -4,7 +4,10 @@
 //! path of the direct summation.
 
 use super::dispatch::Kernel;
+use crate::physics::pairs::plan::PairPlan;
 use crate::physics::pairs::sums::PairSums;
+#[cfg(target_arch = "x86_64")]
+use crate::physics::pairs::terms::with_terms;
 use rayon::prelude::*;
 
 /// Particles per tile: a tile's accumulators (4 × 256 f64) stay in L1 while a row of the other
@@ -19,9 +22,21 @@ const CHUNKS: usize = 8;
 /// in and zeroed by the kernel on every call, which cost 8 % of a run at n = 3000.
 static ACCUMULATORS: std::sync::Mutex<Vec<f64>> = std::sync::Mutex::new(Vec::new());
 
-/// The sums for every particle, each pair computed once, when `kernel` has a pairwise version
-/// (AVX-512); `None` otherwise. `stats` adds Σ 1/r and max 1/r.
+/// The sums for every particle under the paper's law, each pair computed once, when `kernel` has
+/// a pairwise version (AVX-512); `None` otherwise. `stats` adds Σ 1/r and max 1/r.
 pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<PairSums> {
+    all_pairs_of(kernel, &PairPlan::paper(x.len()), x, y, stats)
+}
+
+/// [`all_pairs`] for any table of species, laws and strengths: tiles never straddle two species,
+/// so every tile pair has one law and one strength.
+pub fn all_pairs_of(
+    kernel: Kernel,
+    plan: &PairPlan,
+    x: &[f64],
+    y: &[f64],
+    stats: bool,
+) -> Option<PairSums> {
     assert_eq!(x.len(), y.len());
     if kernel != Kernel::Avx512 || !kernel.is_supported() {
         return None;
@@ -29,9 +44,20 @@ pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<Pa
     #[cfg(target_arch = "x86_64")]
     {
         let n = x.len();
-        let tiles = n.div_ceil(TILE);
-        let pairs: Vec<(usize, usize)> = (0..tiles)
-            .flat_map(|i| (i..tiles).map(move |j| (i, j)))
+        // Each tile with its species.
+        let tiles: Vec<(std::ops::Range<usize>, usize)> = plan
+            .ranges
+            .iter()
+            .enumerate()
+            .flat_map(|(species, range)| {
+                range
+                    .clone()
+                    .step_by(TILE)
+                    .map(move |start| (start..(start + TILE).min(range.end), species))
+            })
+            .collect();
+        let pairs: Vec<(usize, usize)> = (0..tiles.len())
+            .flat_map(|i| (i..tiles.len()).map(move |j| (i, j)))
             .collect();
         // Per chunk: x and y sums, then with `stats` potential and nearest, n each.
         let width = if stats { 4 * n } else { 2 * n };
@@ -46,14 +72,34 @@ pub fn all_pairs(kernel: Kernel, x: &[f64], y: &[f64], stats: bool) -> Option<Pa
             .par_chunks_mut(width)
             .enumerate()
             .for_each(|(chunk, acc)| {
-                for &(ti, tj) in pairs.iter().skip(chunk).step_by(CHUNKS) {
+                for &(a, b) in pairs.iter().skip(chunk).step_by(CHUNKS) {
+                    let ((targets, ta), (sources, tb)) = (tiles[a].clone(), tiles[b].clone());
+                    let term = plan.term(ta, tb);
+                    if term.strength == 0.0 {
+                        continue;
+                    }
+                    let same = a == b;
                     // SAFETY: `supported` checked that the CPU has AVX-512F, and `acc` holds
                     // the arrays the kernel writes.
                     unsafe {
-                        if stats {
-                            super::simd::avx512_tile::<true>(x, y, ti, tj, acc);
+                        if term.is_paper() {
+                            if stats {
+                                super::simd::avx512_tile::<true>(x, y, targets, sources, same, acc);
+                            } else {
+                                super::simd::avx512_tile::<false>(
+                                    x, y, targets, sources, same, acc,
+                                );
+                            }
                         } else {
-                            super::simd::avx512_tile::<false>(x, y, ti, tj, acc);
+                            with_terms!(term.terms, t => if stats {
+                                super::simd::avx512_law_tile::<_, true>(
+                                    &t, term.strength, x, y, targets, sources, same, acc,
+                                )
+                            } else {
+                                super::simd::avx512_law_tile::<_, false>(
+                                    &t, term.strength, x, y, targets, sources, same, acc,
+                                )
+                            });
                         }
                     }
                 }

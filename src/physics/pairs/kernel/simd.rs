@@ -4,7 +4,9 @@
 //! [`super::dispatch`] calls it, after checking the CPU's features.
 
 use super::exact::exact;
+use crate::physics::pairs::lanes::F64x8;
 use crate::physics::pairs::sums::TargetSums;
+use crate::physics::pairs::terms::Terms;
 use std::arch::x86_64::*;
 
 /// # Safety
@@ -100,8 +102,8 @@ fn avx512_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
     )
 }
 
-/// Adds the pairs (i, j), i in tile `ti`, j in tile `tj` (j > i when they are the same tile),
-/// to both particles' sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n], and with
+/// Adds the pairs (i, j), i in `targets`, j in `sources` (j > i when `same`: one tile with
+/// itself), to both particles' sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n], and with
 /// STATS Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
 ///
 /// # Safety
@@ -110,17 +112,14 @@ fn avx512_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
 pub unsafe fn avx512_tile<const STATS: bool>(
     x: &[f64],
     y: &[f64],
-    ti: usize,
-    tj: usize,
+    targets: std::ops::Range<usize>,
+    sources: std::ops::Range<usize>,
+    same: bool,
     acc: &mut [f64],
 ) {
     let n = x.len();
     debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
-    let (i0, i1) = (
-        ti * super::pairwise::TILE,
-        ((ti + 1) * super::pairwise::TILE).min(n),
-    );
-    let j1 = ((tj + 1) * super::pairwise::TILE).min(n);
+    let j1 = sources.end;
     let zero = _mm512_setzero_pd();
     let base = acc.as_mut_ptr();
     // SAFETY: `acc` holds 2n values, 4n with STATS.
@@ -131,15 +130,11 @@ pub unsafe fn avx512_tile<const STATS: bool>(
     } else {
         (base, base)
     };
-    for i in i0..i1 {
+    for i in targets {
         let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
         // Per chain k: Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r.
         let mut sums = [[zero; 4]; 2];
-        let mut j = if ti == tj {
-            i + 1
-        } else {
-            tj * super::pairwise::TILE
-        };
+        let mut j = if same { i + 1 } else { sources.start };
         // One block of up to 8 sources at j; masked lanes hold the target's own position
         // and contribute zero.
         let mut block = |j: usize, mask: __mmask8, k: usize| {
@@ -266,5 +261,180 @@ pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
         fy: total(1),
         potential: total(2),
         nearest_inverse: nearest,
+    }
+}
+
+/// The sums of one target over its sources for any law (`T`), eight sources at a time:
+/// Σ w g(r) dx, Σ w g(r) dy and with STATS Σ w V(r) and max 1/r, w = 1 unless WEIGHTED. Sources
+/// at r = 0 are skipped unless the law is smooth there.
+///
+/// # Safety
+/// The CPU must support AVX-512F; with WEIGHTED, `weights` has the sources' length.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>(
+    terms: &T,
+    xi: f64,
+    yi: f64,
+    x: &[f64],
+    y: &[f64],
+    weights: &[f64],
+) -> TargetSums {
+    let n = x.len();
+    let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+    let zero = _mm512_setzero_pd();
+    let mut acc = [[zero; 4]; 2];
+    let step = |acc: &mut [__m512d; 4], j: usize, mask: __mmask8| {
+        // SAFETY: the mask keeps every load within [j, j + 8) ∩ [0, n).
+        let (xj, yj) = unsafe {
+            (
+                _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j)),
+                _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j)),
+            )
+        };
+        let dx = _mm512_sub_pd(vxi, xj);
+        let dy = _mm512_sub_pd(vyi, yj);
+        let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+        let valid = if T::SMOOTH_AT_ORIGIN {
+            mask
+        } else {
+            mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero)
+        };
+        let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
+        let (mut g, mut v) = (
+            _mm512_maskz_mov_pd(valid, g.0),
+            _mm512_maskz_mov_pd(valid, v.0),
+        );
+        if WEIGHTED {
+            // SAFETY: as above; `weights` has the sources' length.
+            let w = unsafe { _mm512_mask_loadu_pd(zero, mask, weights.as_ptr().add(j)) };
+            g = _mm512_mul_pd(g, w);
+            v = _mm512_mul_pd(v, w);
+        }
+        acc[0] = _mm512_fmadd_pd(dx, g, acc[0]);
+        acc[1] = _mm512_fmadd_pd(dy, g, acc[1]);
+        if STATS {
+            acc[2] = _mm512_add_pd(acc[2], v);
+            acc[3] = _mm512_max_pd(acc[3], avx512_inverse_distance::<true>(r2));
+        }
+    };
+    let mut j = 0;
+    while j + 16 <= n {
+        step(&mut acc[0], j, 0xFF);
+        step(&mut acc[1], j + 8, 0xFF);
+        j += 16;
+    }
+    let mut k = 0;
+    while j < n {
+        let count = (n - j).min(8);
+        step(&mut acc[k], j, ((1u16 << count) - 1) as __mmask8);
+        j += 8;
+        k = 1;
+    }
+    let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
+    TargetSums {
+        fx: total(0),
+        fy: total(1),
+        potential: if STATS { total(2) } else { 0.0 },
+        nearest_inverse: if STATS {
+            _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]))
+        } else {
+            0.0
+        },
+    }
+}
+
+/// [`avx512_tile`] for any law, with every pair's terms multiplied by `strength`: the pairs
+/// (i, j) with i in `targets`, j in `sources` (j > i when `same`), added to both particles.
+///
+/// # Safety
+/// The CPU must support AVX-512F; `acc` must hold 2n values, 4n with STATS, and the ranges lie
+/// within 0..n.
+#[target_feature(enable = "avx512f")]
+#[allow(clippy::too_many_arguments)]
+pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
+    terms: &T,
+    strength: f64,
+    x: &[f64],
+    y: &[f64],
+    targets: std::ops::Range<usize>,
+    sources: std::ops::Range<usize>,
+    same: bool,
+    acc: &mut [f64],
+) {
+    let n = x.len();
+    debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
+    let zero = _mm512_setzero_pd();
+    let scale = _mm512_set1_pd(strength);
+    let base = acc.as_mut_ptr();
+    // SAFETY: `acc` holds 2n values, 4n with STATS.
+    let (ax_ptr, ay_ptr) = unsafe { (base, base.add(n)) };
+    let (phi_ptr, near_ptr) = if STATS {
+        // SAFETY: as above.
+        unsafe { (base.add(2 * n), base.add(3 * n)) }
+    } else {
+        (base, base)
+    };
+    let j1 = sources.end;
+    for i in targets {
+        let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
+        let mut sums = [[zero; 4]; 2];
+        let mut j = if same { i + 1 } else { sources.start };
+        let mut block = |j: usize, mask: __mmask8, k: usize| {
+            // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
+            unsafe {
+                let xj = _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j));
+                let yj = _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j));
+                let dx = _mm512_sub_pd(vxi, xj);
+                let dy = _mm512_sub_pd(vyi, yj);
+                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+                let valid = if T::SMOOTH_AT_ORIGIN {
+                    mask
+                } else {
+                    mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero)
+                };
+                let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
+                let g = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(g.0, scale));
+                let fx = _mm512_mul_pd(dx, g);
+                let fy = _mm512_mul_pd(dy, g);
+                let s = &mut sums[k];
+                s[0] = _mm512_add_pd(s[0], fx);
+                s[1] = _mm512_add_pd(s[1], fy);
+                let jx = _mm512_mask_loadu_pd(zero, mask, ax_ptr.add(j));
+                _mm512_mask_storeu_pd(ax_ptr.add(j), mask, _mm512_sub_pd(jx, fx));
+                let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
+                _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
+                if STATS {
+                    let v = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(v.0, scale));
+                    let inv = avx512_inverse_distance::<true>(r2);
+                    s[2] = _mm512_add_pd(s[2], v);
+                    s[3] = _mm512_max_pd(s[3], inv);
+                    let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
+                    _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, v));
+                    let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
+                    _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
+                }
+            }
+        };
+        while j + 16 <= j1 {
+            block(j, 0xFF, 0);
+            block(j + 8, 0xFF, 1);
+            j += 16;
+        }
+        while j < j1 {
+            let count = (j1 - j).min(8);
+            block(j, ((1u16 << count) - 1) as __mmask8, 0);
+            j += 8;
+        }
+        // SAFETY: i < n; every access to the accumulators goes through these pointers.
+        unsafe {
+            let total = |q: usize| _mm512_reduce_add_pd(_mm512_add_pd(sums[0][q], sums[1][q]));
+            *ax_ptr.add(i) += total(0);
+            *ay_ptr.add(i) += total(1);
+            if STATS {
+                *phi_ptr.add(i) += total(2);
+                let near = near_ptr.add(i);
+                *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(sums[0][3], sums[1][3])));
+            }
+        }
     }
 }

@@ -3,11 +3,8 @@
 //! parents by shifting their children's).
 
 use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
+use crate::physics::pairs::morton::{child_ranges, morton_order, MAX_LEVEL};
 use crate::physics::vectors::Positions;
-use rayon::prelude::*;
-
-/// Deepest level of the quadtree: 31 bits per axis in the Morton code.
-pub(super) const MAX_LEVEL: u32 = 31;
 
 #[derive(Debug, Clone)]
 pub(super) struct Node {
@@ -42,48 +39,10 @@ pub(super) struct Tree {
     pub(super) leaves: Vec<u32>,
 }
 
-/// Spreads the low 32 bits of v to the even bits of a u64.
-fn spread_bits(v: u64) -> u64 {
-    let mut v = v & 0xFFFF_FFFF;
-    v = (v | (v << 16)) & 0x0000_FFFF_0000_FFFF;
-    v = (v | (v << 8)) & 0x00FF_00FF_00FF_00FF;
-    v = (v | (v << 4)) & 0x0F0F_0F0F_0F0F_0F0F;
-    v = (v | (v << 2)) & 0x3333_3333_3333_3333;
-    v = (v | (v << 1)) & 0x5555_5555_5555_5555;
-    v
-}
-
 impl Tree {
     pub(super) fn build(pos: &Positions, leaf_size: usize) -> Tree {
         let n = pos.len();
-        let (mut xmin, mut xmax, mut ymin, mut ymax) = (
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-        );
-        for (&x, &y) in pos.x.iter().zip(&pos.y) {
-            xmin = xmin.min(x);
-            xmax = xmax.max(x);
-            ymin = ymin.min(y);
-            ymax = ymax.max(y);
-        }
-        let side = (xmax - xmin).max(ymax - ymin);
-        let cells = (1u64 << MAX_LEVEL) as f64;
-        let scale = if side > 0.0 { cells / side } else { 0.0 };
-        let quantise = |v: f64, low: f64| ((v - low) * scale).clamp(0.0, cells - 1.0) as u64;
-        let mut keyed: Vec<(u64, usize)> = (0..n)
-            .into_par_iter()
-            .map(|i| {
-                let code = spread_bits(quantise(pos.x[i], xmin))
-                    | (spread_bits(quantise(pos.y[i], ymin)) << 1);
-                (code, i)
-            })
-            .collect();
-        // Keys are unique (the index breaks ties), so the order is the same for any thread count.
-        keyed.par_sort_unstable();
-        let codes: Vec<u64> = keyed.iter().map(|k| k.0).collect();
-        let order: Vec<usize> = keyed.iter().map(|k| k.1).collect();
+        let (codes, order) = morton_order(&pos.x, &pos.y);
         let x: Vec<f64> = order.iter().map(|&i| pos.x[i]).collect();
         let y: Vec<f64> = order.iter().map(|&i| pos.y[i]).collect();
 
@@ -126,17 +85,10 @@ impl Tree {
             self.leaves.push(id);
             return id;
         }
-        let shift = 2 * (MAX_LEVEL - 1 - level);
-        let mut children = Vec::with_capacity(4);
-        let mut from = start;
-        for d in 0..4u64 {
-            // Within the node every higher digit is equal, so the codes are sorted by this one.
-            let to = from + codes[from..end].partition_point(|&c| (c >> shift) & 3 <= d);
-            if to > from {
-                children.push(self.split(codes, from, to, level + 1, leaf_size));
-            }
-            from = to;
-        }
+        let children = child_ranges(codes, start, end, level)
+            .into_iter()
+            .map(|(from, to)| self.split(codes, from, to, level + 1, leaf_size))
+            .collect();
         let subtree_end = self.nodes.len() as u32;
         let node = &mut self.nodes[id as usize];
         node.children = children;
@@ -208,16 +160,5 @@ impl Tree {
 
     pub(super) fn node(&self, id: u32) -> &Node {
         &self.nodes[id as usize]
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn spread_bits_interleaves() {
-        assert_eq!(spread_bits(0b1011), 0b1000101);
-        assert_eq!(spread_bits(u32::MAX as u64), 0x5555_5555_5555_5555);
     }
 }

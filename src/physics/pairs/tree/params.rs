@@ -12,6 +12,9 @@ pub struct TreeParams {
     pub theta: f64,
     /// Most particles in a leaf (more only where particles coincide to 31 bits).
     pub leaf_size: usize,
+    /// Degree p of the Chebyshev interpolation of the treecode for laws other than the paper's
+    /// ((p+1)² proxies per cluster); the paper's tree code has its fixed [`ORDER`].
+    pub degree: usize,
 }
 
 /// θ = 0.45 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
@@ -23,6 +26,9 @@ pub const DEFAULT_THETA: f64 = 0.45;
 /// distributions of tests/scale.rs, which checks it).
 pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 2e-6;
 
+/// The interpolation degree of the treecode for laws other than the paper's.
+pub const DEFAULT_DEGREE: usize = 8;
+
 /// Leaves of up to 128 particles balance the direct near-field work against the expansions.
 pub const DEFAULT_LEAF_SIZE: usize = 128;
 
@@ -31,6 +37,7 @@ impl Default for TreeParams {
         TreeParams {
             theta: DEFAULT_THETA,
             leaf_size: DEFAULT_LEAF_SIZE,
+            degree: DEFAULT_DEGREE,
         }
     }
 }

@@ -1,0 +1,240 @@
+//! Forces F_i = −∇_i E and the energy of the paper's eq. (E) with its class of laws and fields,
+//!
+//!   E(t, X) = 1/(n(n−1)) Σ_{i<j} c_{α(i)β(j)} V_{α(i)β(j)}(x_i − x_j) + Σ_fields w Σ_i W(t, x_i),
+//!
+//! which for one species, V(x) = 1/|x| and the linear W(x) = −f·x is the paper's. The pair sums
+//! come from [`crate::physics::pairs`] (every pair, a tree code or a cell list); each target's
+//! sum is taken in a fixed order, so results do not depend on the number of threads.
+
+use crate::physics::interaction::{Field, Interaction};
+use crate::physics::pairs::kernel::KernelChoice;
+use crate::physics::pairs::{pair_sums, tree, PairPlan, Summation};
+use crate::physics::vectors::{Forces, Positions, Vec2};
+use rayon::prelude::*;
+
+use super::alarm::ENERGY_RISE_TOLERANCE;
+
+/// The energy functional: the interaction, the external fields, and how the pair sums are
+/// evaluated.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Energy {
+    /// The species, their laws and strengths.
+    pub interaction: Interaction,
+    /// The external potentials, summed.
+    pub fields: Vec<Field>,
+    /// How the pair sums are computed.
+    pub summation: Summation,
+}
+
+/// What one full evaluation finds besides the forces.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Evaluation {
+    /// E(t, X).
+    pub energy: f64,
+    /// Distance of the closest pair (infinite for a lone particle).
+    pub closest_distance: f64,
+    /// One particle of the closest pair.
+    pub closest_particle: usize,
+}
+
+/// A bound on the relative energy error of the interpolation treecode at its default θ and
+/// degree (measured: at most 1.1e-8 on the distributions and laws of tests/laws.rs, which
+/// checks it).
+pub const INTERPOLATION_ENERGY_ERROR: f64 = 1e-7;
+
+impl Energy {
+    /// The paper's energy with the given fields.
+    pub fn with_fields(fields: Vec<Field>) -> Energy {
+        Energy {
+            fields,
+            ..Default::default()
+        }
+    }
+
+    /// 1/(n(n−1)), the pair prefactor of eq. (E); zero for a lone particle, which has no pairs.
+    pub fn pair_prefactor(n: usize) -> f64 {
+        if n < 2 {
+            0.0
+        } else {
+            1.0 / (n as f64 * (n as f64 - 1.0))
+        }
+    }
+
+    /// Relative change of E below which a rise is not counted as real: round-off for the direct
+    /// sum and the cell list (whose cut-off drops terms at round-off); for the tree codes their
+    /// energy error, which for the paper's falls like θ^(ORDER+1) (tests/scale.rs checks the
+    /// measured error against this bound on three distributions).
+    pub fn rise_tolerance(&self) -> f64 {
+        match self.summation {
+            Summation::Direct | Summation::Cells => ENERGY_RISE_TOLERANCE,
+            Summation::Tree(params) if self.interaction.is_paper() => {
+                (tree::ENERGY_ERROR_AT_DEFAULT_THETA
+                    * (params.theta / tree::DEFAULT_THETA).powi(tree::ORDER as i32 + 1))
+                .max(ENERGY_RISE_TOLERANCE)
+            }
+            Summation::Tree(params) => (INTERPOLATION_ENERGY_ERROR
+                * (params.theta / tree::DEFAULT_THETA).powi(params.degree as i32)
+                * 4f64.powi(tree::DEFAULT_DEGREE as i32 - params.degree as i32))
+            .clamp(ENERGY_RISE_TOLERANCE, 1e-2),
+        }
+    }
+
+    /// Whether E depends on time (through an oscillating drive).
+    pub fn is_time_dependent(&self) -> bool {
+        self.fields.iter().any(Field::is_time_dependent)
+    }
+
+    /// ∂E/∂t at (t, X): the power the fields put in.
+    pub fn power(&self, t: f64, pos: &Positions) -> f64 {
+        if !self.is_time_dependent() {
+            return 0.0;
+        }
+        let sum = Vec2::new(pos.x.iter().sum(), pos.y.iter().sum());
+        self.fields.iter().map(|f| f.power(sum, t)).sum()
+    }
+
+    /// How much E may rise over a step of length `dt` by the fields' work, from ∂E/∂t at both
+    /// ends: the trapezoid rule's estimate of ∫ ∂E/∂t dt plus half the difference of the ends
+    /// (together dt·max), plus the trapezoid's error for a field oscillating at ω,
+    /// (ω dt)² dt max|∂E/∂t|/12, doubled for the motion of the particles within the step.
+    /// Zero for static fields, where E never rises.
+    pub fn work_allowance(&self, dt: f64, power_before: f64, power_after: f64) -> f64 {
+        if !self.is_time_dependent() {
+            return 0.0;
+        }
+        let omega = self
+            .fields
+            .iter()
+            .map(Field::angular_frequency)
+            .fold(0.0, f64::max);
+        let largest = power_before.abs().max(power_after.abs());
+        dt * power_before.max(power_after) + (omega * dt).powi(2) * dt * largest / 6.0
+    }
+
+    /// Writes F = −∇E at time t into `force` and returns E(t, X) when `with_energy` (fused: the
+    /// energy costs one extra add per pair).
+    pub fn evaluate(
+        &self,
+        t: f64,
+        pos: &Positions,
+        force: &mut Forces,
+        with_energy: bool,
+    ) -> Option<f64> {
+        self.evaluate_with(KernelChoice::Best, t, pos, force, with_energy)
+    }
+
+    /// [`Energy::evaluate`] with a chosen pair kernel.
+    pub fn evaluate_with(
+        &self,
+        choice: KernelChoice,
+        t: f64,
+        pos: &Positions,
+        force: &mut Forces,
+        with_energy: bool,
+    ) -> Option<f64> {
+        if with_energy {
+            Some(self.evaluate_full(choice, t, pos, force).energy)
+        } else {
+            self.pass(choice, t, pos, force, None);
+            None
+        }
+    }
+
+    /// Forces into `force`, and the energy and the closest pair, in one pass over the pairs.
+    pub fn evaluate_full(
+        &self,
+        choice: KernelChoice,
+        t: f64,
+        pos: &Positions,
+        force: &mut Forces,
+    ) -> Evaluation {
+        let n = pos.len();
+        let mut potential = vec![0.0; n];
+        let mut nearest_inverse = vec![0.0; n];
+        self.pass(
+            choice,
+            t,
+            pos,
+            force,
+            Some((&mut potential, &mut nearest_inverse)),
+        );
+        // Σ_i Σ_{j≠i} counts each pair twice.
+        let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * Self::pair_prefactor(n);
+        let (particle, inverse) =
+            nearest_inverse
+                .iter()
+                .copied()
+                .enumerate()
+                .fold(
+                    (0, 0.0f64),
+                    |best, (i, v)| if v > best.1 { (i, v) } else { best },
+                );
+        Evaluation {
+            energy: pairs + self.external(t, pos),
+            closest_distance: 1.0 / inverse,
+            closest_particle: particle,
+        }
+    }
+
+    /// Σ_fields w Σ_i W(t, x_i).
+    pub fn external(&self, t: f64, pos: &Positions) -> f64 {
+        self.fields
+            .iter()
+            .map(|f| f.weight() * pos.iter().map(|p| f.potential(p, t)).sum::<f64>())
+            .sum()
+    }
+
+    /// One parallel pass: forces always; per-target Σ c V and max 1/r when asked for.
+    fn pass(
+        &self,
+        choice: KernelChoice,
+        t: f64,
+        pos: &Positions,
+        force: &mut Forces,
+        per_target: Option<(&mut [f64], &mut [f64])>,
+    ) {
+        let n = pos.len();
+        let scale = Self::pair_prefactor(n);
+        let plan = PairPlan::new(&self.interaction, n);
+        let sums = pair_sums(&plan, self.summation, choice, pos, per_target.is_some());
+        // Uniform fields (drives) are one vector for every particle.
+        let uniform = self
+            .fields
+            .iter()
+            .filter(|f| f.is_uniform())
+            .map(|f| f.force(Vec2::zeros(), t))
+            .fold(None, |total: Option<Vec2>, f| {
+                Some(total.map_or(f, |s| s + f))
+            })
+            .unwrap_or_else(Vec2::zeros);
+        let local: Vec<&Field> = self.fields.iter().filter(|f| !f.is_uniform()).collect();
+        force
+            .x
+            .par_iter_mut()
+            .zip(force.y.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (fx, fy))| {
+                *fx = scale * sums.x[i] + uniform.x;
+                *fy = scale * sums.y[i] + uniform.y;
+                if !local.is_empty() {
+                    let p = pos.get(i);
+                    for field in &local {
+                        let f = field.force(p, t);
+                        *fx += f.x;
+                        *fy += f.y;
+                    }
+                }
+            });
+        if let Some((potential, nearest)) = per_target {
+            potential.copy_from_slice(&sums.potential);
+            nearest.copy_from_slice(&sums.nearest_inverse);
+        }
+    }
+
+    /// E(t, X) alone.
+    pub fn energy(&self, t: f64, pos: &Positions) -> f64 {
+        let mut scratch = Positions::zeros(pos.len());
+        self.evaluate(t, pos, &mut scratch, true)
+            .expect("energy requested")
+    }
+}
