@@ -153,6 +153,14 @@ pub enum Command {
         /// Most particles in a leaf of the tree.
         #[arg(long, default_value_t = tree::DEFAULT_LEAF_SIZE)]
         leaf_size: usize,
+        /// Particle counts for the table of every interaction law's direct sum against the
+        /// paper's 1/|x|; empty skips it.
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "3000")]
+        law_sizes: Vec<usize>,
+        /// Particle counts for the fast summation of every long-range law (uniform disk);
+        /// empty skips it.
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "100000,1000000")]
+        fast_sizes: Vec<usize>,
     },
     /// Turn the partial recording of a run that was killed (or whose disk filled up) into a
     /// complete one: every whole message it holds, then a footer.

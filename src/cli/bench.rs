@@ -1,4 +1,5 @@
-//! `confine bench`: the kernels against the naive loop, and the tree against the direct sum.
+//! `confine bench`: the kernels against the naive loop, the tree against the direct sum, every
+//! law against the paper's, and the fast summation of every long-range law.
 
 use super::request::BenchRequest;
 use super::terminal::{say, tell};
@@ -23,6 +24,16 @@ pub fn run(request: &BenchRequest) -> Result<()> {
         );
         say("")?;
         say(bench::tree_table(&rows).trim_end())?;
+    }
+    if !request.law_sizes.is_empty() {
+        let rows = bench::law_kernels(&request.law_sizes, request.budget);
+        say("")?;
+        say(bench::law_table(&rows).trim_end())?;
+    }
+    if !request.fast_sizes.is_empty() {
+        let rows = bench::fast_summation(&request.fast_sizes, request.budget);
+        say("")?;
+        say(bench::fast_table(&rows).trim_end())?;
     }
     Ok(())
 }

@@ -36,6 +36,10 @@ pub struct BenchRequest {
     pub tree_sizes: Vec<usize>,
     pub thetas: Vec<f64>,
     pub leaf_size: usize,
+    /// Empty: no law table.
+    pub law_sizes: Vec<usize>,
+    /// Empty: no fast-summation table.
+    pub fast_sizes: Vec<usize>,
 }
 
 /// A run: which scene, changed how, recorded where.
@@ -128,11 +132,17 @@ fn parse_size(text: &str) -> Result<f64> {
 fn bench(
     sizes: Vec<usize>,
     seconds: f64,
-    tree_sizes: Vec<usize>,
-    thetas: Vec<f64>,
-    leaf_size: usize,
+    (tree_sizes, thetas, leaf_size): (Vec<usize>, Vec<f64>, usize),
+    law_sizes: Vec<usize>,
+    fast_sizes: Vec<usize>,
 ) -> Result<BenchRequest> {
-    if sizes.iter().any(|&n| n < 2) || !(seconds.is_finite() && seconds > 0.0) {
+    if sizes
+        .iter()
+        .chain(&law_sizes)
+        .chain(&fast_sizes)
+        .any(|&n| n < 2)
+        || !(seconds.is_finite() && seconds > 0.0)
+    {
         bail!("bench needs sizes of at least 2 particles and a positive time budget");
     }
     if !tree_sizes.is_empty()
@@ -148,6 +158,8 @@ fn bench(
         tree_sizes,
         thetas,
         leaf_size,
+        law_sizes,
+        fast_sizes,
     })
 }
 
@@ -163,7 +175,18 @@ impl Request {
                 tree_sizes,
                 thetas,
                 leaf_size,
-            }) => return bench(sizes, seconds, tree_sizes, thetas, leaf_size).map(Request::Bench),
+                law_sizes,
+                fast_sizes,
+            }) => {
+                return bench(
+                    sizes,
+                    seconds,
+                    (tree_sizes, thetas, leaf_size),
+                    law_sizes,
+                    fast_sizes,
+                )
+                .map(Request::Bench)
+            }
             Some(Command::Recover { file, save, force }) => {
                 return Ok(Request::Recover {
                     partial: file,

@@ -7,16 +7,18 @@
 //! the instructions that split a double into exponent and mantissa (`getexp`, `getmant`) or
 //! scale it by a power of two (`scalef`), and evaluate a short series on the reduced range:
 //!
-//! - exp x = 2^k e^r with k = round(x/ln 2), r = x − k ln 2 (ln 2 in two parts, so r is exact
-//!   to round-off), |r| ≤ ln 2 / 2, and e^r by its Taylor series to degree 12, whose remainder
-//!   is below 1.7e-16 relative;
-//! - log x = e ln 2 + log m with x = m 2^e, m in [1/√2, √2), and log m = 2 atanh z,
-//!   z = (m − 1)/(m + 1), |z| ≤ 0.172, by the series 2 Σ z^(2k+1)/(2k + 1) to k = 10
-//!   (remainder below 3e-17); 1/(m + 1) comes from the 14-bit reciprocal estimate refined by two
-//!   Newton steps, which square its error twice (2⁻⁵⁶).
+//! - exp x = 2^(k/16) e^r with k = round(16x/ln 2), r = x − k ln 2/16 (ln 2 in two parts, so r
+//!   is exact to round-off), |r| ≤ ln 2/32, 2^(k/16) = 2^⌊k/16⌋ 2^(j/16) from a table of
+//!   sixteen values held in registers, and e^r by its Taylor series to degree 7 (remainder below
+//!   1.3e-18);
+//! - log x = e ln 2 + log m with x = m 2^e, m in [1, 2): a table of sixteen centres c_j
+//!   (looked up in registers by the top bits of m) gives log m = log c_j + log(1 + r),
+//!   r = m/c_j − 1, |r| < 1/32, and log(1 + r) by its series to degree 10 (remainder below
+//!   2⁻⁵⁵ r).
 //!
-//! Reciprocals and reciprocal square roots are refined the same way: the estimates are 2⁻¹⁴
-//! and two Newton steps reach f64 round-off.
+//! Both series are summed by Estrin's scheme, whose short dependency chains keep the pipeline
+//! busy. Reciprocals and reciprocal square roots start from the 14-bit estimates (2⁻¹⁴), and
+//! two Newton steps, each squaring the error, reach f64 round-off.
 
 /// What the laws compute with: one f64 or a vector of them.
 pub trait Lanes: Copy {
@@ -92,8 +94,9 @@ mod avx512 {
     #[derive(Clone, Copy)]
     pub struct F64x8(pub __m512d);
 
-    /// 1/k! for k = 0..=12, the Taylor coefficients of e^r.
-    const EXP_SERIES: [f64; 13] = [
+    /// 1/k! for k = 0..=7, the Taylor coefficients of e^r: for |r| ≤ ln 2/32 the remainder is
+    /// below 1.3e-18.
+    const EXP_SERIES: [f64; 8] = [
         1.0,
         1.0,
         0.5,
@@ -102,15 +105,30 @@ mod avx512 {
         1.0 / 120.0,
         1.0 / 720.0,
         1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362880.0,
-        1.0 / 3628800.0,
-        1.0 / 39916800.0,
-        1.0 / 479001600.0,
     ];
 
-    /// ln 2 split so that k × LN2_HIGH is exact for every |k| < 2¹¹ (its low 32 bits are
-    /// zero): fdlibm's ln2_hi and ln2_lo.
+    /// 2^(j/16), j = 0..16, rounded once from 200 bits.
+    pub(super) const EXP2_SIXTEENTHS: [f64; 16] = [
+        f64::from_bits(0x3ff0000000000000),
+        f64::from_bits(0x3ff0b5586cf9890f),
+        f64::from_bits(0x3ff172b83c7d517b),
+        f64::from_bits(0x3ff2387a6e756238),
+        f64::from_bits(0x3ff306fe0a31b715),
+        f64::from_bits(0x3ff3dea64c123422),
+        f64::from_bits(0x3ff4bfdad5362a27),
+        f64::from_bits(0x3ff5ab07dd485429),
+        f64::from_bits(0x3ff6a09e667f3bcd),
+        f64::from_bits(0x3ff7a11473eb0187),
+        f64::from_bits(0x3ff8ace5422aa0db),
+        f64::from_bits(0x3ff9c49182a3f090),
+        f64::from_bits(0x3ffae89f995ad3ad),
+        f64::from_bits(0x3ffc199bdd85529c),
+        f64::from_bits(0x3ffd5818dcfba487),
+        f64::from_bits(0x3ffea4afa2a490da),
+    ];
+
+    /// ln 2 split so that k × LN2_HIGH (and k × LN2_HIGH/16) is exact for every |k| < 2²¹ (its
+    /// low 21 bits are zero): fdlibm's ln2_hi and ln2_lo.
     const LN2_HIGH: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
     const LN2_LOW: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 
@@ -163,49 +181,138 @@ mod avx512 {
         #[inline(always)]
         fn exp(self) -> F64x8 {
             unsafe {
-                // Beyond these e^x is 0 or +∞ in f64; clamping keeps k in range for scalef.
-                let x = _mm512_min_pd(
-                    _mm512_max_pd(self.0, _mm512_set1_pd(-746.0)),
-                    _mm512_set1_pd(710.0),
+                // x = (k/16) ln 2 + r with k = round(16 x/ln 2) found by the rounding of adding
+                // 1.5·2⁵², whose low bits then hold k mod 16, the index of 2^(j/16).
+                let x = self.0;
+                let magic = _mm512_set1_pd(6_755_399_441_055_744.0);
+                let shifted =
+                    _mm512_fmadd_pd(x, _mm512_set1_pd(16.0 * std::f64::consts::LOG2_E), magic);
+                let k = _mm512_sub_pd(shifted, magic);
+                let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(LN2_HIGH / 16.0), x);
+                let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(LN2_LOW / 16.0), r);
+                let power = _mm512_permutex2var_pd(
+                    _mm512_loadu_pd(EXP2_SIXTEENTHS.as_ptr()),
+                    _mm512_castpd_si512(shifted),
+                    _mm512_loadu_pd(EXP2_SIXTEENTHS.as_ptr().add(8)),
                 );
-                let k = _mm512_roundscale_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(
-                    _mm512_mul_pd(x, _mm512_set1_pd(std::f64::consts::LOG2_E)),
+                let e = _mm512_scalef_pd(
+                    _mm512_mul_pd(power, estrin(r, &EXP_SERIES)),
+                    _mm512_mul_pd(k, _mm512_set1_pd(1.0 / 16.0)),
                 );
-                let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(LN2_HIGH), x);
-                let r = _mm512_fnmadd_pd(k, _mm512_set1_pd(LN2_LOW), r);
-                let mut p = _mm512_set1_pd(EXP_SERIES[12]);
-                for c in EXP_SERIES[..12].iter().rev() {
-                    p = _mm512_fmadd_pd(p, r, _mm512_set1_pd(*c));
-                }
-                F64x8(_mm512_scalef_pd(p, k))
+                // Beyond these e^x is 0 or +∞ in f64 (and k too large for the reduction to be
+                // exact): set afterwards, off the dependency chain, rather than by clamping x.
+                let under = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(x, _mm512_set1_pd(-745.2));
+                let over = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, _mm512_set1_pd(709.8));
+                let e = _mm512_mask_mov_pd(e, over, _mm512_set1_pd(f64::INFINITY));
+                F64x8(_mm512_mask_mov_pd(e, under, _mm512_setzero_pd()))
             }
         }
         #[inline(always)]
         fn ln(self) -> F64x8 {
             unsafe {
-                let one = _mm512_set1_pd(1.0);
-                // x = m 2^e with m in [1, 2); then m in [1/√2, √2) by moving one factor 2.
-                let mut m = _mm512_getmant_pd::<_MM_MANT_NORM_1_2, _MM_MANT_SIGN_NAN>(self.0);
-                let mut e = _mm512_getexp_pd(self.0);
-                let high =
-                    _mm512_cmp_pd_mask::<_CMP_GT_OQ>(m, _mm512_set1_pd(std::f64::consts::SQRT_2));
-                m = _mm512_mask_mul_pd(m, high, m, _mm512_set1_pd(0.5));
-                e = _mm512_mask_add_pd(e, high, e, one);
-                let numerator = _mm512_sub_pd(m, one);
-                let denominator = _mm512_add_pd(m, one);
-                let inverse = F64x8(denominator).recip().0;
-                let z = _mm512_mul_pd(numerator, inverse);
-                let z2 = _mm512_mul_pd(z, z);
-                // 2 atanh z = z Σ_k 2 z^(2k)/(2k + 1), k = 0..=10, by Horner in z².
-                let mut p = _mm512_set1_pd(2.0 / 21.0);
-                for k in (0..10).rev() {
-                    p = _mm512_fmadd_pd(p, z2, _mm512_set1_pd(2.0 / (2 * k + 1) as f64));
-                }
-                let log_m = _mm512_mul_pd(z, p);
+                // x = m 2^e with m in [1, 2); the top four bits of m's fraction pick the centre
+                // c_j = 1 + (j + 1/2)/16 of its sixteenth of [1, 2), and
+                // log m = log(1 + r) − log(1/c_j), r = m (1/c_j) − 1, |r| < 1/32.
+                let m = _mm512_getmant_pd::<_MM_MANT_NORM_1_2, _MM_MANT_SIGN_NAN>(self.0);
+                let e = _mm512_getexp_pd(self.0);
+                let j = _mm512_srli_epi64::<48>(_mm512_castpd_si512(m));
+                let lookup = |values: &[f64; 16]| {
+                    _mm512_permutex2var_pd(
+                        _mm512_loadu_pd(values.as_ptr()),
+                        j,
+                        _mm512_loadu_pd(values.as_ptr().add(8)),
+                    )
+                };
+                let inverse_centre = lookup(&INVERSE_CENTRE);
+                let log_centre = lookup(&LOG_CENTRE);
+                let r = _mm512_fmsub_pd(m, inverse_centre, _mm512_set1_pd(1.0));
+                // log(1 + r) = r Σ_k (−r)^k/(k + 1), k = 0..=9: the remainder is below 2⁻⁵⁵ r.
+                let log_m = _mm512_fmadd_pd(r, estrin(r, &LOG_SERIES), log_centre);
                 let low = _mm512_fmadd_pd(e, _mm512_set1_pd(LN2_LOW), log_m);
                 F64x8(_mm512_fmadd_pd(e, _mm512_set1_pd(LN2_HIGH), low))
             }
         }
+    }
+
+    /// (−1)^k/(k + 1), k = 0..=9: log(1 + r)/r.
+    const LOG_SERIES: [f64; 10] = [
+        1.0,
+        -1.0 / 2.0,
+        1.0 / 3.0,
+        -1.0 / 4.0,
+        1.0 / 5.0,
+        -1.0 / 6.0,
+        1.0 / 7.0,
+        -1.0 / 8.0,
+        1.0 / 9.0,
+        -1.0 / 10.0,
+    ];
+
+    /// The centres' reciprocals 1/c_j, c_j = 1 + (j + 1/2)/16, as the nearest doubles, and
+    /// −log of exactly those doubles, so that the lookup's rounding cancels (computed to 200
+    /// bits and rounded once; the tests check them against the standard library).
+    pub(super) const INVERSE_CENTRE: [f64; 16] = [
+        f64::from_bits(0x3fef07c1f07c1f08),
+        f64::from_bits(0x3fed41d41d41d41d),
+        f64::from_bits(0x3febacf914c1bad0),
+        f64::from_bits(0x3fea41a41a41a41a),
+        f64::from_bits(0x3fe8f9c18f9c18fa),
+        f64::from_bits(0x3fe7d05f417d05f4),
+        f64::from_bits(0x3fe6c16c16c16c17),
+        f64::from_bits(0x3fe5c9882b931057),
+        f64::from_bits(0x3fe4e5e0a72f0539),
+        f64::from_bits(0x3fe4141414141414),
+        f64::from_bits(0x3fe3521cfb2b78c1),
+        f64::from_bits(0x3fe29e4129e4129e),
+        f64::from_bits(0x3fe1f7047dc11f70),
+        f64::from_bits(0x3fe15b1e5f75270d),
+        f64::from_bits(0x3fe0c9714fbcda3b),
+        f64::from_bits(0x3fe0410410410410),
+    ];
+    pub(super) const LOG_CENTRE: [f64; 16] = [
+        f64::from_bits(0x3f9f829b0e7832f8),
+        f64::from_bits(0x3fb6f0d28ae56b4e),
+        f64::from_bits(0x3fc29552f81ff521),
+        f64::from_bits(0x3fc9525a9cf456b6),
+        f64::from_bits(0x3fcfb9186d5e3e29),
+        f64::from_bits(0x3fd2e8e2bae11d31),
+        f64::from_bits(0x3fd5d1bdbf5809ca),
+        f64::from_bits(0x3fd89a3386c1425b),
+        f64::from_bits(0x3fdb44f77bcc8f64),
+        f64::from_bits(0x3fddd46a04c1c4a1),
+        f64::from_bits(0x3fe02552a5a5d0ff),
+        f64::from_bits(0x3fe154c3d2f4d5ea),
+        f64::from_bits(0x3fe2795e1289b11b),
+        f64::from_bits(0x3fe393e0d3562a1a),
+        f64::from_bits(0x3fe4a4f85db03ebb),
+        f64::from_bits(0x3fe5ad404c359f2d),
+    ];
+
+    /// Σ_k c_k x^k by Estrin's scheme: pairs c_{2i} + c_{2i+1} x, then pairs of those with x²,
+    /// x⁴, …, so that the dependent chain is log₂(degree) multiply-adds long instead of the
+    /// degree (Horner's), which keeps the long polynomials of exp and log from stalling the
+    /// pipeline.
+    ///
+    /// # Safety
+    /// Only called from AVX-512 code (see [`F64x8`]).
+    #[inline(always)]
+    unsafe fn estrin<const N: usize>(x: __m512d, coefficients: &[f64; N]) -> __m512d {
+        let mut terms: [__m512d; N] = std::array::from_fn(|k| _mm512_set1_pd(coefficients[k]));
+        let mut count = N;
+        let mut power = x;
+        while count > 1 {
+            let half = count.div_ceil(2);
+            for i in 0..half {
+                terms[i] = if 2 * i + 1 < count {
+                    _mm512_fmadd_pd(terms[2 * i + 1], power, terms[2 * i])
+                } else {
+                    terms[2 * i]
+                };
+            }
+            count = half;
+            power = _mm512_mul_pd(power, power);
+        }
+        terms[0]
     }
 }
 
@@ -230,6 +337,22 @@ mod tests {
             got.abs()
         } else {
             ((got - want) / want).abs()
+        }
+    }
+
+    #[test]
+    fn the_tables_hold_the_centres_their_logarithms_and_the_powers_of_two() {
+        use super::avx512::{EXP2_SIXTEENTHS, INVERSE_CENTRE, LOG_CENTRE};
+        for (j, &p) in EXP2_SIXTEENTHS.iter().enumerate() {
+            assert!(
+                (p - (j as f64 / 16.0).exp2()).abs() <= f64::EPSILON * p,
+                "{j}"
+            );
+        }
+        for j in 0..16 {
+            assert_eq!(INVERSE_CENTRE[j], 1.0 / (1.0 + (j as f64 + 0.5) / 16.0));
+            let log = -INVERSE_CENTRE[j].ln();
+            assert!((LOG_CENTRE[j] - log).abs() <= f64::EPSILON * log, "{j}");
         }
     }
 

@@ -65,26 +65,56 @@ impl Power {
     }
 }
 
-/// Riesz r^(−s): g = s (r²)^(−(s+2)/2), V = (r²)^(−s/2) = g r²/s.
+/// Riesz r^(−s): g = s (r²)^(−(s+2)/2), V = (r²)^(−s/2) = g r²/s; `power` is the plan of
+/// (r²)^(−(s+2)/2).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RieszTerms {
+pub struct RieszTerms<P> {
     s: f64,
     inverse_s: f64,
-    power: Power,
+    power: P,
 }
 
-impl Terms for RieszTerms {
+impl<P: PowerOf> Terms for RieszTerms<P> {
     const SMOOTH_AT_ORIGIN: bool = false;
     #[inline(always)]
     fn terms<L: Lanes, const ENERGY: bool>(&self, r2: L) -> (L, L) {
-        let log_r2 = if self.power.needs_log() { r2.ln() } else { r2 };
-        let g = self.power.of(r2, log_r2).mul(L::splat(self.s));
+        let g = self.power.of(r2).mul(L::splat(self.s));
         let v = if ENERGY {
             g.mul(r2).mul(L::splat(self.inverse_s))
         } else {
             g
         };
         (g, v)
+    }
+}
+
+/// How a kernel raises r² to a fixed power: by multiplications, or through exp and log.
+pub trait PowerOf: Copy + Send + Sync {
+    /// (r²)^q.
+    fn of<L: Lanes>(&self, r2: L) -> L;
+}
+
+/// (r²)^q for an integer or half-integer q: multiplications, a reciprocal and a reciprocal
+/// square root, no exp or log (kept apart from [`GeneralPower`] so that their kernels do not
+/// share registers).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExactPower(Power);
+
+impl PowerOf for ExactPower {
+    #[inline(always)]
+    fn of<L: Lanes>(&self, r2: L) -> L {
+        self.0.of(r2, r2)
+    }
+}
+
+/// (r²)^q = exp(q log r²).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeneralPower(f64);
+
+impl PowerOf for GeneralPower {
+    #[inline(always)]
+    fn of<L: Lanes>(&self, r2: L) -> L {
+        r2.ln().mul(L::splat(self.0)).exp()
     }
 }
 
@@ -117,39 +147,42 @@ impl Terms for YukawaTerms {
     #[inline(always)]
     fn terms<L: Lanes, const ENERGY: bool>(&self, r2: L) -> (L, L) {
         let inverse_r = r2.rsqrt();
-        let scaled = r2.mul(inverse_r).mul(L::splat(self.inverse_length));
-        let v = scaled.mul(L::splat(-1.0)).exp().mul(inverse_r);
-        let g = v
-            .mul(scaled.add(L::splat(1.0)))
+        let r = r2.mul(inverse_r);
+        let e = r.mul(L::splat(-self.inverse_length)).exp();
+        let v = e.mul(inverse_r);
+        // (1 + r/λ)/r² alongside the exponential, off its chain.
+        let factor = r
+            .mul_add(L::splat(self.inverse_length), L::splat(1.0))
             .mul(inverse_r.mul(inverse_r));
-        (g, v)
+        (v.mul(factor), v)
     }
 }
 
-/// ε exp(−r²/(2σ²)): V = ε e^(−r²/(2σ²)), g = V/σ².
+/// ε exp(−r²/(2σ²)): V = ε e^(−r²/(2σ²)), g = (ε/σ²) e^(−r²/(2σ²)).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct GaussianTerms {
     strength: f64,
     exponent_per_r2: f64,
-    inverse_width2: f64,
+    force_strength: f64,
 }
 
 impl Terms for GaussianTerms {
     const SMOOTH_AT_ORIGIN: bool = true;
     #[inline(always)]
     fn terms<L: Lanes, const ENERGY: bool>(&self, r2: L) -> (L, L) {
-        let v = r2
-            .mul(L::splat(self.exponent_per_r2))
-            .exp()
-            .mul(L::splat(self.strength));
-        (v.mul(L::splat(self.inverse_width2)), v)
+        let e = r2.mul(L::splat(self.exponent_per_r2)).exp();
+        (
+            e.mul(L::splat(self.force_strength)),
+            e.mul(L::splat(self.strength)),
+        )
     }
 }
 
 /// r^a/a − r^b/b: g = r^(b−2) − r^(a−2), V = r² (r^(a−2)/a − r^(b−2)/b), an exponent 0 giving
-/// ±(log r²)/2 in V.
+/// ±(log r²)/2 in V. `GENERAL` when a power needs exp and log (both then share one log), so
+/// that exponents with exact powers get a kernel without them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct AttractRepelTerms {
+pub struct AttractRepelTerms<const GENERAL: bool> {
     attraction: Power,
     repulsion: Power,
     /// 1/a, or 0 for a = 0 (log r).
@@ -158,14 +191,11 @@ pub struct AttractRepelTerms {
     log_in_energy: bool,
 }
 
-impl Terms for AttractRepelTerms {
+impl<const GENERAL: bool> Terms for AttractRepelTerms<GENERAL> {
     const SMOOTH_AT_ORIGIN: bool = false;
     #[inline(always)]
     fn terms<L: Lanes, const ENERGY: bool>(&self, r2: L) -> (L, L) {
-        let log_r2 = if self.attraction.needs_log()
-            || self.repulsion.needs_log()
-            || (ENERGY && self.log_in_energy)
-        {
+        let log_r2 = if GENERAL || (ENERGY && self.log_in_energy) {
             r2.ln()
         } else {
             r2
@@ -195,16 +225,20 @@ impl Terms for AttractRepelTerms {
 /// A law ready for the kernels: one variant per law, each kernel monomorphised on its terms.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum LawTerms {
-    /// Riesz.
-    Riesz(RieszTerms),
+    /// Riesz with an integer or half-integer (s + 2)/2.
+    RieszExact(RieszTerms<ExactPower>),
+    /// Riesz with any other s.
+    Riesz(RieszTerms<GeneralPower>),
     /// Logarithmic.
     Log(LogTerms),
     /// Yukawa.
     Yukawa(YukawaTerms),
     /// Gaussian core.
     Gaussian(GaussianTerms),
-    /// Attractive–repulsive.
-    AttractRepel(AttractRepelTerms),
+    /// Attractive–repulsive with exact powers.
+    AttractRepelExact(AttractRepelTerms<false>),
+    /// Attractive–repulsive with a power through exp and log.
+    AttractRepel(AttractRepelTerms<true>),
 }
 
 impl LawTerms {
@@ -212,11 +246,18 @@ impl LawTerms {
     pub fn new(law: Law) -> LawTerms {
         let inverse_or_zero = |p: f64| if p == 0.0 { 0.0 } else { 1.0 / p };
         match law {
-            Law::Riesz { s } => LawTerms::Riesz(RieszTerms {
-                s,
-                inverse_s: 1.0 / s,
-                power: Power::new(-(s + 2.0) / 2.0),
-            }),
+            Law::Riesz { s } => match Power::new(-(s + 2.0) / 2.0) {
+                Power::General(q) => LawTerms::Riesz(RieszTerms {
+                    s,
+                    inverse_s: 1.0 / s,
+                    power: GeneralPower(q),
+                }),
+                exact => LawTerms::RieszExact(RieszTerms {
+                    s,
+                    inverse_s: 1.0 / s,
+                    power: ExactPower(exact),
+                }),
+            },
             Law::Log => LawTerms::Log(LogTerms),
             Law::Yukawa { length } => LawTerms::Yukawa(YukawaTerms {
                 inverse_length: 1.0 / length,
@@ -224,15 +265,32 @@ impl LawTerms {
             Law::Gaussian { strength, width } => LawTerms::Gaussian(GaussianTerms {
                 strength,
                 exponent_per_r2: -0.5 / (width * width),
-                inverse_width2: 1.0 / (width * width),
+                force_strength: strength / (width * width),
             }),
-            Law::AttractRepel { a, b } => LawTerms::AttractRepel(AttractRepelTerms {
-                attraction: Power::new((a - 2.0) / 2.0),
-                repulsion: Power::new((b - 2.0) / 2.0),
-                inverse_a: inverse_or_zero(a),
-                inverse_b: inverse_or_zero(b),
-                log_in_energy: a == 0.0 || b == 0.0,
-            }),
+            Law::AttractRepel { a, b } => {
+                let (attraction, repulsion) =
+                    (Power::new((a - 2.0) / 2.0), Power::new((b - 2.0) / 2.0));
+                let general = attraction.needs_log() || repulsion.needs_log();
+                let log_in_energy = a == 0.0 || b == 0.0;
+                let (inverse_a, inverse_b) = (inverse_or_zero(a), inverse_or_zero(b));
+                if general {
+                    LawTerms::AttractRepel(AttractRepelTerms {
+                        attraction,
+                        repulsion,
+                        inverse_a,
+                        inverse_b,
+                        log_in_energy,
+                    })
+                } else {
+                    LawTerms::AttractRepelExact(AttractRepelTerms {
+                        attraction,
+                        repulsion,
+                        inverse_a,
+                        inverse_b,
+                        log_in_energy,
+                    })
+                }
+            }
         }
     }
 }
@@ -242,10 +300,12 @@ impl LawTerms {
 macro_rules! with_terms {
     ($terms:expr, $t:ident => $body:expr) => {
         match $terms {
+            $crate::physics::pairs::terms::LawTerms::RieszExact($t) => $body,
             $crate::physics::pairs::terms::LawTerms::Riesz($t) => $body,
             $crate::physics::pairs::terms::LawTerms::Log($t) => $body,
             $crate::physics::pairs::terms::LawTerms::Yukawa($t) => $body,
             $crate::physics::pairs::terms::LawTerms::Gaussian($t) => $body,
+            $crate::physics::pairs::terms::LawTerms::AttractRepelExact($t) => $body,
             $crate::physics::pairs::terms::LawTerms::AttractRepel($t) => $body,
         }
     };

@@ -282,61 +282,80 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
     let n = x.len();
     let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
     let zero = _mm512_setzero_pd();
-    let mut acc = [[zero; 4]; 2];
-    let step = |acc: &mut [__m512d; 4], j: usize, mask: __mmask8| {
-        // SAFETY: the mask keeps every load within [j, j + 8) ∩ [0, n).
-        let (xj, yj) = unsafe {
-            (
-                _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j)),
-                _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j)),
-            )
-        };
-        let dx = _mm512_sub_pd(vxi, xj);
-        let dy = _mm512_sub_pd(vyi, yj);
-        let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-        let valid = if T::SMOOTH_AT_ORIGIN {
-            mask
-        } else {
-            mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero)
-        };
-        let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
-        let (mut g, mut v) = (
-            _mm512_maskz_mov_pd(valid, g.0),
-            _mm512_maskz_mov_pd(valid, v.0),
-        );
-        if WEIGHTED {
-            // SAFETY: as above; `weights` has the sources' length.
-            let w = unsafe { _mm512_mask_loadu_pd(zero, mask, weights.as_ptr().add(j)) };
-            g = _mm512_mul_pd(g, w);
-            v = _mm512_mul_pd(v, w);
-        }
-        acc[0] = _mm512_fmadd_pd(dx, g, acc[0]);
-        acc[1] = _mm512_fmadd_pd(dy, g, acc[1]);
-        if STATS {
-            acc[2] = _mm512_add_pd(acc[2], v);
-            acc[3] = _mm512_max_pd(acc[3], avx512_inverse_distance::<true>(r2));
-        }
-    };
+    let infinity = _mm512_set1_pd(f64::INFINITY);
+    // The terms of the sources at j (as far as the mask reaches): dx, dy, w g, w V, and r²
+    // where the source is apart from the target (+∞ elsewhere). A macro, so that the law's
+    // arithmetic is inlined whatever its size.
+    macro_rules! block {
+        ($j:expr, $mask:expr) => {{
+            let (j, mask): (usize, __mmask8) = ($j, $mask);
+            // SAFETY: the mask keeps every load within [j, j + 8) ∩ [0, n).
+            let (xj, yj) = unsafe {
+                (
+                    _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j)),
+                    _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j)),
+                )
+            };
+            let dx = _mm512_sub_pd(vxi, xj);
+            let dy = _mm512_sub_pd(vyi, yj);
+            let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            let apart = mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
+            let valid = if T::SMOOTH_AT_ORIGIN { mask } else { apart };
+            let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
+            let (mut g, mut v) = (
+                _mm512_maskz_mov_pd(valid, g.0),
+                _mm512_maskz_mov_pd(valid, v.0),
+            );
+            if WEIGHTED {
+                // SAFETY: as above; `weights` has the sources' length.
+                let w = unsafe { _mm512_mask_loadu_pd(zero, mask, weights.as_ptr().add(j)) };
+                g = _mm512_mul_pd(g, w);
+                v = _mm512_mul_pd(v, w);
+            }
+            (dx, dy, g, v, _mm512_mask_mov_pd(infinity, apart, r2))
+        }};
+    }
+    // Two chains of named accumulators (kept in registers): Σ w g dx, Σ w g dy, Σ w V and
+    // min r² (the nearest neighbour, at no square root). Two blocks per iteration give the
+    // scheduler two independent evaluations to interleave, which hides the long latency of the
+    // laws' exp and log.
+    let (mut fx0, mut fy0, mut phi0, mut near0) = (zero, zero, zero, infinity);
+    let (mut fx1, mut fy1, mut phi1, mut near1) = (zero, zero, zero, infinity);
     let mut j = 0;
     while j + 16 <= n {
-        step(&mut acc[0], j, 0xFF);
-        step(&mut acc[1], j + 8, 0xFF);
+        let (dx0, dy0, g0, v0, r0) = block!(j, 0xFF);
+        let (dx1, dy1, g1, v1, r1) = block!(j + 8, 0xFF);
+        fx0 = _mm512_fmadd_pd(dx0, g0, fx0);
+        fy0 = _mm512_fmadd_pd(dy0, g0, fy0);
+        fx1 = _mm512_fmadd_pd(dx1, g1, fx1);
+        fy1 = _mm512_fmadd_pd(dy1, g1, fy1);
+        if STATS {
+            phi0 = _mm512_add_pd(phi0, v0);
+            near0 = _mm512_min_pd(near0, r0);
+            phi1 = _mm512_add_pd(phi1, v1);
+            near1 = _mm512_min_pd(near1, r1);
+        }
         j += 16;
     }
-    let mut k = 0;
     while j < n {
         let count = (n - j).min(8);
-        step(&mut acc[k], j, ((1u16 << count) - 1) as __mmask8);
+        let (dx0, dy0, g0, v0, r0) = block!(j, ((1u16 << count) - 1) as __mmask8);
+        fx0 = _mm512_fmadd_pd(dx0, g0, fx0);
+        fy0 = _mm512_fmadd_pd(dy0, g0, fy0);
+        if STATS {
+            phi0 = _mm512_add_pd(phi0, v0);
+            near0 = _mm512_min_pd(near0, r0);
+        }
         j += 8;
-        k = 1;
     }
-    let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
+    let total = |p: __m512d, q: __m512d| _mm512_reduce_add_pd(_mm512_add_pd(p, q));
+    let nearest_r2 = _mm512_reduce_min_pd(_mm512_min_pd(near0, near1));
     TargetSums {
-        fx: total(0),
-        fy: total(1),
-        potential: if STATS { total(2) } else { 0.0 },
-        nearest_inverse: if STATS {
-            _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]))
+        fx: total(fx0, fx1),
+        fy: total(fy0, fy1),
+        potential: if STATS { total(phi0, phi1) } else { 0.0 },
+        nearest_inverse: if STATS && nearest_r2.is_finite() {
+            1.0 / nearest_r2.sqrt()
         } else {
             0.0
         },
@@ -377,63 +396,85 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
     let j1 = sources.end;
     for i in targets {
         let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
-        let mut sums = [[zero; 4]; 2];
-        let mut j = if same { i + 1 } else { sources.start };
-        let mut block = |j: usize, mask: __mmask8, k: usize| {
-            // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
-            unsafe {
-                let xj = _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j));
-                let yj = _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j));
-                let dx = _mm512_sub_pd(vxi, xj);
-                let dy = _mm512_sub_pd(vyi, yj);
-                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-                let valid = if T::SMOOTH_AT_ORIGIN {
-                    mask
-                } else {
-                    mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero)
-                };
-                let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
-                let g = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(g.0, scale));
-                let fx = _mm512_mul_pd(dx, g);
-                let fy = _mm512_mul_pd(dy, g);
-                let s = &mut sums[k];
-                s[0] = _mm512_add_pd(s[0], fx);
-                s[1] = _mm512_add_pd(s[1], fy);
-                let jx = _mm512_mask_loadu_pd(zero, mask, ax_ptr.add(j));
-                _mm512_mask_storeu_pd(ax_ptr.add(j), mask, _mm512_sub_pd(jx, fx));
-                let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
-                _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
-                if STATS {
-                    let v = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(v.0, scale));
-                    let inv = avx512_inverse_distance::<true>(r2);
-                    s[2] = _mm512_add_pd(s[2], v);
-                    s[3] = _mm512_max_pd(s[3], inv);
-                    let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
-                    _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, v));
-                    let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
-                    _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
+        // The pairs (i, j..j + 8) within the mask: subtracted from the sources' sums here,
+        // returned for the target's (a macro, so that the law is inlined; see
+        // [`avx512_law_sums`]).
+        macro_rules! block {
+            ($j:expr, $mask:expr) => {{
+                let (j, mask): (usize, __mmask8) = ($j, $mask);
+                // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
+                unsafe {
+                    let xj = _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(j));
+                    let yj = _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(j));
+                    let dx = _mm512_sub_pd(vxi, xj);
+                    let dy = _mm512_sub_pd(vyi, yj);
+                    let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+                    let valid = if T::SMOOTH_AT_ORIGIN {
+                        mask
+                    } else {
+                        mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero)
+                    };
+                    let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
+                    let g = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(g.0, scale));
+                    let fx = _mm512_mul_pd(dx, g);
+                    let fy = _mm512_mul_pd(dy, g);
+                    let jx = _mm512_mask_loadu_pd(zero, mask, ax_ptr.add(j));
+                    _mm512_mask_storeu_pd(ax_ptr.add(j), mask, _mm512_sub_pd(jx, fx));
+                    let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
+                    _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
+                    if STATS {
+                        let v = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(v.0, scale));
+                        let inv = avx512_inverse_distance::<true>(r2);
+                        let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
+                        _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, v));
+                        let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
+                        _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
+                        (fx, fy, v, inv)
+                    } else {
+                        (fx, fy, zero, zero)
+                    }
                 }
-            }
-        };
+            }};
+        }
+        // Two chains of named accumulators, kept in registers: Σ g dx, Σ g dy, Σ V, max 1/r.
+        let (mut fx0, mut fy0, mut phi0, mut near0) = (zero, zero, zero, zero);
+        let (mut fx1, mut fy1, mut phi1, mut near1) = (zero, zero, zero, zero);
+        let mut j = if same { i + 1 } else { sources.start };
         while j + 16 <= j1 {
-            block(j, 0xFF, 0);
-            block(j + 8, 0xFF, 1);
+            let (a, b, c, d) = block!(j, 0xFF);
+            let (e, f, g, h) = block!(j + 8, 0xFF);
+            fx0 = _mm512_add_pd(fx0, a);
+            fy0 = _mm512_add_pd(fy0, b);
+            fx1 = _mm512_add_pd(fx1, e);
+            fy1 = _mm512_add_pd(fy1, f);
+            if STATS {
+                phi0 = _mm512_add_pd(phi0, c);
+                near0 = _mm512_max_pd(near0, d);
+                phi1 = _mm512_add_pd(phi1, g);
+                near1 = _mm512_max_pd(near1, h);
+            }
             j += 16;
         }
         while j < j1 {
             let count = (j1 - j).min(8);
-            block(j, ((1u16 << count) - 1) as __mmask8, 0);
+            let (a, b, c, d) = block!(j, ((1u16 << count) - 1) as __mmask8);
+            fx0 = _mm512_add_pd(fx0, a);
+            fy0 = _mm512_add_pd(fy0, b);
+            if STATS {
+                phi0 = _mm512_add_pd(phi0, c);
+                near0 = _mm512_max_pd(near0, d);
+            }
             j += 8;
         }
         // SAFETY: i < n; every access to the accumulators goes through these pointers.
         unsafe {
-            let total = |q: usize| _mm512_reduce_add_pd(_mm512_add_pd(sums[0][q], sums[1][q]));
-            *ax_ptr.add(i) += total(0);
-            *ay_ptr.add(i) += total(1);
+            let total = |p: __m512d, q: __m512d| _mm512_reduce_add_pd(_mm512_add_pd(p, q));
+            *ax_ptr.add(i) += total(fx0, fx1);
+            *ay_ptr.add(i) += total(fy0, fy1);
             if STATS {
-                *phi_ptr.add(i) += total(2);
+                *phi_ptr.add(i) += total(phi0, phi1);
                 let near = near_ptr.add(i);
-                *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(sums[0][3], sums[1][3])));
+                *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(near0, near1)));
             }
         }
     }
