@@ -397,7 +397,11 @@ pub fn fast_summation(sizes: &[usize], budget: Duration) -> Vec<FastRow> {
         for law in benchmark_laws().into_iter().filter(|l| !l.is_short_range()) {
             let energy = Energy {
                 interaction: Interaction::single(law),
-                summation: Summation::Tree(Default::default()),
+                summation: Summation::Tree(if law.is_coulomb() {
+                    tree::TreeParams::default()
+                } else {
+                    tree::TreeParams::interpolation()
+                }),
                 ..Default::default()
             };
             let plan = PairPlan::new(&energy.interaction, n);

@@ -1,15 +1,16 @@
 use crate::common::*;
-use confine::output::paths;
+use confine::output::{palette, paths};
 use confine::physics::geometry::BoundaryQuery;
 use confine::scene::catalog;
-use confine::scene::{Overrides, Scene};
+use confine::scene::{Colouring, Overrides, Scene};
 
-/// Short versions of the paper's scenes: few particles, few steps, positions every 4 steps.
+/// Short versions of the scenes: few particles, a few steps of each scene's Δt (the longest is
+/// 20), positions every 4 steps.
 const SHORT: [&str; 8] = [
     "--n",
     "120",
     "--t-end",
-    "10",
+    "40",
     "--log-every",
     "4",
     "--quiet",
@@ -21,7 +22,7 @@ fn short_scene(name: &str, seed: u64) -> Scene {
         .unwrap()
         .into_scene(&Overrides {
             n: Some(120),
-            t_end: Some(10.0),
+            t_end: Some(40.0),
             log_every: Some(4),
             seed: Some(seed),
             ..Default::default()
@@ -77,12 +78,37 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
             );
         }
     }
-    // Static: class ids for all n (red or blue), one radius, the y-up transform, the walls.
+    // Static: class ids for all n (red or blue, or one per species), one radius, the y-up
+    // transform, the walls.
     let particles = &recording["static"][format!("/{}", paths::PARTICLES)];
     let classes = particles["Points2D:class_ids"].as_array().unwrap();
     assert_eq!(classes.len(), n);
-    assert!(classes.iter().all(|c| c == 1 || c == 2));
-    assert!(classes.iter().any(|c| c == 1) && classes.iter().any(|c| c == 2));
+    let legend =
+        recording["static"][format!("/{}", paths::WORLD)]["AnnotationContext:context"].to_string();
+    match &scene.colours {
+        Colouring::Rule(_) => {
+            assert!(classes.iter().all(|c| c == 1 || c == 2));
+            assert!(classes.iter().any(|c| c == 1) && classes.iter().any(|c| c == 2));
+            assert!(
+                legend.contains("red") && legend.contains("blue"),
+                "{legend}"
+            );
+        }
+        Colouring::Species(looks) => {
+            for (k, look) in looks.iter().enumerate() {
+                let class = u64::from(palette::species_class(k));
+                assert!(
+                    classes[look.particles.clone()]
+                        .iter()
+                        .all(|c| c.as_u64() == Some(class)),
+                    "{}: species {}",
+                    scene.name,
+                    look.name
+                );
+                assert!(legend.contains(&look.name), "{legend}");
+            }
+        }
+    }
     assert_eq!(entity(recording, paths::BOUNDARY)["temporal_rows"], 0);
     let strips = recording["static"][format!("/{}", paths::BOUNDARY)]["LineStrips2D:strips"]
         .as_array()
@@ -104,12 +130,6 @@ fn check_recording(recording: &serde_json::Value, scene: &Scene) {
     }
     let scale = &recording["static"][format!("/{}", paths::DOMAIN)]["Transform3D:scale"];
     assert_eq!(scale[0], serde_json::json!([1.0, -1.0, 1.0]));
-    let legend =
-        recording["static"][format!("/{}", paths::WORLD)]["AnnotationContext:context"].to_string();
-    assert!(
-        legend.contains("red") && legend.contains("blue"),
-        "{legend}"
-    );
 }
 
 #[test]

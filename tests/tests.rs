@@ -21,6 +21,9 @@ mod fuzz_scenes;
 mod geometry;
 /// Convergence orders of the integrators, in the interior and sliding along the wall.
 mod integrators;
+/// The class of models: every law, field and species table against the direct sum and its
+/// derivatives, the fast summations, equilibria against potential theory, the scene keys.
+mod laws;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
 /// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.

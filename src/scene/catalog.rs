@@ -1,5 +1,6 @@
-//! The scenes that ship with the simulator (the six experiments of the paper's Section 4, and the
-//! disk and the dumbbell at 10⁵ to 10⁶ particles), and
+//! The scenes that ship with the simulator (the six experiments of the paper's Section 4, the
+//! disk and the dumbbell at 10⁵ to 10⁶ particles, and four of the paper's class of models: a
+//! confined log gas, a Riesz gas, two species and an aggregation model), and
 //! how a `--scene` argument is resolved: a path to a TOML file, or a name of a file in `scenes/`.
 
 use super::error::SceneError;
@@ -31,6 +32,22 @@ pub const BUILTIN: &[(&str, &str)] = &[
     (
         "dumbbell-large",
         include_str!("../../scenes/dumbbell-large.toml"),
+    ),
+    (
+        "log-gas-well",
+        include_str!("../../scenes/log-gas-well.toml"),
+    ),
+    (
+        "riesz-dumbbell",
+        include_str!("../../scenes/riesz-dumbbell.toml"),
+    ),
+    (
+        "species-horseshoe",
+        include_str!("../../scenes/species-horseshoe.toml"),
+    ),
+    (
+        "aggregation-dumbbell",
+        include_str!("../../scenes/aggregation-dumbbell.toml"),
     ),
 ];
 

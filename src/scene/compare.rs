@@ -1,8 +1,9 @@
 //! `--compare PARAM=V1,V2,...`: the same scene run once per value, so that their energy curves
 //! can be laid side by side (the paper's Figure 6: Δt = 0.5 against Δt = 3, and five values of n
-//! with time rescaled by n).
+//! with time rescaled by n), or across a parameter of the model (the Riesz exponent s, a well's
+//! stiffness, ...).
 
-use super::run::Overrides;
+use super::run::{ModelParameter, Overrides};
 use super::text::clipped;
 use crate::physics::integrator::Method;
 
@@ -10,7 +11,7 @@ use crate::physics::integrator::Method;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CompareError {
     /// The spec does not say what to compare.
-    #[error("--compare {spec:?}: {reason}; expected e.g. dt=0.5,3 or n=500,1000 or integrator=rk4,adaptive")]
+    #[error("--compare {spec:?}: {reason}; expected e.g. dt=0.5,3 or n=500,1000 or integrator=rk4,adaptive or s=0.5,1,1.5")]
     Syntax {
         /// The spec as given (cut short).
         spec: String,
@@ -33,7 +34,7 @@ pub struct Variant {
 /// The variants and the name of the time axis they share.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Comparison {
-    /// `dt`, `n` or `integrator`.
+    /// `dt`, `n`, `integrator` or a key of [`ModelParameter::KEYS`].
     pub parameter: String,
     /// The time axis the runs share: `sim_time`, or `rescaled_time` (t/n) for n.
     pub timeline: &'static str,
@@ -118,7 +119,28 @@ pub fn parse(
             }
             "sim_time"
         }
-        _ => return Err(syntax("the parameter must be dt, n or integrator")),
+        key => {
+            let parameter = ModelParameter::from_key(key).ok_or_else(|| {
+                syntax(&format!(
+                    "the parameter must be dt, n, integrator or one of the model's {}",
+                    ModelParameter::KEYS.join(", ")
+                ))
+            })?;
+            for v in &values {
+                let value: f64 = v
+                    .parse()
+                    .map_err(|_| syntax(&format!("{key} values must be numbers")))?;
+                variants.push(Variant {
+                    label: format!("{key}={v}"),
+                    overrides: Overrides {
+                        model: Some((parameter, value)),
+                        ..*base
+                    },
+                    time_scale: 1.0,
+                });
+            }
+            "sim_time"
+        }
     };
     Ok(Comparison {
         parameter: parameter.trim().to_string(),
@@ -149,12 +171,25 @@ mod tests {
     }
 
     #[test]
+    fn model_parameters_compare_on_the_simulation_time() {
+        let c = parse("s=0.5,1,1.5", &Overrides::default(), 10, 1.0, 1.0, 1.0).unwrap();
+        assert_eq!(c.timeline, "sim_time");
+        let values: Vec<_> = c.variants.iter().map(|v| v.overrides.model).collect();
+        assert_eq!(
+            values,
+            [0.5, 1.0, 1.5].map(|s| Some((ModelParameter::S, s)))
+        );
+        assert_eq!(c.variants[2].label, "s=1.5");
+    }
+
+    #[test]
     fn malformed_specs_are_rejected() {
         for spec in [
             "dt",
             "dt=0.5",
             "dt=a,b",
             "m=1,2",
+            "s=a,1",
             "n=1,5",
             "integrator=rk4,rk5",
         ] {

@@ -145,8 +145,13 @@ pub(super) fn energy(
             ));
         }
     }
+    let default_theta = if interaction.is_paper() {
+        tree::DEFAULT_THETA
+    } else {
+        tree::DEFAULT_INTERPOLATION_THETA
+    };
     let params = tree::TreeParams {
-        theta: theta.unwrap_or(tree::DEFAULT_THETA),
+        theta: theta.unwrap_or(default_theta),
         degree: spec.degree.unwrap_or(tree::DEFAULT_DEGREE),
         ..Default::default()
     };

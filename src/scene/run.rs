@@ -103,17 +103,16 @@ impl ModelParameter {
 pub const MAX_PARTICLES: usize = 1_000_000;
 
 /// The run parameters: the file's `[run]` with the overrides, each checked; `species_total` is
-/// the particle count the species add up to, if the scene has species.
+/// the particle count the species add up to (after `--n` rescaled them), if the scene has
+/// species.
 pub(super) fn params(
     spec: &RunSpec,
     overrides: &Overrides,
     species_total: Option<usize>,
 ) -> Result<RunParams, SceneError> {
     let n = match (species_total, spec.n, overrides.n) {
-        (Some(_), _, Some(_)) => return Err(invalid(
-            "n",
-            "this scene has species, whose counts set n: change the counts in [[species]] instead",
-        )),
+        // `--n` has rescaled the species counts to add up to it.
+        (Some(total), _, Some(_)) => total,
         (Some(total), Some(n), None) if n != total => {
             return Err(invalid(
                 "run.n",

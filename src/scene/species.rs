@@ -32,6 +32,53 @@ pub(super) struct Species {
     pub(super) looks: Vec<SpeciesLook>,
 }
 
+/// Rescales the species counts to add up to `n` (the `--n` override), keeping their proportions:
+/// each gets its share rounded down, and the particles left over go to the largest remainders
+/// (ties to the earlier species), so that the same file and `n` always give the same counts.
+/// Every species keeps at least one particle.
+pub(super) fn scale_counts(specs: &mut [SpeciesSpec], n: usize) -> Result<(), SceneError> {
+    let total: u128 = specs.iter().map(|s| s.count as u128).sum();
+    if specs.iter().any(|s| s.count == 0) {
+        // The counts themselves are refused, with the species named, by `species`.
+        return Ok(());
+    }
+    if n < specs.len() {
+        return Err(invalid(
+            "n",
+            format!(
+                "is {n}, fewer than the {} species of this scene: every species needs a particle",
+                specs.len()
+            ),
+        ));
+    }
+    let shares: Vec<(usize, u128)> = specs
+        .iter()
+        .map(|s| {
+            let exact = s.count as u128 * n as u128;
+            ((exact / total) as usize, exact % total)
+        })
+        .collect();
+    let mut counts: Vec<usize> = shares.iter().map(|&(whole, _)| whole).collect();
+    let mut order: Vec<usize> = (0..specs.len()).collect();
+    order.sort_by(|&a, &b| shares[b].1.cmp(&shares[a].1).then(a.cmp(&b)));
+    let left_over = n - counts.iter().sum::<usize>();
+    for &k in order.iter().take(left_over) {
+        counts[k] += 1;
+    }
+    // A species whose share rounds to nothing borrows one particle from the largest.
+    while let Some(empty) = counts.iter().position(|&c| c == 0) {
+        let largest = (0..counts.len())
+            .max_by_key(|&k| (counts[k], usize::MAX - k))
+            .unwrap_or(0);
+        counts[largest] -= 1;
+        counts[empty] = 1;
+    }
+    for (spec, count) in specs.iter_mut().zip(counts) {
+        spec.count = count;
+    }
+    Ok(())
+}
+
 /// Checks `[[species]]`: at least one, unique non-empty names, positive counts, valid initial
 /// data for each count.
 pub(super) fn species(specs: Vec<SpeciesSpec>, domain: &Domain) -> Result<Species, SceneError> {

@@ -32,7 +32,7 @@ pub struct Scene {
 
 impl SceneFile {
     /// Applies the overrides and validates everything.
-    pub fn into_scene(self, overrides: &Overrides) -> Result<Scene, SceneError> {
+    pub fn into_scene(mut self, overrides: &Overrides) -> Result<Scene, SceneError> {
         let name = self.name.unwrap_or_else(|| "scene".to_string());
         if !is_safe_name(&name) {
             return Err(invalid(
@@ -43,10 +43,13 @@ impl SceneFile {
                 ),
             ));
         }
-        let species_total = self
-            .species
-            .as_ref()
-            .map(|list| list.iter().map(|s| s.count).sum::<usize>());
+        if let (Some(list), Some(n)) = (self.species.as_mut(), overrides.n) {
+            species::scale_counts(list, n)?;
+        }
+        let species_total = self.species.as_ref().map(|list| {
+            list.iter()
+                .fold(0usize, |total, s| total.saturating_add(s.count))
+        });
         let run = run::params(&self.run, overrides, species_total)?;
         let domain = boundary::domain(&self.boundary)?;
         run::check_tolerance(&run, &domain)?;

@@ -12,7 +12,7 @@ use crate::physics::pairs::{pair_sums, tree, PairPlan, Summation};
 use crate::physics::vectors::{Forces, Positions, Vec2};
 use rayon::prelude::*;
 
-use super::alarm::ENERGY_RISE_TOLERANCE;
+use super::alarm::{energy_rose_beyond, ENERGY_RISE_TOLERANCE};
 
 /// The energy functional: the interaction, the external fields, and how the pair sums are
 /// evaluated.
@@ -38,9 +38,10 @@ pub struct Evaluation {
 }
 
 /// A bound on the relative energy error of the interpolation treecode at its default θ and
-/// degree (measured: at most 1.1e-8 on the distributions and laws of tests/laws.rs, which
-/// checks it).
-pub const INTERPOLATION_ENERGY_ERROR: f64 = 1e-7;
+/// degree, |E| taken as at least [`Energy::rise_magnitude_floor`] (measured at n = 20 000: at
+/// most 1.1e-7, for exp(−|x|/0.2)/|x| with half the particles on the wall, and 6e-8 or less for
+/// the other laws and distributions of tests/laws.rs, which checks it).
+pub const INTERPOLATION_ENERGY_ERROR: f64 = 3e-7;
 
 impl Energy {
     /// The paper's energy with the given fields.
@@ -73,10 +74,35 @@ impl Energy {
                 .max(ENERGY_RISE_TOLERANCE)
             }
             Summation::Tree(params) => (INTERPOLATION_ENERGY_ERROR
-                * (params.theta / tree::DEFAULT_THETA).powi(params.degree as i32)
+                * (params.theta / tree::DEFAULT_INTERPOLATION_THETA).powi(params.degree as i32)
                 * 4f64.powi(tree::DEFAULT_DEGREE as i32 - params.degree as i32))
             .clamp(ENERGY_RISE_TOLERANCE, 1e-2),
         }
+    }
+
+    /// The least |E| that [`Energy::rise_tolerance`] is taken relative to. The interpolation
+    /// treecode's energy error is relative to the size of the pair terms, not to their sum, and
+    /// the sum of a law that changes sign (the log gas on a circle: E ≈ 4e-4 where its terms
+    /// are of order 1) can nearly vanish; for distances of order 1 the terms are of order 1,
+    /// so the floor is 1. The direct sum, the cell list and the paper's treecode (a positive
+    /// energy) need none.
+    pub fn rise_magnitude_floor(&self) -> f64 {
+        match self.summation {
+            Summation::Tree(_) if !self.interaction.is_paper() => 1.0,
+            _ => 0.0,
+        }
+    }
+
+    /// Whether E(before) → E(after) over a step that the fields could do `allowance` of work
+    /// in is a real rise: more than the summation's error and the fields' work explain.
+    pub fn rose(&self, before: f64, after: f64, allowance: f64) -> bool {
+        energy_rose_beyond(
+            before,
+            after,
+            allowance,
+            self.rise_tolerance(),
+            self.rise_magnitude_floor(),
+        )
     }
 
     /// Whether E depends on time (through an oscillating drive).

@@ -285,7 +285,7 @@ mod tests {
         } else {
             methods.push((
                 "interpolation tree".to_string(),
-                Summation::Tree(Default::default()),
+                Summation::Tree(tree::TreeParams::interpolation()),
                 KernelChoice::Best,
                 INTERPOLATION_ENERGY_ERROR,
                 1e-4,

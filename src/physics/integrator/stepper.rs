@@ -17,7 +17,7 @@
 //! k Δt ≫ 1 it becomes the projection scheme.
 
 use super::method::Method;
-use crate::physics::energy::{energy_rose_beyond, Energy, Evaluation};
+use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::pairs::KernelChoice;
 use crate::physics::vectors::{Forces, Positions, Vec2};
@@ -293,12 +293,8 @@ impl Integrator {
             // run cannot stall.
             let allowance =
                 energy.work_allowance(dt, energy.power(t, pos), energy.power(t + dt, &candidate));
-            if energy_rose_beyond(
-                before_energy,
-                evaluation.energy,
-                allowance,
-                energy.rise_tolerance(),
-            ) && dt > 1e-12 * max_dt.max(1.0)
+            if energy.rose(before_energy, evaluation.energy, allowance)
+                && dt > 1e-12 * max_dt.max(1.0)
             {
                 self.next_dt = 0.5 * dt;
                 rejected += 1;

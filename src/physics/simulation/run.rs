@@ -6,7 +6,7 @@ use super::closest::{closest_partner, coincident_pair};
 use super::error::{Advice, SimError};
 use super::start::judge_start;
 use crate::physics::contact::ContactTracker;
-use crate::physics::energy::{energy_rose_beyond, Energy, Evaluation};
+use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::integrator::Integrator;
 use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
 use crate::physics::setup::Setup;
@@ -163,13 +163,12 @@ pub fn run_until(
             energy,
             energy_change: previous_energy.map(|(before, _)| energy - before),
             energy_rose: previous_energy.is_some_and(|(before, before_power)| {
-                energy_rose_beyond(
+                setup.energy.rose(
                     before,
                     energy,
                     setup
                         .energy
                         .work_allowance(clock.last_step(), before_power, power),
-                    setup.energy.rise_tolerance(),
                 )
             }),
             on_boundary,

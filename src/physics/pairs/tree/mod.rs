@@ -8,7 +8,7 @@ mod walk;
 
 pub use accuracy::{direct_sums_for, rms_force_error};
 pub use params::{
-    TreeParams, DEFAULT_DEGREE, DEFAULT_LEAF_SIZE, DEFAULT_THETA, ENERGY_ERROR_AT_DEFAULT_THETA,
-    ORDER,
+    TreeParams, DEFAULT_DEGREE, DEFAULT_INTERPOLATION_THETA, DEFAULT_LEAF_SIZE, DEFAULT_THETA,
+    ENERGY_ERROR_AT_DEFAULT_THETA, ORDER,
 };
 pub use walk::sums;

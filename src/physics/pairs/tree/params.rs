@@ -26,11 +26,31 @@ pub const DEFAULT_THETA: f64 = 0.45;
 /// distributions of tests/scale.rs, which checks it).
 pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 2e-6;
 
-/// The interpolation degree of the treecode for laws other than the paper's.
-pub const DEFAULT_DEGREE: usize = 8;
+/// The interpolation degree of the treecode for laws other than the paper's. With
+/// [`DEFAULT_INTERPOLATION_THETA`] it keeps the rms force error on a uniform disk of 10⁵
+/// particles at 2.4e-7 (Riesz s = 0.5), 3.8e-7 (log), 3.6e-9 (Yukawa λ = 0.2) and 7.8e-11
+/// (Riesz s = 1.5), next to the paper's tree code's 5e-8; degree 8 at θ = 0.45 is 100 times
+/// more accurate at twice the time (`confine bench`, tests/laws.rs).
+pub const DEFAULT_DEGREE: usize = 6;
+
+/// The opening angle of the interpolation treecode when the scene sets none: its proxies
+/// converge faster with the degree than the paper's fixed-order expansions, so it opens fewer
+/// clusters for a like error.
+pub const DEFAULT_INTERPOLATION_THETA: f64 = 0.6;
 
 /// Leaves of up to 128 particles balance the direct near-field work against the expansions.
 pub const DEFAULT_LEAF_SIZE: usize = 128;
+
+impl TreeParams {
+    /// The interpolation treecode's defaults: θ = [`DEFAULT_INTERPOLATION_THETA`], degree
+    /// [`DEFAULT_DEGREE`].
+    pub fn interpolation() -> TreeParams {
+        TreeParams {
+            theta: DEFAULT_INTERPOLATION_THETA,
+            ..Default::default()
+        }
+    }
+}
 
 impl Default for TreeParams {
     fn default() -> TreeParams {
