@@ -1,9 +1,13 @@
-//! `cargo bench`: pair interactions per second of the direct kernels and particles per second of
-//! the tree code, each against the naive double loop measured in the same run. The tree's error
-//! against the direct sum is printed before its timings.
+//! `cargo bench`: pair interactions per second of the direct kernels and of every interaction
+//! law's, and particles per second of the tree code and of every law's fast summation, each
+//! against the naive double loop (or the paper's law) measured in the same run. The fast
+//! summations' errors against the direct sum are printed before their timings.
 
-use confine::bench::{sample_targets, uniform_disk};
+use confine::bench::{
+    benchmark_laws, fast_summation_of, rms_pair_force_error, sample_targets, uniform_disk,
+};
 use confine::physics::energy::{naive_energy_and_forces, Energy};
+use confine::physics::interaction::Interaction;
 use confine::physics::pairs::tree::{self, TreeParams};
 use confine::physics::pairs::Kernel;
 use confine::physics::pairs::KernelChoice;
@@ -74,5 +78,71 @@ fn tree_code(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, direct, tree_code);
+/// Every law's direct sum at n = 3000, forces alone (three of the four RK4 stages), by the
+/// fastest kernel, with the naive loop of the same law for the ratio; the paper's law is the
+/// first row.
+fn laws(c: &mut Criterion) {
+    let mut group = c.benchmark_group("law pair interactions");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(2));
+    let n = 3000;
+    let pos = uniform_disk(n, 1);
+    group.throughput(Throughput::Elements((n * (n - 1)) as u64));
+    for law in benchmark_laws() {
+        let energy = Energy {
+            interaction: Interaction::single(law),
+            ..Default::default()
+        };
+        let name = law.formula();
+        group.bench_with_input(
+            BenchmarkId::new(format!("{name}, naive"), n),
+            &pos,
+            |b, pos| b.iter(|| black_box(naive_energy_and_forces(&energy, pos))),
+        );
+        let mut force = Positions::zeros(n);
+        group.bench_with_input(BenchmarkId::new(name, n), &pos, |b, pos| {
+            b.iter(|| black_box(energy.evaluate(0.0, pos, &mut force, false)))
+        });
+    }
+    group.finish();
+}
+
+/// Every law's fast summation at n = 10⁵ (forces alone), its rms force error against the direct
+/// sum on 1000 sampled targets printed first.
+fn fast_laws(c: &mut Criterion) {
+    let mut group = c.benchmark_group("law fast summation particles");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(5));
+    let n = 100_000;
+    let pos = uniform_disk(n, 2);
+    let targets = sample_targets(n, 1000);
+    group.throughput(Throughput::Elements(n as u64));
+    for law in benchmark_laws() {
+        let (summation, method) = fast_summation_of(&law);
+        let energy = Energy {
+            interaction: Interaction::single(law),
+            summation,
+            ..Default::default()
+        };
+        let mut force = Positions::zeros(n);
+        energy.evaluate(0.0, &pos, &mut force, false);
+        let error = rms_pair_force_error(&energy, &pos, &targets, &force);
+        eprintln!(
+            "{}, {method}, n = {n}: rms force error {:.2e} on {} sampled targets",
+            law.formula(),
+            error,
+            targets.len()
+        );
+        group.bench_with_input(
+            BenchmarkId::new(format!("{}, {method}", law.formula()), n),
+            &pos,
+            |b, pos| b.iter(|| black_box(energy.evaluate(0.0, pos, &mut force, false))),
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, direct, tree_code, laws, fast_laws);
 criterion_main!(benches);

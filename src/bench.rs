@@ -381,66 +381,94 @@ pub struct FastRow {
     pub particles_per_second: f64,
     /// rms-normalised force error on sampled targets, against the direct sum.
     pub rms_error: f64,
-    /// Relative error of the energy against the direct sum (measured up to
-    /// [`DIRECT_MEASURED_UP_TO`] particles; NaN above).
+    /// Error of the energy against the direct sum, relative to |E| or the floor the energy
+    /// alarm takes |E| as, if larger (measured up to [`ENERGY_MEASURED_UP_TO`] particles; NaN
+    /// above).
     pub energy_error: f64,
 }
 
-/// Measures the fast summation of every long-range benchmark law on a uniform disk at each n,
-/// with the default parameters.
+/// The rms-normalised error of the pair forces `force` (all n, as `energy` computed them) on
+/// `targets`, against the direct sums of `energy`'s interaction for those targets. The pair
+/// forces alone: `energy` must have no fields.
+pub fn rms_pair_force_error(
+    energy: &Energy,
+    pos: &Positions,
+    targets: &[usize],
+    force: &Positions,
+) -> f64 {
+    let plan = PairPlan::new(&energy.interaction, pos.len());
+    let reference: Vec<TargetSums> = targets
+        .par_iter()
+        .map(|&i| target_sums(&plan, Kernel::best(), i, &pos.x, &pos.y, false))
+        .collect();
+    let scale = Energy::pair_prefactor(pos.len());
+    let (mut error, mut norm) = (0.0, 0.0);
+    for (&i, r) in targets.iter().zip(&reference) {
+        let f = force.get(i) / scale;
+        error += (f.x - r.fx).powi(2) + (f.y - r.fy).powi(2);
+        norm += r.fx * r.fx + r.fy * r.fy;
+    }
+    (error / norm).sqrt()
+}
+
+/// Largest n at which the fast table computes the direct energy to measure the error against
+/// (about 5·10⁹ pairs at 10⁵: seconds per law).
+pub const ENERGY_MEASURED_UP_TO: usize = 100_000;
+
+/// The summation the fast table measures for `law` at its defaults, and its name.
+pub fn fast_summation_of(law: &Law) -> (Summation, &'static str) {
+    if law.is_short_range() {
+        (Summation::Cells, "cell list")
+    } else if law.is_coulomb() {
+        (
+            Summation::Tree(tree::TreeParams::default()),
+            "Cartesian tree code",
+        )
+    } else {
+        (
+            Summation::Tree(tree::TreeParams::interpolation()),
+            "interpolation treecode",
+        )
+    }
+}
+
+/// Measures the fast summation of every benchmark law on a uniform disk at each n, with the
+/// default parameters: the tree codes for the long-range laws, the cell list for the short.
 pub fn fast_summation(sizes: &[usize], budget: Duration) -> Vec<FastRow> {
     let mut rows = Vec::new();
-    let kernel = Kernel::best();
     for &n in sizes {
         let pos = uniform_disk(n, 2);
         let targets = sample_targets(n, 1000);
-        for law in benchmark_laws().into_iter().filter(|l| !l.is_short_range()) {
+        for law in benchmark_laws() {
+            let (summation, method) = fast_summation_of(&law);
             let energy = Energy {
                 interaction: Interaction::single(law),
-                summation: Summation::Tree(if law.is_coulomb() {
-                    tree::TreeParams::default()
-                } else {
-                    tree::TreeParams::interpolation()
-                }),
+                summation,
                 ..Default::default()
             };
-            let plan = PairPlan::new(&energy.interaction, n);
-            let reference: Vec<TargetSums> = targets
-                .par_iter()
-                .map(|&i| target_sums(&plan, kernel, i, &pos.x, &pos.y, false))
-                .collect();
             let mut force = Positions::zeros(n);
             let seconds = best_time(budget, || {
                 energy.evaluate(0.0, &pos, &mut force, false);
             });
-            let scale = Energy::pair_prefactor(n);
-            let (mut error, mut norm) = (0.0, 0.0);
-            for (&i, r) in targets.iter().zip(&reference) {
-                let f = force.get(i) / scale;
-                error += (f.x - r.fx).powi(2) + (f.y - r.fy).powi(2);
-                norm += r.fx * r.fx + r.fy * r.fy;
-            }
-            let energy_error = if n <= DIRECT_MEASURED_UP_TO {
+            let rms_error = rms_pair_force_error(&energy, &pos, &targets, &force);
+            let energy_error = if n <= ENERGY_MEASURED_UP_TO {
                 let direct = Energy {
                     summation: Summation::Direct,
                     ..energy.clone()
                 };
                 let exact = direct.energy(0.0, &pos);
-                ((energy.energy(0.0, &pos) - exact) / exact).abs()
+                (energy.energy(0.0, &pos) - exact).abs()
+                    / exact.abs().max(energy.rise_magnitude_floor())
             } else {
                 f64::NAN
             };
             rows.push(FastRow {
                 law: law.formula(),
-                method: if law.is_coulomb() {
-                    "Cartesian tree code".to_string()
-                } else {
-                    "interpolation treecode".to_string()
-                },
+                method: method.to_string(),
                 n,
                 seconds,
                 particles_per_second: n as f64 / seconds,
-                rms_error: (error / norm).sqrt(),
+                rms_error,
                 energy_error,
             });
         }

@@ -778,6 +778,22 @@ fn bad_model_parameters_are_errors_naming_the_key() {
             two_species("", (10, 0), None),
             "species #2.count",
         ),
+        (
+            "an interpolation degree of 0",
+            one_law("[interaction]\nlaw = \"log\"")
+                .replace("t_end = 2.0", "t_end = 2.0\ndegree = 0"),
+            "degree",
+        ),
+        (
+            "an interpolation degree for the paper's law",
+            DISK.replace("t_end = 2.0", "t_end = 2.0\ndegree = 4"),
+            "degree",
+        ),
+        (
+            "a parameter the law does not have",
+            one_law("[interaction]\nlaw = \"log\"\ns = 1.5"),
+            "interaction.s",
+        ),
     ];
     for (what, scene, key) in cases {
         let path = dir.join("bad.toml");
@@ -794,4 +810,128 @@ fn bad_model_parameters_are_errors_naming_the_key() {
         let name = e.unwrap().file_name();
         !name.to_string_lossy().ends_with(".rrd")
     }));
+}
+
+/// The cells of one Markdown table row, `\|` inside a cell kept.
+fn cells_of(row: &str) -> Vec<String> {
+    row.trim()
+        .trim_matches('|')
+        .split(" | ")
+        .map(|cell| cell.trim().to_string())
+        .collect()
+}
+
+/// The rows of the Markdown table whose header starts with `header`.
+fn table_rows(out: &str, header: &str) -> Vec<Vec<String>> {
+    let mut lines = out.lines().skip_while(|l| !l.starts_with(header));
+    assert!(lines.next().is_some(), "no table {header:?} in:\n{out}");
+    lines
+        .skip(1)
+        .take_while(|l| l.starts_with('|'))
+        .map(cells_of)
+        .collect()
+}
+
+/// A number of a table cell such as `4.26 G`, `1.2e-7` or `0.52`.
+fn number(cell: &str) -> f64 {
+    cell.split(' ')
+        .next()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{cell:?} is not a number"))
+}
+
+/// `confine bench` with the law and fast-summation tables: a row for every law and method,
+/// every direct sum within round-off of the naive loop, every fast summation within its bound,
+/// and the paper's law at rate 1 of itself. Sizes it cannot measure are refused.
+#[test]
+fn bench_reports_every_law_and_every_fast_summation() {
+    let dir = scratch("bench-laws");
+    let out = confine_ok(
+        &[
+            "bench",
+            "--sizes",
+            "300",
+            "--seconds",
+            "0.02",
+            "--tree-sizes",
+            "--law-sizes",
+            "500",
+            "--fast-sizes",
+            "4000",
+        ],
+        &dir,
+    );
+    let laws = confine::bench::benchmark_laws();
+    let law_rows = table_rows(&out, "| law | method | n | forces");
+    for law in &laws {
+        let formula = law.formula().replace('|', "\\|");
+        let rows: Vec<_> = law_rows.iter().filter(|r| r[0] == formula).collect();
+        assert!(rows.len() >= 2, "{formula}: {rows:?}");
+        for row in rows {
+            assert!(number(&row[3]) > 0.0 && number(&row[5]) > 0.0, "{row:?}");
+            assert!(number(&row[7]) < 1e-12, "{formula}: force error {}", row[7]);
+            if *law == COULOMB {
+                assert_eq!(row[4], "1.00", "{row:?}");
+            }
+        }
+    }
+    let fast_rows = table_rows(&out, "| law | summation | n |");
+    assert_eq!(fast_rows.len(), laws.len(), "{fast_rows:?}");
+    for row in &fast_rows {
+        assert_eq!(row[2], "4000");
+        assert!(number(&row[5]) < 1e-4, "{row:?}");
+        assert!(number(&row[6]) < 1e-6, "{row:?}");
+        let expected = if row[0].contains("exp(−\\|x\\|²") {
+            "cell list"
+        } else {
+            "tree"
+        };
+        assert!(row[1].contains(expected), "{row:?}");
+    }
+    for bad in [["--law-sizes", "1"], ["--fast-sizes", "2000000"]] {
+        let output = confine(&["bench", bad[0], bad[1]], &dir);
+        assert_eq!(output.status.code(), Some(1), "{bad:?}: {}", text(&output));
+        assert!(text(&output).contains("bench"), "{}", text(&output));
+    }
+}
+
+/// `--forces cells` sums a short-range law by the cell list to the direct sum's result (the
+/// final energies agree to the nine digits printed), and is refused for a long-range law.
+#[test]
+fn forces_cells_matches_the_direct_sum_and_is_refused_for_long_range_laws() {
+    let dir = scratch("forces-cells");
+    let scene = dir.join("soft.toml");
+    std::fs::write(
+        &scene,
+        DISK.replace(
+            "[[boundary]]",
+            "[interaction]\nlaw = \"gaussian\"\nsigma = 0.05\n[[boundary]]",
+        )
+        .replace("n = 20", "n = 400")
+        .replace("separation = 0.05", "separation = 0.02"),
+    )
+    .unwrap();
+    let final_energy = |forces: &str| {
+        let out = confine_ok(
+            &[
+                "--scene",
+                scene.to_str().unwrap(),
+                "--forces",
+                forces,
+                "--quiet",
+                "--save",
+                dir.join(format!("{forces}.rrd")).to_str().unwrap(),
+            ],
+            &dir,
+        );
+        out.split("energy E = ")
+            .nth(1)
+            .and_then(|rest| rest.split(' ').next())
+            .map(str::to_string)
+            .unwrap_or_else(|| panic!("no energy in {out}"))
+    };
+    assert_eq!(final_energy("cells"), final_energy("direct"));
+    let refused = confine(&["--scene", "circle-case1", "--forces", "cells"], &dir);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(text(&refused).contains("cell list"), "{}", text(&refused));
 }

@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use confine::output::RecorderOptions;
 use confine::physics::integrator::Method;
 use confine::physics::pairs::ForcesChoice;
-use confine::scene::{clipped, Overrides};
+use confine::scene::{clipped, Overrides, MAX_PARTICLES};
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -144,6 +144,15 @@ fn bench(
         || !(seconds.is_finite() && seconds > 0.0)
     {
         bail!("bench needs sizes of at least 2 particles and a positive time budget");
+    }
+    if let Some(n) = sizes
+        .iter()
+        .chain(&law_sizes)
+        .chain(&fast_sizes)
+        .chain(&tree_sizes)
+        .find(|&&n| n > MAX_PARTICLES)
+    {
+        bail!("bench sizes are at most {MAX_PARTICLES} particles, got {n}");
     }
     if !tree_sizes.is_empty()
         && (tree_sizes.iter().any(|&n| n < 2)

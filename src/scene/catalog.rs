@@ -198,7 +198,7 @@ pub fn list() -> Vec<Listing> {
 mod tests {
     use super::*;
     use crate::physics::geometry::BoundaryQuery;
-    use crate::scene::Overrides;
+    use crate::scene::{Overrides, Scene};
 
     #[test]
     fn every_builtin_scene_validates_and_places_its_particles() {
@@ -216,17 +216,36 @@ mod tests {
     }
 
     #[test]
-    fn the_readme_scene_example_is_a_valid_scene() {
+    fn the_readme_scene_examples_are_valid_scenes() {
         let readme = include_str!("../../README.md");
-        let start = readme.find("```toml\n").expect("README has a TOML example") + 8;
-        let end = start + readme[start..].find("```").unwrap();
-        let scene = SceneFile::parse(&readme[start..end], "README")
-            .unwrap()
-            .into_scene(&Overrides::default())
-            .unwrap();
-        assert_eq!(scene.setup.domain.contours().len(), 2);
-        assert!(!scene.setup.energy.fields.is_empty());
-        assert_eq!(scene.setup.initial_positions().unwrap().len(), 500);
+        let scenes: Vec<Scene> = readme
+            .split("```toml\n")
+            .skip(1)
+            .map(|block| {
+                let text = &block[..block.find("```").unwrap()];
+                SceneFile::parse(text, "README")
+                    .unwrap()
+                    .into_scene(&Overrides::default())
+                    .unwrap()
+            })
+            .collect();
+        assert_eq!(scenes.len(), 2);
+        let (geometry, model) = (&scenes[0], &scenes[1]);
+        assert_eq!(geometry.setup.domain.contours().len(), 2);
+        assert!(!geometry.setup.energy.fields.is_empty());
+        assert_eq!(geometry.setup.initial_positions().unwrap().len(), 500);
+        // Two species with a soft core between them, a well and an oscillating drive.
+        let interaction = &model.setup.energy.interaction;
+        assert_eq!(interaction.counts(), Some(&[200, 400][..]));
+        assert_eq!(interaction.term(0, 1).strength, 2.0);
+        assert!(
+            !interaction.term(0, 1).law.is_singular() && interaction.term(0, 0).law.is_singular()
+        );
+        assert_eq!(model.setup.energy.fields.len(), 2);
+        assert!(model.setup.energy.is_time_dependent());
+        let points = model.setup.initial_positions().unwrap();
+        assert_eq!(points.len(), 600);
+        assert!(points[..200].iter().all(|p| p.norm() <= 0.4));
     }
 
     #[test]
