@@ -790,6 +790,21 @@ fn bad_model_parameters_are_errors_naming_the_key() {
             "degree",
         ),
         (
+            "a Gaussian width whose square underflows",
+            one_law("[interaction]\nlaw = \"gaussian\"\nsigma = 1e-300"),
+            "interaction.sigma",
+        ),
+        (
+            "an oscillating drive sampled less than twice per period",
+            one_law("[drive]\nforce = [0.0, 0.0]\namplitude = [0.1, 0.0]\nangular_frequency = 7.0"),
+            "drive.angular_frequency",
+        ),
+        (
+            "a law that overflows at the start",
+            one_law("[interaction]\nlaw = \"riesz\"\ns = 1e300"),
+            "the energy of the initial state is inf",
+        ),
+        (
             "a parameter the law does not have",
             one_law("[interaction]\nlaw = \"log\"\ns = 1.5"),
             "interaction.s",

@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use confine::output::file::ProgressEntities;
 use confine::output::palette::COMPARE_COLOURS;
 use confine::output::{self, compare_blueprint, CompareRecorder};
-use confine::physics::num::Num;
+use confine::physics::num::{Energy9, Num};
 use confine::physics::simulation;
 use confine::scene::{self, catalog};
 use std::io::IsTerminal;
@@ -83,14 +83,14 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
         match simulation::run_until(&variant_scene.setup, (&mut recorder, &mut progress), &STOP) {
             Ok(summary) => {
                 emit(format!(
-                    "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {:.9} (from {:.9} at t = 0).",
+                    "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {} (from {} at t = 0).",
                     scene.name,
                     variant.label,
                     summary.steps,
                     Num(summary.time),
                     started.elapsed().as_secs_f64(),
-                    summary.final_energy,
-                    summary.initial_energy
+                    Energy9(summary.final_energy),
+                    Energy9(summary.initial_energy)
                 ));
                 if summary.interrupted {
                     emit(format!(

@@ -8,7 +8,7 @@ use super::signals::STOP;
 use super::terminal::{say, tell, Progress};
 use anyhow::{bail, Context, Result};
 use confine::output::{self, blueprint, estimated_bytes, run_progress, RerunRecorder};
-use confine::physics::num::Num;
+use confine::physics::num::{Energy9, Num};
 use confine::physics::simulation;
 use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
@@ -95,7 +95,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         ))?;
     }
     say(&format!(
-        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {:.9} (from {:.9} at t = 0); {} of {} particles on the boundary at the end.{}",
+        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0); {} of {} particles on the boundary at the end.{}",
         scene.name,
         summary.steps,
         run.method.name(),
@@ -107,8 +107,8 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         Num(summary.time),
         wall,
         summary.steps as f64 / wall.max(1e-9),
-        summary.final_energy,
-        summary.initial_energy,
+        Energy9(summary.final_energy),
+        Energy9(summary.initial_energy),
         summary.on_boundary,
         summary.n,
         written_note(&written)

@@ -20,6 +20,23 @@ impl fmt::Display for Num {
     }
 }
 
+/// An energy as the run's summary prints it: nine decimals (`0.757965364`), or ten significant
+/// digits in scientific notation where nine decimals would print hundreds of digits or none
+/// (`5.000000000e299`, `1.234567890e-7`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy9(pub f64);
+
+impl fmt::Display for Energy9 {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let x = self.0;
+        if x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs()) {
+            write!(f, "{x:.9}")
+        } else {
+            write!(f, "{x:.9e}")
+        }
+    }
+}
+
 /// An f64 to four significant digits, for values that are measured rather than given: `0.06422`,
 /// `3000`, `2.22e-13`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,6 +55,16 @@ impl fmt::Display for Approx {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn energies_print_nine_decimals_or_ten_digits() {
+        use super::Energy9;
+        assert_eq!(Energy9(0.7579653641).to_string(), "0.757965364");
+        assert_eq!(Energy9(-9.4722701234).to_string(), "-9.472270123");
+        assert_eq!(Energy9(5e299).to_string(), "5.000000000e299");
+        assert_eq!(Energy9(1.23456789012e-7).to_string(), "1.234567890e-7");
+        assert_eq!(Energy9(0.0).to_string(), "0.000000000");
+    }
+
     use super::*;
 
     #[test]

@@ -13,7 +13,10 @@ use super::run::{self, ModelParameter, Overrides};
 use super::species;
 use super::text::{clipped, is_safe_name, QUOTED_LINE_CHARS};
 use super::view::{self, ViewSettings};
-use crate::physics::Setup;
+use crate::physics::energy::Energy;
+use crate::physics::interaction::Field;
+use crate::physics::num::{Approx, Num};
+use crate::physics::{RunParams, Setup};
 
 /// A scene the simulator can run and record.
 #[derive(Debug, Clone, PartialEq)]
@@ -81,6 +84,7 @@ impl SceneFile {
             overrides,
             run.n,
         )?;
+        resolves_the_drive(&energy, &run)?;
         let (initial, colours) = match species {
             Some(species) => {
                 if self.initial.is_some() {
@@ -242,4 +246,30 @@ radius = 0.5
         assert_eq!(run.steps(), 4);
         assert_eq!(run.clock().time_of(4), 1.0);
     }
+}
+
+/// A fixed step must sample an oscillating drive at least twice per period (ω Δt ≤ π):
+/// otherwise the steps see an alias of its frequency, and the run follows a different drive.
+fn resolves_the_drive(energy: &Energy, run: &RunParams) -> Result<(), SceneError> {
+    if run.method.is_adaptive() {
+        return Ok(());
+    }
+    let omega = energy
+        .fields
+        .iter()
+        .map(Field::angular_frequency)
+        .fold(0.0, f64::max);
+    if omega * run.dt > std::f64::consts::PI {
+        return Err(invalid(
+            "drive.angular_frequency",
+            format!(
+                "ω Δt = {} exceeds π: with Δt = {} the steps sample the drive's period 2π/ω = {} fewer than twice and follow an alias of it; take Δt ≤ {} (π/ω), or less for accuracy",
+                Approx(omega * run.dt),
+                Num(run.dt),
+                Approx(2.0 * std::f64::consts::PI / omega),
+                Approx(std::f64::consts::PI / omega)
+            ),
+        ));
+    }
+    Ok(())
 }

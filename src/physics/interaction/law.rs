@@ -98,7 +98,14 @@ impl Law {
             Law::Yukawa { length } => check("length", length, length > 0.0, "must be positive"),
             Law::Gaussian { strength, width } => {
                 check("strength", strength, strength > 0.0, "must be positive")?;
-                check("width", width, width > 0.0, "must be positive")
+                check("width", width, width > 0.0, "must be positive")?;
+                // The kernels use 1/(2σ²) and ε/σ²: both must be finite numbers.
+                check(
+                    "width",
+                    width,
+                    (strength / (width * width)).is_finite(),
+                    "is too small for f64: ε/σ² overflows",
+                )
             }
             Law::AttractRepel { a, b } => {
                 check("b", b, true, "must be finite")?;

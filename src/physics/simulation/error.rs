@@ -60,6 +60,18 @@ pub enum SimError {
         /// What to do.
         advice: Advice,
     },
+    /// The energy of the initial state is not finite: a law or a field overflows f64 there.
+    #[error("the energy of the initial state is {energy}: the model's values overflow f64 at these positions (the closest pair, particles {first} and {second}, is {distance:.3e} apart); choose parameters of the law and the fields whose values stay finite there")]
+    StartNotFinite {
+        /// The energy.
+        energy: f64,
+        /// One particle of the closest pair.
+        first: usize,
+        /// The other.
+        second: usize,
+        /// Their distance.
+        distance: f64,
+    },
     /// The adaptive step no longer moves time on.
     #[error("step {step} (t = {} of t_end = {}): the adaptive step size fell to {dt:.3e}, too small to advance time; the tolerance cannot be met here (a near collision, or a tolerance below what the forces allow). The recording up to here is kept.", Num(*time), Num(*t_end))]
     StepUnderflow {

@@ -60,6 +60,15 @@ fn collapse(
             (first, closest_partner(pos, first), closest)
         }
     };
+    if not_finite && clock.step() == 0 {
+        // Nothing was stepped yet: no Δt helps, the parameters do.
+        return Some(SimError::StartNotFinite {
+            energy,
+            first,
+            second,
+            distance,
+        });
+    }
     // The last distance the scheme still resolved (at step 0, the current one).
     let reference = if previous_closest.is_finite() {
         previous_closest

@@ -88,13 +88,23 @@ pub(super) fn judge_start(
 }
 
 /// [`judge_start`] for a scene's initial data, before anything is recorded: `Err` for a start
-/// the first step cannot resolve at all; a warning for one it resolves poorly.
+/// whose energy is not finite or that the first step cannot resolve at all; a warning for one it
+/// resolves poorly.
 pub fn check_start(setup: &Setup, initial: &[Vec2]) -> Result<Option<String>, SimError> {
     let pos = Positions::new(initial);
     let mut forces = Positions::zeros(pos.len());
     let evaluation = setup
         .energy
         .evaluate_full(KernelChoice::Best, 0.0, &pos, &mut forces);
+    if !evaluation.energy.is_finite() && pos.len() >= 2 {
+        let first = evaluation.closest_particle;
+        return Err(SimError::StartNotFinite {
+            energy: evaluation.energy,
+            first,
+            second: closest_partner(&pos, first),
+            distance: evaluation.closest_distance,
+        });
+    }
     judge_start(
         setup,
         &pos,
