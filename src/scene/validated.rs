@@ -133,6 +133,32 @@ impl SceneFile {
     }
 }
 
+/// A fixed step must sample an oscillating drive at least twice per period (ω Δt ≤ π):
+/// otherwise the steps see an alias of its frequency, and the run follows a different drive.
+fn resolves_the_drive(energy: &Energy, run: &RunParams) -> Result<(), SceneError> {
+    if run.method.is_adaptive() {
+        return Ok(());
+    }
+    let omega = energy
+        .fields
+        .iter()
+        .map(Field::angular_frequency)
+        .fold(0.0, f64::max);
+    if omega * run.dt > std::f64::consts::PI {
+        return Err(invalid(
+            "drive.angular_frequency",
+            format!(
+                "ω Δt = {} exceeds π: with Δt = {} the steps sample the drive's period 2π/ω = {} fewer than twice and follow an alias of it; take Δt ≤ {} (π/ω), or less for accuracy",
+                Approx(omega * run.dt),
+                Num(run.dt),
+                Approx(2.0 * std::f64::consts::PI / omega),
+                Approx(std::f64::consts::PI / omega)
+            ),
+        ));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -246,30 +272,4 @@ radius = 0.5
         assert_eq!(run.steps(), 4);
         assert_eq!(run.clock().time_of(4), 1.0);
     }
-}
-
-/// A fixed step must sample an oscillating drive at least twice per period (ω Δt ≤ π):
-/// otherwise the steps see an alias of its frequency, and the run follows a different drive.
-fn resolves_the_drive(energy: &Energy, run: &RunParams) -> Result<(), SceneError> {
-    if run.method.is_adaptive() {
-        return Ok(());
-    }
-    let omega = energy
-        .fields
-        .iter()
-        .map(Field::angular_frequency)
-        .fold(0.0, f64::max);
-    if omega * run.dt > std::f64::consts::PI {
-        return Err(invalid(
-            "drive.angular_frequency",
-            format!(
-                "ω Δt = {} exceeds π: with Δt = {} the steps sample the drive's period 2π/ω = {} fewer than twice and follow an alias of it; take Δt ≤ {} (π/ω), or less for accuracy",
-                Approx(omega * run.dt),
-                Num(run.dt),
-                Approx(2.0 * std::f64::consts::PI / omega),
-                Approx(std::f64::consts::PI / omega)
-            ),
-        ));
-    }
-    Ok(())
 }
