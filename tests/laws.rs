@@ -171,8 +171,9 @@ fn raising_the_interpolation_degree_converges_to_the_direct_sum() {
     }
 }
 
-/// A table of three species with different laws and strengths, by the treecode, against the
-/// direct sum; and both fast summations give bit-identical results on one and two threads.
+/// A table of three species with different laws and strengths (one of them the Gaussian core,
+/// finite where a target meets itself), by the treecode, against the direct sum; and both fast
+/// summations give bit-identical results on one and two threads.
 #[test]
 fn fast_summations_of_species_tables_match_the_direct_sum_on_any_thread_count() {
     let n = N;
@@ -190,7 +191,14 @@ fn fast_summations_of_species_tables_match_the_direct_sum_on_any_thread_count() 
             vec![
                 term(Law::Log, 0.5),
                 term(COULOMB, 0.0),
-                term(Law::Yukawa { length: 0.1 }, 2.0),
+                // Finite at r = 0: each target's own pair must not count.
+                term(
+                    Law::Gaussian {
+                        strength: 1.0,
+                        width: 0.05,
+                    },
+                    2.0,
+                ),
             ],
         ],
     )
@@ -805,6 +813,69 @@ fn bad_model_parameters_are_errors_naming_the_key() {
             "the energy of the initial state is inf",
         ),
         (
+            "an infinite exponent",
+            one_law("[interaction]\nlaw = \"riesz\"\ns = inf"),
+            "must be a finite number",
+        ),
+        (
+            "a subnormal exponent",
+            one_law("[interaction]\nlaw = \"riesz\"\ns = 1e-310"),
+            "interaction.s",
+        ),
+        (
+            "two laws for one pair of species",
+            two_species(
+                "[interaction]\n[[interaction.pair]]\nspecies = [\"a\", \"b\"]\nlaw = \"log\"\n\
+                 [[interaction.pair]]\nspecies = [\"b\", \"a\"]\nlaw = \"gaussian\"\nsigma = 0.1",
+                (10, 10),
+                None,
+            ),
+            "interaction.pair #2.species",
+        ),
+        (
+            "a strength of NaN",
+            two_species("[interaction]\nstrength = [[nan, 1.0], [1.0, 1.0]]", (10, 10), None),
+            "must be finite",
+        ),
+        (
+            "an attraction whose force is unbounded",
+            two_species(
+                "[interaction]\nlaw = \"attract-repel\"\na = 2.0\nb = 0.5\nstrength = [[-1.0, 1.0], [1.0, 1.0]]",
+                (10, 10),
+                None,
+            ),
+            "interaction.strength",
+        ),
+        (
+            "a third coordinate of the well's centre",
+            one_law("[well]\nstiffness = 1.0\ncenter = [0.5, 0.0, 7.0]"),
+            "invalid length 3, expected 2",
+        ),
+        (
+            "a fourth colour channel",
+            two_species("", (10, 10), None).replacen(
+                "count = 10",
+                "count = 10\ncolour = [1, 2, 3, 4]",
+                1,
+            ),
+            "invalid length 4, expected 3",
+        ),
+        (
+            "an interpolation degree for the direct sum",
+            one_law("[interaction]\nlaw = \"log\"")
+                .replace("t_end = 2.0", "t_end = 2.0\nforces = \"direct\"\ndegree = 8"),
+            "degree",
+        ),
+        (
+            "a species whose region misses the domain",
+            {
+                let scene = two_species("", (10, 10), None);
+                let last = scene.rfind("center = [0.0, 0.0], radius = 0.9").unwrap();
+                format!("{}center = [5.0, 0.0]{}", &scene[..last], &scene[last + "center = [0.0, 0.0]".len()..])
+            },
+            "species #2: could place only 0",
+        ),
+        (
             "a parameter the law does not have",
             one_law("[interaction]\nlaw = \"log\"\ns = 1.5"),
             "interaction.s",
@@ -949,4 +1020,56 @@ fn forces_cells_matches_the_direct_sum_and_is_refused_for_long_range_laws() {
     let refused = confine(&["--scene", "circle-case1", "--forces", "cells"], &dir);
     assert_eq!(refused.status.code(), Some(1));
     assert!(text(&refused).contains("cell list"), "{}", text(&refused));
+}
+
+/// Two particles may start on one point only where the law between them is bounded: under the
+/// Gaussian core the run goes on, under 1/|x| it is refused naming that law. `--n` cannot
+/// rescale a species whose positions are listed, and `--compare` refuses a value given twice.
+#[test]
+fn coincident_starts_depend_on_the_law_and_rescaling_needs_free_counts() {
+    let dir = scratch("coincident");
+    let scene = |law: &str| {
+        DISK.replace("n = 20", "n = 3")
+            .replace(
+                "[[boundary]]",
+                &format!("[interaction]\nlaw = \"{law}\"\nsigma = 0.1\n[[boundary]]"),
+            )
+            .replace(
+                "kind = \"uniform\"\nregion = { shape = \"disk\", center = [0.0, 0.0], radius = 1.0 }\nseparation = 0.05",
+                "kind = \"points\"\npositions = [[0.1, 0.2], [0.1, 0.2], [0.5, 0.0]]",
+            )
+    };
+    let path = dir.join("soft.toml");
+    std::fs::write(&path, scene("gaussian")).unwrap();
+    let out = confine_ok(&["--scene", path.to_str().unwrap(), "--quiet"], &dir);
+    assert!(
+        out.contains("3 particles") || out.contains("of 3 particles"),
+        "{out}"
+    );
+    std::fs::write(&path, scene("riesz").replace("sigma = 0.1\n", "")).unwrap();
+    let refused = confine(&["--scene", path.to_str().unwrap(), "--quiet"], &dir);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(
+        text(&refused).contains("both at (0.1, 0.2)") && text(&refused).contains("V = 1/|x|"),
+        "{}",
+        text(&refused)
+    );
+
+    let species = DISK.split("[[boundary]]").next().unwrap().replace("n = 20\n", "")
+        + "[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0\n\
+           [[species]]\nname = \"fixed\"\ncount = 2\ninitial = { kind = \"points\", positions = [[0.1, 0.0], [0.2, 0.0]] }\n\
+           [[species]]\nname = \"free\"\ncount = 10\ninitial = { kind = \"uniform\", region = { shape = \"disk\", center = [0.0, 0.0], radius = 0.9 }, separation = 0.01 }\n";
+    std::fs::write(&path, species).unwrap();
+    confine_ok(&["--scene", path.to_str().unwrap(), "--quiet"], &dir);
+    let rescaled = confine(&["--scene", path.to_str().unwrap(), "--n", "40"], &dir);
+    assert_eq!(rescaled.status.code(), Some(1));
+    assert!(
+        text(&rescaled).contains("species #1 lists its initial positions"),
+        "{}",
+        text(&rescaled)
+    );
+
+    let twice = confine(&["--scene", "circle-case1", "--compare", "s=1,1.0"], &dir);
+    assert_eq!(twice.status.code(), Some(1));
+    assert!(text(&twice).contains("the same run"), "{}", text(&twice));
 }

@@ -143,7 +143,7 @@ fn bench(
         .any(|&n| n < 2)
         || !(seconds.is_finite() && seconds > 0.0)
     {
-        bail!("bench needs sizes of at least 2 particles and a positive time budget");
+        bail!("bench needs sizes (--sizes, --law-sizes, --fast-sizes) of at least 2 particles and a positive time budget (--seconds)");
     }
     if let Some(n) = sizes
         .iter()
@@ -152,7 +152,7 @@ fn bench(
         .chain(&tree_sizes)
         .find(|&&n| n > MAX_PARTICLES)
     {
-        bail!("bench sizes are at most {MAX_PARTICLES} particles, got {n}");
+        bail!("bench sizes (--sizes, --law-sizes, --fast-sizes, --tree-sizes) are at most {MAX_PARTICLES} particles, got {n}");
     }
     if !tree_sizes.is_empty()
         && (tree_sizes.iter().any(|&n| n < 2)

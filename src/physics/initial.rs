@@ -80,8 +80,8 @@ pub enum PlacementError {
         /// Where.
         at: [f64; 2],
     },
-    /// Two given points coincide.
-    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy 1/|x_i − x_j| is infinite; move one of them", Num(at[0]), Num(at[1]))]
+    /// Two given points coincide under a singular law.
+    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy {law} is infinite there; move one of them", Num(at[0]), Num(at[1]))]
     Coincident {
         /// One particle.
         first: usize,
@@ -89,6 +89,16 @@ pub enum PlacementError {
         second: usize,
         /// Where.
         at: [f64; 2],
+        /// The law between them, e.g. `V = 1/|x|`.
+        law: String,
+    },
+    /// A species' particles could not be placed.
+    #[error("species #{}: {problem}", species + 1)]
+    InSpecies {
+        /// The species, from 0.
+        species: usize,
+        /// Why (a field, not the error's source, so that it is printed once).
+        problem: Box<PlacementError>,
     },
     /// The region has no extent.
     #[error("the region to place particles in has no usable extent (bounding box {lo:?} to {hi:?}); give it a positive, finite size")]
@@ -214,26 +224,33 @@ pub fn square_grid(
     Ok(points)
 }
 
-/// Explicit initial positions must be admissible: in Ω̄ (see [`admit`]) and pairwise distinct,
-/// since two particles on one point have infinite energy (the pair kernels would silently skip
-/// the pair, as they skip a particle's interaction with itself). Returns them as admitted.
+/// Explicit initial positions must be admissible: in Ω̄ (see [`admit`]). Returns them as
+/// admitted. Whether two may share a point depends on the law between them (see
+/// [`coincident_pairs`]).
 pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<Vec<Vec2>, PlacementError> {
     let mut points = points.to_vec();
     admit(domain, &mut points)?;
+    Ok(points)
+}
+
+/// Every pair (first, later) of points at the same place, in the order of the later one. Two
+/// particles on one point have infinite energy under a singular law (the pair kernels would
+/// silently skip the pair, as they skip a particle's interaction with itself); a bounded law
+/// lets them start there.
+pub fn coincident_pairs(points: &[Vec2]) -> Vec<(usize, usize)> {
     let mut seen = HashMap::with_capacity(points.len());
+    let mut pairs = Vec::new();
     for (i, p) in points.iter().enumerate() {
         // Adding 0.0 turns −0.0 into 0.0, so that the bit patterns of equal points agree.
         let key = ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
-        if let Some(&first) = seen.get(&key) {
-            return Err(PlacementError::Coincident {
-                first,
-                second: i,
-                at: [p.x, p.y],
-            });
+        match seen.get(&key) {
+            Some(&first) => pairs.push((first, i)),
+            None => {
+                seen.insert(key, i);
+            }
         }
-        seen.insert(key, i);
     }
-    Ok(points)
+    pairs
 }
 
 /// Every point must lie in Ω̄, the paper's admissible set G = Ω̄ⁿ: inside Ω, or on ∂Ω to within
@@ -325,16 +342,9 @@ mod tests {
             Vec2::new(0.3, 0.3),
             Vec2::new(0.0, 0.2),
         ];
-        let err = check_points(&unit_disk(), &points).unwrap_err();
-        assert_eq!(
-            err,
-            PlacementError::Coincident {
-                first: 1,
-                second: 3,
-                at: [0.0, 0.2]
-            }
-        );
-        assert!(check_points(&unit_disk(), &points[..3]).is_ok());
+        assert_eq!(coincident_pairs(&points), [(1, 3)]);
+        assert!(coincident_pairs(&points[..3]).is_empty());
+        assert!(check_points(&unit_disk(), &points).is_ok());
     }
 
     #[test]

@@ -109,7 +109,12 @@ fn place(
         Initial::Species(species) => {
             let mut all: Vec<Vec2> = placed.to_vec();
             for (k, (count, rule)) in species.iter().enumerate() {
-                let new = place(domain, rule, *count, species_seed(seed, k), &all)?;
+                let new = place(domain, rule, *count, species_seed(seed, k), &all).map_err(
+                    |problem| PlacementError::InSpecies {
+                        species: k,
+                        problem: Box::new(problem),
+                    },
+                )?;
                 all.extend(new);
             }
             Ok(all.split_off(placed.len()))
@@ -131,14 +136,27 @@ pub struct Setup {
 }
 
 impl Setup {
-    /// The initial positions, reproducible from the run's seed. Under a singular law two
-    /// species' particles may not start on one point.
+    /// The initial positions, reproducible from the run's seed. Two particles may start on one
+    /// point only where the law between them is bounded.
     pub fn initial_positions(&self) -> Result<Vec<Vec2>, PlacementError> {
         let points = place(&self.domain, &self.initial, self.run.n, self.run.seed, &[])?;
-        if matches!(self.initial, Initial::Species(_)) && self.energy.interaction.is_singular() {
-            initial::check_points(&self.domain, &points)
-        } else {
-            Ok(points)
+        let interaction = &self.energy.interaction;
+        for (first, second) in initial::coincident_pairs(&points) {
+            let law = interaction
+                .term(
+                    interaction.species_of(first),
+                    interaction.species_of(second),
+                )
+                .law;
+            if law.is_singular() {
+                return Err(PlacementError::Coincident {
+                    first,
+                    second,
+                    at: [points[second].x, points[second].y],
+                    law: law.formula(),
+                });
+            }
         }
+        Ok(points)
     }
 }

@@ -142,6 +142,17 @@ pub fn parse(
             "sim_time"
         }
     };
+    for (k, variant) in variants.iter().enumerate() {
+        if let Some(same) = variants[..k]
+            .iter()
+            .find(|v| v.overrides == variant.overrides)
+        {
+            return Err(syntax(&format!(
+                "{} and {} are the same run; give distinct values",
+                same.label, variant.label
+            )));
+        }
+    }
     Ok(Comparison {
         parameter: parameter.trim().to_string(),
         timeline,
@@ -190,6 +201,8 @@ mod tests {
             "dt=a,b",
             "m=1,2",
             "s=a,1",
+            "s=1,1.0",
+            "dt=0.5,.5",
             "n=1,5",
             "integrator=rk4,rk5",
         ] {

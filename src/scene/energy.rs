@@ -90,7 +90,6 @@ pub(super) fn energy(
     let forces = overrides.forces.unwrap_or(spec.forces);
     let theta = overrides.theta.or(spec.theta);
     let short_range = interaction.is_short_range();
-    let fast_name = if short_range { "cells" } else { "tree" };
     let forces_field = if overrides.forces.is_some() {
         "--forces"
     } else {
@@ -132,10 +131,19 @@ pub(super) fn energy(
         }
     }
     if let Some(degree) = spec.degree {
-        if interaction.is_paper() || fast_name == "cells" {
+        if interaction.is_paper() {
             return Err(invalid(
                 "degree",
                 "the interpolation degree applies to the treecode of laws other than the paper's 1/|x|, whose tree code has a fixed order",
+            ));
+        }
+        if short_range || matches!(forces, ForcesChoice::Direct | ForcesChoice::Cells) {
+            return Err(invalid(
+                "degree",
+                format!(
+                    "the interpolation degree only applies to the treecode, and this scene sums its pairs with {}",
+                    if short_range { "cells" } else { "the direct sum" }
+                ),
             ));
         }
         if !(1..=MAX_DEGREE).contains(&degree) {

@@ -74,6 +74,29 @@ fn forces_choice<'de, D: Deserializer<'de>>(deserializer: D) -> Result<ForcesCho
         .ok_or_else(|| serde::de::Error::unknown_variant(&name, ForcesChoice::NAMES))
 }
 
+/// A list of exactly N items: toml reads `[T; N]` from the first N items of a longer list and
+/// ignores the rest, and an ignored coordinate is a typo the user never hears of.
+fn exactly<'de, D, T, const N: usize>(deserializer: D) -> Result<[T; N], D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    let items = Vec::<T>::deserialize(deserializer)?;
+    let len = items.len();
+    items.try_into().map_err(|_| {
+        serde::de::Error::invalid_length(len, &format!("{N} elements in sequence").as_str())
+    })
+}
+
+/// [`exactly`] for an optional key.
+fn exactly_if_given<'de, D, T, const N: usize>(deserializer: D) -> Result<Option<[T; N]>, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    exactly(deserializer).map(Some)
+}
+
 /// What a closed curve (or a wall) is to Ω.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -185,11 +208,13 @@ pub enum Normalisation {
 #[serde(deny_unknown_fields)]
 pub struct DriveSpec {
     /// f₀, the constant part of −∇W.
+    #[serde(deserialize_with = "exactly")]
     pub force: [f64; 2],
     /// Per particle (the default) or the paper's 1/n.
     #[serde(default)]
     pub normalisation: Normalisation,
     /// f₁, the amplitude of the oscillating part.
+    #[serde(default, deserialize_with = "exactly_if_given")]
     pub amplitude: Option<[f64; 2]>,
     /// ω of the oscillating part.
     pub angular_frequency: Option<f64>,
@@ -204,6 +229,7 @@ pub struct WellSpec {
     /// k.
     pub stiffness: f64,
     /// c.
+    #[serde(deserialize_with = "exactly")]
     pub center: [f64; 2],
     /// The paper's 1/n (the default: the mean-field scaling) or per particle.
     pub normalisation: Option<Normalisation>,
@@ -292,6 +318,7 @@ impl InteractionSpec {
 #[serde(deny_unknown_fields)]
 pub struct PairLawSpec {
     /// The two species' names.
+    #[serde(deserialize_with = "exactly")]
     pub species: [String; 2],
     /// Which law (default riesz).
     #[serde(default)]
@@ -336,6 +363,7 @@ pub struct SpeciesSpec {
     /// Where they start.
     pub initial: InitialSpec,
     /// Its colour as [r, g, b] (default from the palette).
+    #[serde(default, deserialize_with = "exactly_if_given")]
     pub colour: Option<[u8; 3]>,
 }
 
@@ -415,6 +443,7 @@ pub struct ViewSpec {
     /// Drawn radius of a particle; by default a fraction of the typical spacing.
     pub point_radius: Option<f64>,
     /// x range over which unbounded walls are drawn (extended to what the particles visit).
+    #[serde(default, deserialize_with = "exactly_if_given")]
     pub x_range: Option<[f64; 2]>,
 }
 

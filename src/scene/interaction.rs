@@ -190,6 +190,8 @@ pub(super) fn interaction(
         None => vec![vec![1.0; k]; k],
     };
     let mut laws = vec![vec![base; k]; k];
+    // Which entry set each pair's law, so that a second one for the same pair is refused.
+    let mut set_by: Vec<Vec<Option<usize>>> = vec![vec![None; k]; k];
     for (p, pair) in spec.pair.iter().flatten().enumerate() {
         let section = format!("interaction.pair #{}", p + 1);
         let index = |name: &String| {
@@ -208,6 +210,19 @@ pub(super) fn interaction(
             })
         };
         let (a, b) = (index(&pair.species[0])?, index(&pair.species[1])?);
+        if let Some(earlier) = set_by[a][b] {
+            return Err(invalid(
+                format!("{section}.species"),
+                format!(
+                    "interaction.pair #{} already gives the law between {:?} and {:?}; give each pair of species one law",
+                    earlier + 1,
+                    names[a],
+                    names[b]
+                ),
+            ));
+        }
+        set_by[a][b] = Some(p);
+        set_by[b][a] = Some(p);
         let pair_law = law(&pair.law_spec(), &section, overrides)?;
         laws[a][b] = pair_law;
         laws[b][a] = pair_law;

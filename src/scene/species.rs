@@ -3,7 +3,7 @@
 
 use super::colour::SpeciesLook;
 use super::error::{invalid, SceneError};
-use super::file::SpeciesSpec;
+use super::file::{InitialSpec, SpeciesSpec};
 use super::initial;
 use super::text::{clipped, QUOTED_LINE_CHARS};
 use crate::physics::geometry::Domain;
@@ -12,7 +12,7 @@ use crate::physics::Initial;
 /// Species names longer than this are refused: they label the legend.
 const MAX_NAME_CHARS: usize = 40;
 
-/// Distinct colours for species without their own, after the paper's red and blue.
+/// Distinct colours for the first species without their own, after the paper's red and blue.
 pub const SPECIES_PALETTE: [[u8; 3]; 8] = [
     [214, 39, 40],
     [31, 119, 180],
@@ -23,6 +23,28 @@ pub const SPECIES_PALETTE: [[u8; 3]; 8] = [
     [188, 189, 34],
     [127, 127, 127],
 ];
+
+/// The default colour of species k: the palette, then hues a golden angle apart (each new
+/// one far from all before it), so that no two species look alike.
+fn species_colour(k: usize) -> [u8; 3] {
+    if let Some(rgb) = SPECIES_PALETTE.get(k) {
+        return *rgb;
+    }
+    let hue = ((k - SPECIES_PALETTE.len()) as f64 * 0.618_033_988_749_895 + 0.13).fract() * 6.0;
+    // Saturation 0.75 and value 0.9, as HSV.
+    let (value, chroma) = (0.9, 0.9 * 0.75);
+    let x = chroma * (1.0 - (hue % 2.0 - 1.0).abs());
+    let (r, g, b) = match hue as u32 {
+        0 => (chroma, x, 0.0),
+        1 => (x, chroma, 0.0),
+        2 => (0.0, chroma, x),
+        3 => (0.0, x, chroma),
+        4 => (x, 0.0, chroma),
+        _ => (chroma, 0.0, x),
+    };
+    let base = value - chroma;
+    [r, g, b].map(|c| ((c + base) * 255.0).round() as u8)
+}
 
 /// The species checked: names, counts, how each starts and how each is drawn.
 pub(super) struct Species {
@@ -41,6 +63,18 @@ pub(super) fn scale_counts(specs: &mut [SpeciesSpec], n: usize) -> Result<(), Sc
     if specs.iter().any(|s| s.count == 0) {
         // The counts themselves are refused, with the species named, by `species`.
         return Ok(());
+    }
+    if let Some(k) = specs
+        .iter()
+        .position(|s| matches!(s.initial, InitialSpec::Points { .. }))
+    {
+        return Err(invalid(
+            "n",
+            format!(
+                "cannot rescale the species counts to {n}: species #{} lists its initial positions, so its count is theirs; change the counts in [[species]] instead",
+                k + 1
+            ),
+        ));
     }
     if n < specs.len() {
         return Err(invalid(
@@ -125,9 +159,7 @@ pub(super) fn species(specs: Vec<SpeciesSpec>, domain: &Domain) -> Result<Specie
         })?;
         looks.push(SpeciesLook {
             name: name.clone(),
-            rgb: spec
-                .colour
-                .unwrap_or(SPECIES_PALETTE[k % SPECIES_PALETTE.len()]),
+            rgb: spec.colour.unwrap_or_else(|| species_colour(k)),
             particles: start..start + spec.count,
         });
         start += spec.count;
@@ -141,4 +173,24 @@ pub(super) fn species(specs: Vec<SpeciesSpec>, domain: &Domain) -> Result<Specie
         initial: Initial::Species(rules),
         looks,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_species_of_many_gets_its_own_colour() {
+        let colours: Vec<[u8; 3]> = (0..40).map(species_colour).collect();
+        for (a, ca) in colours.iter().enumerate() {
+            for cb in &colours[..a] {
+                let distance: i32 = ca
+                    .iter()
+                    .zip(cb)
+                    .map(|(&x, &y)| (x as i32 - y as i32).abs())
+                    .sum();
+                assert!(distance > 12, "species {a}: {ca:?} is too close to {cb:?}");
+            }
+        }
+    }
 }

@@ -69,7 +69,13 @@ fn check(
     ok: bool,
     reason: &'static str,
 ) -> Result<(), LawError> {
-    if ok && value.is_finite() {
+    if !value.is_finite() {
+        Err(LawError::Parameter {
+            parameter,
+            reason: "must be a finite number",
+            value,
+        })
+    } else if ok {
         Ok(())
     } else {
         Err(LawError::Parameter {
@@ -93,7 +99,15 @@ impl Law {
     /// Checks the parameters: s > 0, λ > 0, ε and σ > 0, a > b (all finite).
     pub fn validate(&self) -> Result<(), LawError> {
         match *self {
-            Law::Riesz { s } => check("s", s, s > 0.0, "must be positive"),
+            Law::Riesz { s } => {
+                check("s", s, s > 0.0, "must be positive")?;
+                check(
+                    "s",
+                    s,
+                    (1.0 / s).is_finite(),
+                    "is too small for f64: 1/s overflows",
+                )
+            }
             Law::Log => Ok(()),
             Law::Yukawa { length } => check("length", length, length > 0.0, "must be positive"),
             Law::Gaussian { strength, width } => {
@@ -202,6 +216,17 @@ impl Law {
             Law::Riesz { .. } | Law::Log | Law::Yukawa { .. } => true,
             Law::Gaussian { .. } => false,
             Law::AttractRepel { b, .. } => b <= 0.0,
+        }
+    }
+
+    /// Whether the force |V'(r)| stays bounded as r → 0: the Gaussian core, and r^a/a − r^b/b
+    /// for b ≥ 1 (whose force r^(b−1) − r^(a−1) then stays finite). Only such a law may attract
+    /// (a negative strength) without pulling particles onto one point in finite time.
+    pub fn has_bounded_force(&self) -> bool {
+        match *self {
+            Law::Gaussian { .. } => true,
+            Law::AttractRepel { b, .. } => b >= 1.0,
+            Law::Riesz { .. } | Law::Log | Law::Yukawa { .. } => false,
         }
     }
 

@@ -43,7 +43,7 @@ pub enum TableError {
         /// Entry (b, a).
         ba: String,
     },
-    /// A strength that is not finite, or negative on a singular law.
+    /// A strength that is not finite, or negative on a law whose force is unbounded.
     #[error("strength ({a}, {b}) = {}: {reason}", Num(*value))]
     Strength {
         /// Row, from 1.
@@ -99,7 +99,7 @@ impl Interaction {
 
     /// Species of `counts` particles (in this order), with `terms[α][β]` between species α and
     /// β: a square, symmetric table of valid laws with finite strengths, non-negative where the
-    /// law is singular (a singular attraction would pull particles onto each other).
+    /// law's force is unbounded (an unbounded attraction would pull particles onto each other).
     pub fn species(
         counts: Vec<usize>,
         terms: Vec<Vec<PairTerm>>,
@@ -135,6 +135,14 @@ impl Interaction {
                     b: b + 1,
                     source,
                 })?;
+                if !ab.strength.is_finite() {
+                    return Err(TableError::Strength {
+                        a: a + 1,
+                        b: b + 1,
+                        value: ab.strength,
+                        reason: "it must be finite",
+                    });
+                }
                 if ab.strength != ba.strength {
                     return Err(TableError::NotSymmetric {
                         what: "strength",
@@ -153,20 +161,12 @@ impl Interaction {
                         ba: ba.law.formula(),
                     });
                 }
-                if !ab.strength.is_finite() {
+                if ab.strength < 0.0 && !ab.law.has_bounded_force() {
                     return Err(TableError::Strength {
                         a: a + 1,
                         b: b + 1,
                         value: ab.strength,
-                        reason: "it must be finite",
-                    });
-                }
-                if ab.strength < 0.0 && ab.law.is_singular() {
-                    return Err(TableError::Strength {
-                        a: a + 1,
-                        b: b + 1,
-                        value: ab.strength,
-                        reason: "a negative strength turns this singular law into an attraction without bound, under which particles collapse onto each other; use a bounded law (gaussian) for attraction",
+                        reason: "a negative strength turns this law's repulsion, which grows without bound as particles meet, into an attraction without bound, under which particles collapse onto each other; use a law with a bounded force (gaussian, or attract-repel with b ≥ 1) for attraction",
                     });
                 }
             }

@@ -63,6 +63,14 @@ fn add_species(
     out: &mut [TargetSums],
 ) {
     let batch = targets.node(leaf);
+    // Within one species every target is among its own near sources; a law finite at r = 0
+    // (the kernels then keep the pair at r = 0) adds V(0) for it, which is no pair.
+    let self_potential =
+        if stats && std::ptr::eq(targets, sources) && term.law.is_smooth_at_origin() {
+            term.law.potential(0.0)
+        } else {
+            0.0
+        };
     let (far, near) = interaction_lists(
         (batch.centre.0, batch.centre.1, batch.radius),
         sources,
@@ -95,7 +103,7 @@ fn add_species(
         };
         o.fx += c * (near_sums.fx + far_sums.fx);
         o.fy += c * (near_sums.fy + far_sums.fy);
-        o.potential += c * (near_sums.potential + far_sums.potential);
+        o.potential += c * (near_sums.potential - self_potential + far_sums.potential);
         o.nearest_inverse = o.nearest_inverse.max(near_sums.nearest_inverse);
     }
 }
