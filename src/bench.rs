@@ -411,6 +411,17 @@ pub fn rms_pair_force_error(
     (error / norm).sqrt()
 }
 
+/// The error of `value`, the energy at `pos` as `energy`'s summation gives it, against the
+/// direct sum, relative to |E| or the floor the energy alarm takes |E| as, if larger.
+pub fn energy_error(energy: &Energy, value: f64, pos: &Positions) -> f64 {
+    let exact = Energy {
+        summation: Summation::Direct,
+        ..energy.clone()
+    }
+    .energy(0.0, pos);
+    (value - exact).abs() / exact.abs().max(energy.rise_magnitude_floor())
+}
+
 /// Largest n at which the fast table computes the direct energy to measure the error against
 /// (about 5·10⁹ pairs at 10⁵: seconds per law).
 pub const ENERGY_MEASURED_UP_TO: usize = 100_000;
@@ -452,13 +463,7 @@ pub fn fast_summation(sizes: &[usize], budget: Duration) -> Vec<FastRow> {
             });
             let rms_error = rms_pair_force_error(&energy, &pos, &targets, &force);
             let energy_error = if n <= ENERGY_MEASURED_UP_TO {
-                let direct = Energy {
-                    summation: Summation::Direct,
-                    ..energy.clone()
-                };
-                let exact = direct.energy(0.0, &pos);
-                (energy.energy(0.0, &pos) - exact).abs()
-                    / exact.abs().max(energy.rise_magnitude_floor())
+                energy_error(&energy, energy.energy(0.0, &pos), &pos)
             } else {
                 f64::NAN
             };

@@ -3,7 +3,7 @@
 //! law's parameter and the scene keys' errors through the binary.
 
 use crate::common::{assert_verifies, confine, confine_ok, read_recording, scratch, text, DISK};
-use confine::bench::{sample_targets, uniform_disk};
+use confine::bench::{energy_error, rms_pair_force_error, sample_targets, uniform_disk};
 use confine::output::paths;
 use confine::physics::energy::{energy_rose, reference_energy_and_forces, Energy};
 use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role, ON_WALL_TOLERANCE};
@@ -14,9 +14,8 @@ use confine::physics::interaction::{
 };
 use confine::physics::observer::{Frame, Observer, ObserverError};
 use confine::physics::pairs::tree::TreeParams;
-use confine::physics::pairs::{cells, target_sums, Kernel, KernelChoice, PairPlan, Summation};
+use confine::physics::pairs::{cells, KernelChoice, Summation};
 use confine::physics::{simulation, Initial, Positions, RunParams, Setup, Vec2};
-use rayon::prelude::*;
 
 const N: usize = 20_000;
 
@@ -53,38 +52,18 @@ fn crowding_the_wall(n: usize) -> Positions {
 /// rms-normalised force error and relative energy error of `summation` against the direct sum,
 /// the forces on sampled targets; the energy error as the energy alarm measures it.
 fn errors(energy: &Energy, summation: Summation, pos: &Positions) -> (f64, f64) {
-    let n = pos.len();
-    let targets = sample_targets(n, 1000);
-    let plan = PairPlan::new(&energy.interaction, n);
-    let reference: Vec<_> = targets
-        .par_iter()
-        .map(|&i| target_sums(&plan, Kernel::best(), i, &pos.x, &pos.y, false))
-        .collect();
     let fast = Energy {
         summation,
         ..energy.clone()
     };
-    let mut f = Positions::zeros(n);
+    let mut f = Positions::zeros(pos.len());
     let fast_energy = fast
         .evaluate_full(KernelChoice::Best, 0.0, pos, &mut f)
         .energy;
-    let scale = Energy::pair_prefactor(n);
-    let (mut error, mut norm) = (0.0, 0.0);
-    for (&i, r) in targets.iter().zip(&reference) {
-        let g = f.get(i) / scale;
-        error += (g.x - r.fx).powi(2) + (g.y - r.fy).powi(2);
-        norm += r.fx * r.fx + r.fy * r.fy;
-    }
-    let direct = Energy {
-        summation: Summation::Direct,
-        ..energy.clone()
-    }
-    .energy(0.0, pos);
-    // Relative to |E|, but at least the floor the energy alarm takes |E| as.
-    let magnitude = direct.abs().max(fast.rise_magnitude_floor());
+    let targets = sample_targets(pos.len(), 1000);
     (
-        (error / norm).sqrt(),
-        (fast_energy - direct).abs() / magnitude,
+        rms_pair_force_error(&fast, pos, &targets, &f),
+        energy_error(&fast, fast_energy, pos),
     )
 }
 

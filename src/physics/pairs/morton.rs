@@ -17,10 +17,23 @@ fn spread_bits(v: u64) -> u64 {
     v
 }
 
-/// The Morton codes of the points in sorted order, and the order: sorted position k is point
-/// `order[k]`. The codes quantise the points' bounding square to 2³¹ cells per side; ties are
-/// broken by the index, so the order is the same for any thread count.
-pub fn morton_order(x: &[f64], y: &[f64]) -> (Vec<u64>, Vec<usize>) {
+/// Points in Morton order: sorted position k is point `order[k]`, with Morton code `codes[k]`
+/// and coordinates (`x[k]`, `y[k]`).
+pub struct MortonOrder {
+    /// The codes, ascending.
+    pub codes: Vec<u64>,
+    /// The original index of each sorted position.
+    pub order: Vec<usize>,
+    /// The x coordinates in sorted order.
+    pub x: Vec<f64>,
+    /// The y coordinates in sorted order.
+    pub y: Vec<f64>,
+}
+
+/// The points sorted along the Morton curve. The codes quantise the points' bounding square to
+/// 2³¹ cells per side; ties are broken by the index, so the order is the same for any thread
+/// count.
+pub fn morton_order(x: &[f64], y: &[f64]) -> MortonOrder {
     let n = x.len();
     let (mut xmin, mut xmax, mut ymin, mut ymax) = (
         f64::INFINITY,
@@ -46,7 +59,13 @@ pub fn morton_order(x: &[f64], y: &[f64]) -> (Vec<u64>, Vec<usize>) {
         })
         .collect();
     keyed.par_sort_unstable();
-    keyed.into_iter().unzip()
+    let (codes, order): (Vec<u64>, Vec<usize>) = keyed.into_iter().unzip();
+    MortonOrder {
+        x: order.iter().map(|&i| x[i]).collect(),
+        y: order.iter().map(|&i| y[i]).collect(),
+        codes,
+        order,
+    }
 }
 
 /// The children of the node sorted[start..end] at `level`: the ranges of its particles that

@@ -57,13 +57,12 @@ impl ClusterTree {
         leaf_size: usize,
         chebyshev: &Chebyshev,
     ) -> ClusterTree {
-        let (codes, order) = morton_order(x, y);
-        let sorted_x: Vec<f64> = order.iter().map(|&i| x[i]).collect();
-        let sorted_y: Vec<f64> = order.iter().map(|&i| y[i]).collect();
+        let sorted = morton_order(x, y);
+        let codes = sorted.codes;
         let mut tree = ClusterTree {
-            order,
-            x: sorted_x,
-            y: sorted_y,
+            order: sorted.order,
+            x: sorted.x,
+            y: sorted.y,
             nodes: Vec::new(),
             leaves: Vec::new(),
             proxies: Vec::new(),

@@ -3,7 +3,7 @@
 //! parents by shifting their children's).
 
 use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
-use crate::physics::pairs::morton::{child_ranges, morton_order, MAX_LEVEL};
+use crate::physics::pairs::morton::{child_ranges, morton_order, MortonOrder, MAX_LEVEL};
 use crate::physics::vectors::Positions;
 
 #[derive(Debug, Clone)]
@@ -42,10 +42,7 @@ pub(super) struct Tree {
 impl Tree {
     pub(super) fn build(pos: &Positions, leaf_size: usize) -> Tree {
         let n = pos.len();
-        let (codes, order) = morton_order(&pos.x, &pos.y);
-        let x: Vec<f64> = order.iter().map(|&i| pos.x[i]).collect();
-        let y: Vec<f64> = order.iter().map(|&i| pos.y[i]).collect();
-
+        let MortonOrder { codes, order, x, y } = morton_order(&pos.x, &pos.y);
         let mut tree = Tree {
             order,
             x,
