@@ -469,3 +469,54 @@ fn the_checks_find_what_they_look_for() {
     ];
     assert_eq!(circle(&import_graph(&pair)), Some(vec![0, 1, 0]));
 }
+
+/// Every package of the dependency tree with its features, as `cargo tree` resolves them for
+/// `cargo run` (`no-dev`) or for `cargo test` (all edges).
+fn resolved_features(edges: &str) -> BTreeMap<String, BTreeSet<String>> {
+    let output = std::process::Command::new(env!("CARGO"))
+        .args(["tree", "--offline", "--prefix", "none", "-e", edges])
+        .args(["-f", "{p}|{f}"])
+        .current_dir(repo())
+        .output()
+        .expect("cargo tree runs");
+    assert!(
+        output.status.success(),
+        "cargo tree failed:\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    // A package built for the host (a build script's dependency) and for the target may have
+    // two feature sets: both are kept.
+    let mut packages: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for line in String::from_utf8(output.stdout).unwrap().lines() {
+        if let Some((package, features)) = line.trim_end_matches(" (*)").split_once('|') {
+            packages
+                .entry(package.to_string())
+                .or_default()
+                .insert(features.to_string());
+        }
+    }
+    packages
+}
+
+/// The README's two commands share one build: a crate that the run and the tests both use is
+/// compiled with the same features for both, so `scripts/test` after `cargo run --release`
+/// compiles only the dev-dependencies and the tests (Cargo.toml aligns them).
+#[test]
+fn the_test_build_shares_the_run_build() {
+    let run = resolved_features("no-dev");
+    let test = resolved_features("normal,build,dev");
+    assert!(run.keys().any(|p| p.starts_with("rerun v")), "{run:?}");
+    let differing: Vec<String> = run
+        .iter()
+        .filter_map(|(package, features)| {
+            let in_tests = test.get(package)?;
+            (in_tests != features)
+                .then(|| format!("{package}: run {features:?}, tests {in_tests:?}"))
+        })
+        .collect();
+    assert!(
+        differing.is_empty(),
+        "the test build would recompile these with other features:\n{}",
+        differing.join("\n")
+    );
+}

@@ -388,8 +388,14 @@ fn compare_records_every_run_side_by_side_with_its_energy_warnings() {
     assert_eq!(coarse[10].0, 30.0);
     let runs = recording["texts"]["/compare_runs"].to_string();
     assert!(
-        runs.contains("dt=0.5") && runs.contains("0 steps in which E rose"),
+        runs.contains("dt=0.5: 60 steps") && runs.contains("E rose in no step"),
         "{runs}"
+    );
+    // The terminal counts the steps that raised E for each run.
+    let coarse_line = out.lines().find(|l| l.contains("dt=3:")).unwrap();
+    assert!(
+        coarse_line.contains("E rose in ") && !coarse_line.contains("E rose in no step"),
+        "{out}"
     );
     // The paper's observation: Δt = 3 raises the energy (here first at step 6), Δt = 0.5 not.
     let coarse_rises = coarse
@@ -711,12 +717,12 @@ fn every_kind_of_bad_input_fails_before_the_run_with_one_clear_message() {
         ),
         (
             with(disk(), &["--save", "folder.rrd"]),
-            vec!["cannot write the recording to folder.rrd", "is a folder"],
+            vec!["cannot write folder.rrd", "is a folder"],
         ),
         // Not even root may create files in /proc.
         (
             with(disk(), &["--save", "/proc/confine-test.rrd"]),
-            vec!["cannot write the recording to /proc/confine-test.rrd"],
+            vec!["cannot write /proc/confine-test.rrd"],
         ),
         (
             with(disk(), &["--save", "existing.rrd"]),

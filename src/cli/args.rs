@@ -30,9 +30,15 @@ pub struct Args {
     #[arg(long, value_name = "FILE.rrd")]
     pub save: Option<PathBuf>,
 
-    /// Replace an existing --save file.
-    #[arg(long, requires = "save")]
+    /// Replace an existing --save or --table file.
+    #[arg(long)]
     pub force: bool,
+
+    /// Also write every logged step's particles in full precision (f64 positions, time, id,
+    /// group, contact state, distance to ∂Ω, F·ν, F, E) to this Arrow IPC file, for pandas,
+    /// polars or pyarrow. An existing file is kept unless --force is given.
+    #[arg(long, value_name = "FILE.arrow")]
+    pub table: Option<PathBuf>,
 
     /// Stream live to a Rerun viewer or server, possibly on another machine.
     #[arg(long, value_name = "URL", num_args = 0..=1, default_missing_value = DEFAULT_CONNECT_URL)]
@@ -46,6 +52,12 @@ pub struct Args {
     /// Binds to 127.0.0.1 unless an address is given. Keeps serving after the run until Ctrl-C.
     #[arg(long, value_name = "[ADDR:]PORT", num_args = 0..=1, default_missing_value = "9876")]
     pub serve: Option<String>,
+
+    /// Serve the Rerun web viewer with the run's stream on this port: open the printed URL in a
+    /// browser. Binds to 127.0.0.1 unless an address is given. The stream is --serve's when
+    /// given, otherwise on a free port. Keeps serving after the run until Ctrl-C.
+    #[arg(long, value_name = "[ADDR:]PORT", num_args = 0..=1, default_missing_value = "9090")]
+    pub serve_web: Option<String>,
 
     /// History kept for viewers that join a served stream late, e.g. "25%" of RAM or "2GB".
     #[arg(long, value_name = "LIMIT", default_value = "25%")]

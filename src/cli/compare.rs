@@ -5,12 +5,12 @@ use super::outputs::{self, keep_serving};
 use super::request::{CompareRequest, RunRequest};
 use super::run::{ready_scene, scene_context};
 use super::signals::STOP;
-use super::terminal::{say, tell, Progress};
+use super::terminal::{say, Progress};
 use anyhow::{bail, Context, Result};
 use confine::output::file::ProgressEntities;
 use confine::output::palette::COMPARE_COLOURS;
-use confine::output::{self, compare_blueprint, CompareRecorder};
-use confine::physics::num::{Energy9, Num};
+use confine::output::{self, compare_blueprint, rises_in_words, CompareRecorder};
+use confine::physics::num::{counted, Energy9, Num};
 use confine::physics::simulation;
 use confine::scene::{self, catalog};
 use std::io::IsTerminal;
@@ -52,11 +52,7 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
         ProgressEntities::default(),
     )
     .context("opening the recording")?;
-    if let Some(url) = &output.serving {
-        tell(&format!(
-            "serving the recording at {url}; connect with `rerun --connect {url}`"
-        ));
-    }
+    outputs::announce_serving(&output);
     let mut interrupted = false;
     let mut failure = None;
     // A closed standard output must not keep the recording from being finished: the first
@@ -83,14 +79,15 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
         match simulation::run_until(&variant_scene.setup, (&mut recorder, &mut progress), &STOP) {
             Ok(summary) => {
                 emit(format!(
-                    "{} {}: {} steps to t = {} in {:.1} s wall; energy E = {} (from {} at t = 0).",
+                    "{} {}: {} to t = {} in {:.1} s wall; energy E = {} (from {} at t = 0), {}.",
                     scene.name,
                     variant.label,
-                    summary.steps,
+                    counted(summary.steps, "step"),
                     Num(summary.time),
                     started.elapsed().as_secs_f64(),
                     Energy9(summary.final_energy),
-                    Energy9(summary.initial_energy)
+                    Energy9(summary.initial_energy),
+                    rises_in_words(summary.energy_rises)
                 ));
                 if summary.interrupted {
                     emit(format!(

@@ -1,7 +1,7 @@
 //! What became of a run's recording files, in words: written, or where the data are and how to
 //! complete them.
 
-use confine::output::file::{Placed, WriteFailure};
+use confine::output::file::{FileError, Placed, TableFile, WriteFailure};
 use confine::output::Output;
 use std::path::{Path, PathBuf};
 
@@ -66,6 +66,25 @@ pub fn finish_files(output: &Output) -> (Vec<PathBuf>, Vec<FileProblem>) {
     (written, problems)
 }
 
+impl FileProblem {
+    /// The table's problem: a write that failed leaves its whole frames in the partial file.
+    pub fn of_table(error: &FileError, table: &TableFile) -> FileProblem {
+        let note = match error {
+            FileError::Write { .. } if table.holds() != "no frame" => format!(
+                "the table, {}, is kept in {}; free space, then run `confine recover {}` to complete it",
+                table.holds(),
+                table.partial().display(),
+                table.partial().display()
+            ),
+            _ => String::new(),
+        };
+        FileProblem {
+            cause: error.to_string(),
+            note,
+        }
+    }
+}
+
 /// One error for a run's failure (if any) and its files' problems.
 pub fn failure_message(run_failure: Option<String>, problems: &[FileProblem]) -> Option<String> {
     let mut message = run_failure.unwrap_or_default();
@@ -80,15 +99,28 @@ pub fn failure_message(run_failure: Option<String>, problems: &[FileProblem]) ->
     (!message.is_empty()).then_some(message)
 }
 
-/// " Recording written to a.rrd; open it with `rerun a.rrd`." (empty without files).
+/// " Recording written to a.rrd; open it with `rerun a.rrd`. Table written to a.arrow." (empty
+/// without files).
 pub fn written_note(written: &[PathBuf]) -> String {
-    if written.is_empty() {
-        return String::new();
+    let (tables, recordings): (Vec<&PathBuf>, Vec<&PathBuf>) = written
+        .iter()
+        .partition(|p| p.extension().is_some_and(|e| e == "arrow"));
+    let names = |paths: &[&PathBuf]| -> Vec<String> {
+        paths.iter().map(|p| p.display().to_string()).collect()
+    };
+    let mut note = String::new();
+    if let Some(first) = recordings.first() {
+        note.push_str(&format!(
+            " Recording written to {}; open it with `rerun {}`.",
+            names(&recordings).join(", "),
+            first.display()
+        ));
     }
-    let names: Vec<String> = written.iter().map(|p| p.display().to_string()).collect();
-    format!(
-        " Recording written to {}; open it with `rerun {}`.",
-        names.join(", "),
-        names[0]
-    )
+    if !tables.is_empty() {
+        note.push_str(&format!(
+            " Table written to {}.",
+            names(&tables).join(", ")
+        ));
+    }
+    note
 }

@@ -8,7 +8,7 @@ use anyhow::{bail, Result};
 use confine::output::file;
 use confine::output::{Output, SinkSpec};
 use confine::scene::clipped;
-use std::path::{Component, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// "1.2 GB" for a message.
 fn bytes(n: f64) -> String {
@@ -50,6 +50,13 @@ pub fn sinks(outputs: &Outputs, default_name: &str) -> Result<Vec<SinkSpec>> {
     }
     if let Some((bind, port)) = &outputs.serve {
         sinks.push(SinkSpec::Serve {
+            bind: bind.clone(),
+            port: *port,
+            memory_limit: outputs.serve_memory_limit.clone(),
+        });
+    }
+    if let Some((bind, port)) = &outputs.serve_web {
+        sinks.push(SinkSpec::ServeWeb {
             bind: bind.clone(),
             port: *port,
             memory_limit: outputs.serve_memory_limit.clone(),
@@ -97,13 +104,68 @@ pub fn check_recording_size(outputs: &Outputs, sinks: &[SinkSpec], estimate: f64
     Ok(())
 }
 
+/// Refuses a `--table` that cannot be written, or that would not fit (`frames`: the logged
+/// steps of a fixed-step run; unknown in advance for an adaptive one).
+pub fn check_table(
+    outputs: &Outputs,
+    path: &Path,
+    replace: bool,
+    frames: Option<f64>,
+    n: usize,
+) -> Result<()> {
+    file::check_table(path, replace)?;
+    let Some(frames) = frames else {
+        return Ok(());
+    };
+    let estimate = file::estimated_table_bytes(frames, n);
+    let (limit, as_given) = &outputs.max_recording;
+    if estimate > *limit {
+        bail!(
+            "the table {} would take about {}, more than --max-recording {as_given}; log positions less often (--log-every), shorten the run, or raise the limit",
+            path.display(),
+            bytes(estimate)
+        );
+    }
+    if let Some(free) = file::free_bytes(path) {
+        if estimate > free as f64 {
+            bail!(
+                "the table {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
+                path.display(),
+                bytes(estimate),
+                bytes(free as f64)
+            );
+        }
+    }
+    Ok(())
+}
+
 /// A served recording stays available to late viewers until the first Ctrl-C; the stream (and
 /// with it the server) lives as long as `output`.
 pub fn keep_serving(output: &Output) {
-    if let Some(url) = &output.serving {
+    let served: Vec<&str> = [&output.serving, &output.web_page]
+        .into_iter()
+        .flatten()
+        .map(String::as_str)
+        .collect();
+    if !served.is_empty() {
         tell(&format!(
-            "still serving at {url} for late viewers; press Ctrl-C to stop"
+            "still serving at {} for late viewers; press Ctrl-C to stop",
+            served.join(" and ")
         ));
         wait_for_stop();
+    }
+}
+
+/// Tells where viewers find a served stream and browsers the web viewer.
+pub fn announce_serving(output: &Output) {
+    if let Some(url) = &output.serving {
+        tell(&format!(
+            "serving the recording at {url}; connect with `rerun --connect {url}`"
+        ));
+    }
+    if let Some(page) = &output.web_page {
+        tell(&format!(
+            "serving the web viewer: open {page} in a browser"
+        ));
     }
 }

@@ -22,6 +22,16 @@ pub fn recover(partial: &Path, save: Option<&Path>, force: bool) -> Result<()> {
             }
         }
     };
+    if file::is_table(partial) {
+        let recovered = file::recover_table(partial, &target, force)?;
+        return say(&format!(
+            "recovered {} whole frames ({} rows) of the table into {}; removed {}.",
+            recovered.frames,
+            recovered.rows,
+            recovered.written.display(),
+            partial.display()
+        ));
+    }
     let recovered = file::recover(partial, &target, force, run_progress())?;
     let holds = recovered
         .progress

@@ -71,6 +71,10 @@ pub struct Outputs {
     pub spawn: bool,
     /// `--serve [ADDR:]PORT`.
     pub serve: Option<(String, u16)>,
+    /// `--serve-web [ADDR:]PORT`.
+    pub serve_web: Option<(String, u16)>,
+    /// `--table FILE.arrow` and whether `--force` lets it replace a file.
+    pub table: Option<(PathBuf, bool)>,
     pub serve_memory_limit: String,
     /// `--max-recording`, in bytes and as given.
     pub max_recording: (f64, String),
@@ -79,18 +83,18 @@ pub struct Outputs {
 impl Outputs {
     /// Whether a live viewer watches (the recording then follows the newest step).
     pub fn live(&self) -> bool {
-        self.connect.is_some() || self.spawn || self.serve.is_some()
+        self.connect.is_some() || self.spawn || self.serve.is_some() || self.serve_web.is_some()
     }
 }
 
-fn parse_serve(arg: &str) -> Result<(String, u16)> {
+fn parse_serve(flag: &str, arg: &str) -> Result<(String, u16)> {
     let (bind, port) = match arg.rsplit_once(':') {
         Some((bind, port)) => (bind.trim_matches(['[', ']']).to_string(), port),
         None => ("127.0.0.1".to_string(), arg),
     };
     let port = port.parse::<u16>().with_context(|| {
         format!(
-            "--serve {}: {:?} is not a port number",
+            "{flag} {}: {:?} is not a port number",
             clipped(arg, 100),
             clipped(port, 100)
         )
@@ -213,6 +217,23 @@ impl Request {
                 bail!("--save {}: recordings are .rrd files", path.display());
             }
         }
+        if let Some(path) = &args.table {
+            if path.extension().is_none_or(|e| e != "arrow") {
+                bail!(
+                    "--table {}: tables are Arrow IPC files, named FILE.arrow",
+                    path.display()
+                );
+            }
+            if args.compare.is_some() {
+                bail!("--compare records the energy of every run side by side, not particles, so it takes no --table; run the variant you want to analyse on its own with it");
+            }
+            if args.save.as_ref().is_some_and(|save| save == path) {
+                bail!("--save and --table name the same file {}", path.display());
+            }
+        }
+        if args.force && args.save.is_none() && args.table.is_none() {
+            bail!("--force replaces an existing --save or --table file, and neither is given");
+        }
         if args.compare.is_some() && (args.arrows || !args.track.is_empty()) {
             bail!("--compare records the energy of every run side by side, not particles, so it takes no --track or --arrows; run the variant you want to inspect on its own with them (e.g. --dt 3 --track 17)");
         }
@@ -225,7 +246,17 @@ impl Request {
             save: args.save.map(|path| (path, args.force)),
             connect: args.connect,
             spawn: args.spawn,
-            serve: args.serve.as_deref().map(parse_serve).transpose()?,
+            serve: args
+                .serve
+                .as_deref()
+                .map(|arg| parse_serve("--serve", arg))
+                .transpose()?,
+            serve_web: args
+                .serve_web
+                .as_deref()
+                .map(|arg| parse_serve("--serve-web", arg))
+                .transpose()?,
+            table: args.table.map(|path| (path, args.force)),
             serve_memory_limit: args.serve_memory_limit,
             max_recording: (parse_size(&args.max_recording)?, args.max_recording),
         };

@@ -1,14 +1,17 @@
 //! A single run: the scene read and checked, its sinks opened, the run recorded, the files
 //! finished, and the summary.
 
-use super::files::{failure_message, finish_files, written_note};
+use super::files::{failure_message, finish_files, written_note, FileProblem};
 use super::outputs::{self, keep_serving};
 use super::request::RunRequest;
 use super::signals::STOP;
-use super::terminal::{say, tell, Progress};
+use super::terminal::{say, Progress};
 use anyhow::{bail, Context, Result};
-use confine::output::{self, blueprint, estimated_bytes, run_progress, RerunRecorder};
-use confine::physics::num::{Energy9, Num};
+use confine::output::file::{TableFile, TableRecorder};
+use confine::output::{
+    self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
+};
+use confine::physics::num::{counted, Energy9, Num};
 use confine::physics::simulation;
 use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
@@ -52,6 +55,11 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         let estimate = estimated_bytes(run.steps(), run.log_every, run.n, &options);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
+    if let Some((path, replace)) = &request.outputs.table {
+        let frames = (!run.method.is_adaptive())
+            .then(|| (run.steps() / run.log_every + 2) as f64);
+        outputs::check_table(&request.outputs, path, *replace, frames, run.n)?;
+    }
     let output = output::open(
         &scene.name,
         &sinks,
@@ -59,20 +67,42 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         run_progress(),
     )
     .context("opening the recording")?;
-    if let Some(url) = &output.serving {
-        tell(&format!(
-            "serving the recording at {url}; connect with `rerun --connect {url}`"
-        ));
-    }
+    outputs::announce_serving(&output);
     let visible = !request.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
+    let mut table = match &request.outputs.table {
+        Some((path, replace)) => {
+            let initial = scene.setup.initial_positions()?;
+            match TableFile::create(path, *replace, &scene, &initial) {
+                Ok(table) => Some(table),
+                Err(error) => {
+                    output.discard_files();
+                    return Err(error).context("opening the table");
+                }
+            }
+        }
+        None => None,
+    };
     let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
-    let result = simulation::run_until(&scene.setup, (&mut recorder, &mut progress), &STOP);
+    let result = simulation::run_until(
+        &scene.setup,
+        (
+            &mut recorder,
+            (&mut progress, table.as_mut().map(TableRecorder)),
+        ),
+        &STOP,
+    );
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
-    let (written, problems) = finish_files(&output);
+    let (mut written, mut problems) = finish_files(&output);
+    if let Some(table) = &mut table {
+        match table.finish() {
+            Ok(path) => written.push(path),
+            Err(error) => problems.push(FileProblem::of_table(&error, table)),
+        }
+    }
     let summary = match result {
         Ok(summary) => {
             if let Some(message) = failure_message(None, &problems) {
@@ -95,10 +125,9 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         ))?;
     }
     say(&format!(
-        "{}: {} {} steps of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0); {} of {} particles on the boundary at the end.{}",
+        "{}: {} of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
         scene.name,
-        summary.steps,
-        run.method.name(),
+        counted(summary.steps, &format!("{} step", run.method.name())),
         if run.method.is_adaptive() {
             format!("(first {})", Num(run.dt))
         } else {
@@ -109,6 +138,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         summary.steps as f64 / wall.max(1e-9),
         Energy9(summary.final_energy),
         Energy9(summary.initial_energy),
+        rises_in_words(summary.energy_rises),
         summary.on_boundary,
         summary.n,
         written_note(&written)

@@ -4,6 +4,7 @@
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
 use super::palette::rerun_colour;
 use super::paths;
+use crate::physics::num::{counted, Energy9, Num};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use rerun::RecordingStream;
 
@@ -14,7 +15,6 @@ pub struct CompareRecorder {
     timeline: &'static str,
     time_scale: f64,
     colour: [u8; 3],
-    rises: usize,
     watcher: Watcher,
 }
 
@@ -34,7 +34,6 @@ impl CompareRecorder {
             timeline,
             time_scale,
             colour,
-            rises: 0,
             watcher: Watcher::none(),
         }
     }
@@ -71,9 +70,6 @@ impl Observer for CompareRecorder {
             .set_duration_secs(self.timeline, frame.time * self.time_scale);
         self.rec
             .log(self.entity(), &rerun::Scalars::single(frame.energy))?;
-        if frame.energy_rose {
-            self.rises += 1;
-        }
         Ok(())
     }
 
@@ -81,20 +77,29 @@ impl Observer for CompareRecorder {
         self.rec.log(
             paths::COMPARE_LOG,
             &rerun::TextLog::new(format!(
-                "{}: {} steps to t = {}, E from {:.9} to {:.9}, {} steps in which E rose",
+                "{}: {} to t = {}, E from {} to {}, {}",
                 self.label,
-                summary.steps,
-                summary.time,
-                summary.initial_energy,
-                summary.final_energy,
-                self.rises
+                counted(summary.steps, "step"),
+                Num(summary.time),
+                Energy9(summary.initial_energy),
+                Energy9(summary.final_energy),
+                rises_in_words(summary.energy_rises)
             ))
-            .with_level(if self.rises > 0 {
+            .with_level(if summary.energy_rises > 0 {
                 rerun::TextLogLevel::WARN
             } else {
                 rerun::TextLogLevel::INFO
             }),
         )?;
         Ok(())
+    }
+}
+
+/// "E rose in no step", "E rose in 1 step": how often the energy alarm went off in a run.
+pub fn rises_in_words(rises: u64) -> String {
+    if rises == 0 {
+        "E rose in no step".to_string()
+    } else {
+        format!("E rose in {}", counted(rises, "step"))
     }
 }

@@ -38,6 +38,16 @@ pub enum SinkSpec {
         /// What is kept for viewers that join late.
         memory_limit: String,
     },
+    /// Serve the web viewer to browsers, connected to the served stream (`Serve`'s when there is
+    /// one, otherwise a stream of its own on a free port).
+    ServeWeb {
+        /// The address to bind.
+        bind: String,
+        /// The web page's port (0: a free one).
+        port: u16,
+        /// What the stream keeps for browsers that open the page late.
+        memory_limit: String,
+    },
 }
 
 /// How long `--spawn` waits for the viewer it started to listen: a cold start of the viewer
@@ -159,6 +169,10 @@ pub struct Output {
     pub files: Vec<RecordingFile>,
     /// The URL viewers connect to, with `--serve`.
     pub serving: Option<String>,
+    /// The page to open in a browser, with `--serve-web`.
+    pub web_page: Option<String>,
+    /// The web viewer's HTTP server, serving while it lives.
+    _web_server: Option<Box<dyn std::any::Any + Send>>,
 }
 
 impl Output {
@@ -169,6 +183,12 @@ impl Output {
         // and the connection watch reports that viewer itself.
         let _ = self.rec.flush_with_timeout(Duration::from_secs(20));
         self.files.iter().map(RecordingFile::finish).collect()
+    }
+
+    /// Removes the files before anything was recorded in them (a run that cannot start after
+    /// all); an existing file at a target stays as it was.
+    pub fn discard_files(&self) {
+        self.files.iter().cloned().for_each(RecordingFile::discard);
     }
 }
 
@@ -189,6 +209,8 @@ pub fn open(
     let mut boxed: Vec<Box<dyn LogSink>> = Vec::with_capacity(sinks.len());
     let mut watch = ConnectionWatch::default();
     let mut serving = None;
+    let mut web = None;
+    let mut served: Option<(String, u16)> = None;
     let mut spawned: Option<SpawnedViewer> = None;
     let connect = |url: &str,
                    boxed: &mut Vec<Box<dyn LogSink>>,
@@ -214,28 +236,35 @@ pub fn open(
                     port,
                     memory_limit,
                 } => {
-                    let (bind, port) = serve_address(bind, *port)?;
-                    let addr = format!("{bind}:{port}");
-                    let memory_limit =
-                        rerun::MemoryLimit::parse(memory_limit).map_err(|reason| {
-                            RecordingError::MemoryLimit {
-                                limit: memory_limit.clone(),
-                                reason,
-                            }
-                        })?;
-                    let options = rerun::ServerOptions {
-                        memory_limit,
-                        ..Default::default()
-                    };
-                    let server = rerun::grpc_server::GrpcServerSink::new(&bind, port, options)
-                        .map_err(|e| RecordingError::Serve {
-                            addr: addr.clone(),
-                            reason: e.to_string(),
-                        })?;
-                    boxed.push(Box::new(server));
-                    let url = format!("rerun+http://{addr}/proxy");
+                    let (server, addr) = serve_stream(bind, *port, memory_limit)?;
+                    boxed.push(server);
+                    let url = stream_url(&addr);
                     watch.lasting.push(format!("the served stream at {url}"));
                     serving = Some(url);
+                    served = Some(addr);
+                }
+                SinkSpec::ServeWeb {
+                    bind,
+                    port,
+                    memory_limit,
+                } => {
+                    let (stream_bind, stream_port) = match &served {
+                        Some(addr) => addr.clone(),
+                        None => {
+                            let (server, addr) = serve_stream(bind, 0, memory_limit)?;
+                            boxed.push(server);
+                            addr
+                        }
+                    };
+                    // A browser cannot connect to "any address": the page names this machine.
+                    let stream_host = match stream_bind.parse::<std::net::IpAddr>() {
+                        Ok(ip) if ip.is_unspecified() => "127.0.0.1".to_string(),
+                        _ => stream_bind,
+                    };
+                    let stream = stream_url(&(stream_host, stream_port));
+                    let (server, page) = serve_web_viewer(bind, *port, &stream)?;
+                    watch.lasting.push(format!("the web viewer at {page}"));
+                    web = Some((server, page));
                 }
             }
         }
@@ -279,10 +308,82 @@ pub fn open(
     };
     // Wall-clock time would make two runs of the same scene and seed differ.
     rec.set_log_time_enabled(false);
+    let (web_server, web_page) = web.unzip();
     Ok(Output {
         rec,
         watch,
         files,
         serving,
+        web_page,
+        _web_server: web_server,
     })
+}
+
+/// `rerun+http://HOST:PORT/proxy`, where viewers connect to a served stream.
+fn stream_url((host, port): &(String, u16)) -> String {
+    if host.contains(':') {
+        format!("rerun+http://[{host}]:{port}/proxy")
+    } else {
+        format!("rerun+http://{host}:{port}/proxy")
+    }
+}
+
+/// A gRPC server that viewers connect to, and the address it listens on.
+fn serve_stream(
+    bind: &str,
+    port: u16,
+    memory_limit: &str,
+) -> Result<(Box<dyn LogSink>, (String, u16)), RecordingError> {
+    let (bind, port) = serve_address(bind, port)?;
+    let addr = format!("{bind}:{port}");
+    let memory_limit =
+        rerun::MemoryLimit::parse(memory_limit).map_err(|reason| RecordingError::MemoryLimit {
+            limit: memory_limit.to_string(),
+            reason,
+        })?;
+    let options = rerun::ServerOptions {
+        memory_limit,
+        ..Default::default()
+    };
+    let server = rerun::grpc_server::GrpcServerSink::new(&bind, port, options).map_err(|e| {
+        RecordingError::Serve {
+            addr: addr.clone(),
+            reason: e.to_string(),
+        }
+    })?;
+    Ok((Box::new(server), (bind, port)))
+}
+
+/// Serves the web viewer's page on `bind:port`, pointed at the stream `url`; returns the server
+/// (it serves while it lives) and the page's URL, which opens the stream.
+fn serve_web_viewer(
+    bind: &str,
+    port: u16,
+    url: &str,
+) -> Result<(Box<dyn std::any::Any + Send>, String), RecordingError> {
+    let addr = format!("{bind}:{port}");
+    let (bind, port) = serve_address(bind, port)?;
+    let config = rerun::web_viewer::WebViewerConfig {
+        bind_ip: bind,
+        web_port: port.into(),
+        open_browser: false,
+        ..Default::default()
+    };
+    let server = config
+        .host_web_viewer()
+        .map_err(|e| RecordingError::Serve {
+            addr,
+            reason: e.to_string(),
+        })?;
+    // The page reads the stream's address from its `url` parameter.
+    let mut encoded = String::new();
+    for byte in url.bytes() {
+        if byte.is_ascii_alphanumeric() || b"-._~".contains(&byte) {
+            encoded.push(byte as char);
+        } else {
+            encoded.push_str(&format!("%{byte:02X}"));
+        }
+    }
+    let page = format!("{}/?url={encoded}", server.server_url());
+    Ok((Box::new(server), page))
 }

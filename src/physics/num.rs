@@ -102,3 +102,12 @@ mod tests {
         }
     }
 }
+
+/// "1 step", "3 steps": a count with its noun in the right number.
+pub fn counted(count: u64, noun: &str) -> String {
+    if count == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{count} {noun}s")
+    }
+}

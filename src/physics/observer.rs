@@ -74,6 +74,9 @@ pub struct Summary {
     pub on_boundary: usize,
     /// Particles.
     pub n: usize,
+    /// Steps in which E rose beyond the evaluation's error (each one also a frame's
+    /// `energy_rose`).
+    pub energy_rises: u64,
 }
 
 /// Whoever wants to hear about a run: one report before the first step, one per step, one at
@@ -113,6 +116,21 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
     fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
         self.0.finish(summary)?;
         self.1.finish(summary)
+    }
+}
+
+/// An observer that may be absent (an output the user did not ask for).
+impl<O: Observer> Observer for Option<O> {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        self.as_mut().map_or(Ok(()), |o| o.start(run))
+    }
+
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.as_mut().map_or(Ok(()), |o| o.frame(frame))
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.as_mut().map_or(Ok(()), |o| o.finish(summary))
     }
 }
 

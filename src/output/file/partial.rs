@@ -13,7 +13,7 @@ pub const PARTIAL_SUFFIX: &str = ".partial";
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FileError {
     /// The place cannot take a file (no folder, a folder, no permission).
-    #[error("cannot write the recording to {path}: {reason}")]
+    #[error("cannot write {path}: {reason}")]
     Unwritable {
         /// The target.
         path: String,
@@ -21,7 +21,7 @@ pub enum FileError {
         reason: String,
     },
     /// The target exists and may not be replaced.
-    #[error("{path} already exists; pass --force to replace it, or choose another --save file")]
+    #[error("{path} already exists; pass --force to replace it, or choose another file")]
     Exists {
         /// The target.
         path: String,
@@ -35,13 +35,13 @@ pub enum FileError {
         partial: String,
     },
     /// The partial file of an earlier run is still there.
-    #[error("{partial} holds the recording of an earlier run that did not finish (it was killed, or its disk filled up); make it a complete recording with `confine recover {partial}`, or delete it, then run again")]
+    #[error("{partial} holds what an earlier run wrote before it stopped unfinished (it was killed, or its disk filled up); make it complete with `confine recover {partial}`, or delete it, then run again")]
     Leftover {
         /// The partial file.
         partial: String,
     },
     /// The target was created by someone else during the run.
-    #[error("{target} appeared while this run was recording, and --save never replaces a file unless --force is given; this run's complete recording is kept in {partial}")]
+    #[error("{target} appeared while this run was recording, and --save and --table never replace a file unless --force is given; this run's complete file is kept in {partial}")]
     AppearedMeanwhile {
         /// The target.
         target: String,
@@ -49,7 +49,7 @@ pub enum FileError {
         partial: String,
     },
     /// Writing failed.
-    #[error("writing the recording to {path} failed: {reason}")]
+    #[error("writing {path} failed: {reason}")]
     Write {
         /// The file.
         path: String,

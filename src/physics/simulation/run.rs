@@ -131,6 +131,7 @@ pub fn run_until(
     let mut collapse_below = 0.0;
     let mut max_displacement = 0.0;
     let mut rejected = 0;
+    let mut energy_rises = 0;
     loop {
         let step = clock.step();
         let evaluation = stepper.prepare(&setup.energy, clock.time(), &pos);
@@ -166,20 +167,22 @@ pub fn run_until(
         let on_boundary = contacts.on_boundary();
         let interrupted = stop.load(Ordering::Relaxed);
         let last = clock.at_end() || interrupted;
+        let energy_rose = previous_energy.is_some_and(|(before, before_power)| {
+            setup.energy.rose(
+                before,
+                energy,
+                setup
+                    .energy
+                    .work_allowance(clock.last_step(), before_power, power),
+            )
+        });
+        energy_rises += u64::from(energy_rose);
         let frame = Frame {
             step,
             time: clock.time(),
             energy,
             energy_change: previous_energy.map(|(before, _)| energy - before),
-            energy_rose: previous_energy.is_some_and(|(before, before_power)| {
-                setup.energy.rose(
-                    before,
-                    energy,
-                    setup
-                        .energy
-                        .work_allowance(clock.last_step(), before_power, power),
-                )
-            }),
+            energy_rose,
             on_boundary,
             projected,
             positions: (step.is_multiple_of(setup.run.log_every) || last).then_some(&pos),
@@ -206,6 +209,7 @@ pub fn run_until(
                 initial_energy,
                 on_boundary,
                 n: pos.len(),
+                energy_rises,
             };
             observer
                 .finish(&summary)
