@@ -117,10 +117,7 @@ pub fn written_note(written: &[PathBuf]) -> String {
         ));
     }
     if !tables.is_empty() {
-        note.push_str(&format!(
-            " Table written to {}.",
-            names(&tables).join(", ")
-        ));
+        note.push_str(&format!(" Table written to {}.", names(&tables).join(", ")));
     }
     note
 }

@@ -164,8 +164,6 @@ pub fn announce_serving(output: &Output) {
         ));
     }
     if let Some(page) = &output.web_page {
-        tell(&format!(
-            "serving the web viewer: open {page} in a browser"
-        ));
+        tell(&format!("serving the web viewer: open {page} in a browser"));
     }
 }

@@ -56,8 +56,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
     if let Some((path, replace)) = &request.outputs.table {
-        let frames = (!run.method.is_adaptive())
-            .then(|| (run.steps() / run.log_every + 2) as f64);
+        let frames = (!run.method.is_adaptive()).then(|| (run.steps() / run.log_every + 2) as f64);
         outputs::check_table(&request.outputs, path, *replace, frames, run.n)?;
     }
     let output = output::open(

@@ -18,7 +18,9 @@ use rerun::external::arrow::array::{
     ArrayRef, BooleanArray, DictionaryArray, Float64Array, RecordBatch, StringArray, UInt16Array,
     UInt32Array, UInt64Array, UInt8Array,
 };
-use rerun::external::arrow::datatypes::{DataType, Field, Schema, SchemaRef, UInt16Type, UInt8Type};
+use rerun::external::arrow::datatypes::{
+    DataType, Field, Schema, SchemaRef, UInt16Type, UInt8Type,
+};
 use rerun::external::arrow::error::ArrowError;
 use rerun::external::arrow::ipc::reader::StreamReader;
 use rerun::external::arrow::ipc::writer::FileWriter;
@@ -35,8 +37,8 @@ const BYTES_PER_FRAME: f64 = 700.0;
 /// The contact states as the `state` column names them.
 const STATES: [&str; 3] = ["interior", "sliding", "free to leave"];
 
-/// The bytes an Arrow IPC file starts with (the magic and its padding).
-const MAGIC: &[u8; 8] = b"ARROW1\0\0";
+/// The bytes an Arrow IPC file starts with.
+const MAGIC: &[u8; 6] = b"ARROW1";
 
 /// About how many bytes the table of a run with `frames` logged steps of `n` particles takes.
 pub fn estimated_table_bytes(frames: f64, n: usize) -> f64 {
@@ -322,7 +324,7 @@ pub fn is_table(path: &Path) -> bool {
     let mut start = [0u8; 6];
     File::open(path)
         .and_then(|mut f| f.read_exact(&mut start))
-        .is_ok_and(|()| start == MAGIC[..6])
+        .is_ok_and(|()| &start == MAGIC)
 }
 
 /// What [`recover_table`] did.
@@ -353,26 +355,38 @@ pub fn recover_table(
             "a run is still writing it; wait for that run to end".to_string(),
         ));
     }
-    // After its magic an IPC file is an IPC stream; a killed run's stream ends after its last
-    // whole frame, or inside a frame that was being written.
+    // After its magic, padded with zeros to the writer's alignment, an IPC file is an IPC
+    // stream, whose first message starts with the continuation marker 0xFFFFFFFF; a killed
+    // run's stream ends after its last whole frame, or inside a frame that was being written.
+    let mut header = [0u8; 128];
     input
-        .seek(SeekFrom::Start(MAGIC.len() as u64))
+        .read_exact(&mut header)
+        .map_err(|e| failed(format!("it holds no table: {e}")))?;
+    let stream_start = header[MAGIC.len()..]
+        .iter()
+        .position(|&b| b != 0)
+        .map(|k| k + MAGIC.len())
+        .filter(|&k| header[k..].starts_with(&[0xFF; 4]))
+        .ok_or_else(|| failed("it holds no table after its header".to_string()))?;
+    input
+        .seek(SeekFrom::Start(stream_start as u64))
         .map_err(|e| failed(e.to_string()))?;
     let reader = StreamReader::try_new(BufReader::new(input), None)
         .map_err(|e| failed(format!("it holds no table: {e}")))?;
     let schema = reader.schema();
-    check_table(target, replace)?;
+    // The complete table is written beside the target under its own temporary name, which is
+    // never the partial file being read.
     let mut scratch = target.as_os_str().to_owned();
     scratch.push(".recovering");
     let scratch = PathBuf::from(scratch);
+    check_target(target, replace)?;
+    check_partial(target, &scratch)?;
     let out = open_locked(target, &scratch)?;
     let mut writer = FileWriter::try_new(out, &schema).map_err(|e| write_error(target, &e))?;
     let (mut frames, mut rows) = (0, 0);
     for batch in reader {
         let Ok(batch) = batch else { break };
-        writer
-            .write(&batch)
-            .map_err(|e| write_error(target, &e))?;
+        writer.write(&batch).map_err(|e| write_error(target, &e))?;
         frames += 1;
         rows += batch.num_rows();
     }
