@@ -48,7 +48,7 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
     let output = output::open(
         &default_name,
         &sinks,
-        compare_blueprint(&title, comparison.timeline),
+        &compare_blueprint(&title, comparison.timeline),
         ProgressEntities::default(),
     )
     .context("opening the recording")?;

@@ -62,7 +62,11 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     let output = output::open(
         &scene.name,
         &sinks,
-        blueprint(&scene, request.follow || request.outputs.live()),
+        &blueprint(
+            &scene,
+            request.follow || request.outputs.live(),
+            &request.recorder,
+        ),
         run_progress(),
     )
     .context("opening the recording")?;

@@ -1,76 +1,319 @@
-//! The layouts the viewer opens with.
+//! The layouts the viewer opens with, written as blueprint data: Rerun's `Blueprint` builder takes
+//! no view properties from Rust, and without them the contact plot's legend covers its curves and
+//! the event log spends its width on an entity path that is always `/events`.
 
+use super::defaults::APP_ID;
 use super::paths;
+use crate::output::RecorderOptions;
 use crate::scene::Scene;
-use rerun::blueprint::components::{PanelState, PlayState};
-use rerun::blueprint::{
-    Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial2DView,
-    TextLogView, TimePanel, TimeSeriesView, Vertical,
+use rerun::blueprint::components::{
+    ContainerKind, Corner2D, IncludedContent, PanelState, PlayState, QueryExpression,
+    RootContainer, TextLogColumn, TimelineColumn, TimelineName, ViewClass,
 };
+use rerun::blueprint::datatypes::{self as blueprint_data, TextLogColumnKind};
+use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
+use rerun::external::re_sdk_types::blueprint::archetypes::{
+    ContainerBlueprint, PanelBlueprint, PlotLegend, TextLogColumns, TimePanelBlueprint,
+    ViewBlueprint, ViewContents, ViewportBlueprint,
+};
+use rerun::external::re_sdk_types::blueprint::components::{AutoViews, ColumnShare, RowShare};
+use rerun::external::re_sdk_types::components::Name;
+use rerun::external::re_sdk_types::datatypes::{Bool, Float32, Uuid};
+use rerun::{RecordingStream, RecordingStreamBuilder, RecordingStreamResult};
+
+/// What a view shows and how.
+#[derive(Debug, Clone, PartialEq)]
+struct View {
+    /// Rerun's view class: "2D", "TimeSeries", "TextLog".
+    class: &'static str,
+    name: String,
+    origin: String,
+    /// What it shows, as Rerun's entity queries relative to the origin.
+    contents: Vec<String>,
+    /// Where a time series puts its legend; `None` hides it (the view's name then says what
+    /// the curves are).
+    legend: Option<Corner2D>,
+}
+
+/// A view, or views side by side (`Row`) or one above the other (`Column`) in these shares.
+#[derive(Debug, Clone, PartialEq)]
+enum Pane {
+    View(View),
+    Row(Vec<Pane>, Vec<f32>),
+    Column(Vec<Pane>, Vec<f32>),
+}
+
+/// A viewer layout: the panes, and the timeline the viewer opens on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Layout {
+    root: Pane,
+    timeline: String,
+    play: PlayState,
+}
+
+fn view(class: &'static str, name: &str, origin: &str) -> Pane {
+    Pane::View(View {
+        class,
+        name: name.to_string(),
+        origin: origin.to_string(),
+        contents: vec!["$origin/**".to_string()],
+        legend: Some(Corner2D::RightBottom),
+    })
+}
+
+fn series_without_legend(name: &str, origin: &str) -> Pane {
+    Pane::View(View {
+        class: "TimeSeries",
+        name: name.to_string(),
+        origin: origin.to_string(),
+        contents: vec!["$origin/**".to_string()],
+        legend: None,
+    })
+}
 
 /// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
-/// domains such as channels, above) the energy and the wall contacts over time, on the `step`
-/// timeline. With `follow` the viewer jumps to the newest step and stays there (the natural
-/// choice for a live stream); otherwise it plays the run from the start.
-pub fn blueprint(scene: &Scene, follow: bool) -> Blueprint {
-    let domain_view = Spatial2DView::new("Domain Ω").with_origin(paths::WORLD);
-    let energy_view = TimeSeriesView::new("Energy E(X)").with_origin(paths::ENERGY);
-    let contact_view = TimeSeriesView::new("Wall contacts").with_origin("contacts");
-    let event_view = TextLogView::new("Contact events").with_origin(paths::EVENTS);
+/// domains such as channels, above) the energy, the wall contacts and the event log over time,
+/// and with `--track` the followed particles' own series, on the `step` timeline. With `follow`
+/// the viewer jumps to the newest step and stays there (the natural choice for a live stream);
+/// otherwise it plays the run from the start.
+pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layout {
+    let domain_view = view("2D", "Domain Ω", paths::WORLD);
+    let mut series = vec![
+        series_without_legend("Energy E(X)", paths::ENERGY),
+        series_without_legend(
+            "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
+            "contacts",
+        ),
+    ];
+    if !options.track.is_empty() {
+        // Distances and forces have their own scales: one view each.
+        for (name, series_name) in [
+            ("Tracked particles: distance to ∂Ω", "distance_to_wall"),
+            ("Tracked particles: F·ν", "f_dot_nu"),
+        ] {
+            series.push(Pane::View(View {
+                class: "TimeSeries",
+                name: name.to_string(),
+                origin: paths::TRACKS_SERIES.to_string(),
+                // Entity queries have no wildcard inside a path: one per particle.
+                contents: options
+                    .track
+                    .iter()
+                    .map(|id| format!("$origin/{id}/{series_name}"))
+                    .collect(),
+                legend: Some(Corner2D::RightTop),
+            }));
+        }
+    }
+    let events = view("TextLog", "Contact events", paths::EVENTS);
     let (lo, hi) = scene.setup.domain.finite_bounding_box();
     let (width, height) = (
         scene.view.wall_x_range.1.max(hi.x) - scene.view.wall_x_range.0.min(lo.x),
         hi.y - lo.y,
     );
-    let root: ContainerLike = if !scene.setup.domain.is_bounded() || width > 2.5 * height {
-        Vertical::new([
-            domain_view.into(),
-            Horizontal::new([energy_view.into(), contact_view.into(), event_view.into()]).into(),
-        ])
-        .with_row_shares([3.0, 2.0])
-        .into()
+    let root = if !scene.setup.domain.is_bounded() || width > 2.5 * height {
+        // Below a wide domain: the series in pairs, one above the other, and the event log
+        // widest, since its lines are long.
+        let mut below: Vec<Pane> = Vec::new();
+        let mut views = series.into_iter();
+        while let Some(first) = views.next() {
+            below.push(match views.next() {
+                Some(second) => Pane::Column(vec![first, second], vec![1.0, 1.0]),
+                None => first,
+            });
+        }
+        let mut shares = vec![1.0; below.len()];
+        below.push(events);
+        shares.push(1.5);
+        Pane::Column(vec![domain_view, Pane::Row(below, shares)], vec![3.0, 2.0])
     } else {
-        Horizontal::new([
-            domain_view.into(),
-            Vertical::new([energy_view.into(), contact_view.into(), event_view.into()]).into(),
-        ])
-        .with_column_shares([3.0, 2.0])
-        .into()
+        series.push(events);
+        let shares = vec![1.0; series.len()];
+        Pane::Row(
+            vec![domain_view, Pane::Column(series, shares)],
+            vec![3.0, 2.0],
+        )
     };
-    let play = if follow {
-        PlayState::Following
-    } else {
-        PlayState::Playing
-    };
-    // The side panels start collapsed: the domain needs the width (a channel is ten times wider
-    // than high); one click brings them back.
-    Blueprint::new(root)
-        .with_auto_views(false)
-        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-        .with_time_panel(TimePanel::new().with_timeline("step").with_play_state(play))
+    Layout {
+        root,
+        timeline: "step".to_string(),
+        play: if follow {
+            PlayState::Following
+        } else {
+            PlayState::Playing
+        },
+    }
 }
 
 /// The layout of a `--compare` recording: the energy of every run in one time-series view, and
 /// one summary line per run.
-pub fn compare_blueprint(title: &str, timeline: &str) -> Blueprint {
-    Blueprint::new(
-        Vertical::new([
-            TimeSeriesView::new(title)
-                .with_origin(paths::COMPARE)
-                .into(),
-            TextLogView::new("Runs")
-                .with_origin(paths::COMPARE_LOG)
-                .into(),
-        ])
-        .with_row_shares([4.0, 1.0]),
+pub fn compare_blueprint(title: &str, timeline: &str) -> Layout {
+    Layout {
+        root: Pane::Column(
+            vec![
+                view("TimeSeries", title, paths::COMPARE),
+                view("TextLog", "Runs", paths::COMPARE_LOG),
+            ],
+            vec![4.0, 1.0],
+        ),
+        timeline: timeline.to_string(),
+        play: PlayState::Following,
+    }
+}
+
+/// The `k`-th id of a layout, a well-formed version-4 UUID. Fixed ids (Rerun's builder draws
+/// random ones) keep two runs' blueprints alike.
+fn id(k: usize) -> Uuid {
+    let mut bytes = [0u8; 16];
+    bytes[..7].copy_from_slice(b"confine");
+    bytes[8..16].copy_from_slice(&(k as u64).to_be_bytes());
+    bytes[6] = 0x40 | (bytes[6] & 0x0f);
+    bytes[8] = 0x80 | (bytes[8] & 0x3f);
+    Uuid { bytes }
+}
+
+fn hyphenated(uuid: &Uuid) -> String {
+    let hex: String = uuid.bytes.iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "{}-{}-{}-{}-{}",
+        &hex[..8],
+        &hex[8..12],
+        &hex[12..16],
+        &hex[16..20],
+        &hex[20..]
     )
-    .with_auto_views(false)
-    .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
-    .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
-    .with_time_panel(
-        TimePanel::new()
-            .with_timeline(timeline)
-            .with_play_state(PlayState::Following),
-    )
+}
+
+impl Layout {
+    /// Logs `pane` and what it holds under ids from `next`; returns its blueprint path and id.
+    fn log_pane(
+        stream: &RecordingStream,
+        pane: &Pane,
+        next: &mut usize,
+    ) -> RecordingStreamResult<(String, Uuid)> {
+        let uuid = id(*next);
+        *next += 1;
+        match pane {
+            Pane::View(v) => {
+                let path = format!("view/{}", hyphenated(&uuid));
+                stream.log(
+                    format!("{path}/ViewContents"),
+                    &ViewContents::new(
+                        v.contents
+                            .iter()
+                            .map(|query| QueryExpression(query.as_str().into())),
+                    ),
+                )?;
+                stream.log(
+                    path.as_str(),
+                    &ViewBlueprint::new(ViewClass(v.class.into()))
+                        .with_display_name(Name(v.name.clone().into()))
+                        .with_space_origin(v.origin.as_str()),
+                )?;
+                if v.class == "TimeSeries" {
+                    let legend = match v.legend {
+                        Some(corner) => PlotLegend::new().with_corner(corner),
+                        None => PlotLegend::new().with_visible(false),
+                    };
+                    stream.log(format!("{path}/PlotLegend"), &legend)?;
+                }
+                if v.class == "TextLog" {
+                    // The level and the message, which starts with its step: the viewer's
+                    // step column is a few characters wide and cuts "#4762" to "#4 …", and
+                    // every entry of a log has the same entity path.
+                    let column = |kind, visible| {
+                        TextLogColumn(blueprint_data::TextLogColumn {
+                            kind,
+                            visible: Bool(visible),
+                        })
+                    };
+                    stream.log(
+                        format!("{path}/TextLogColumns"),
+                        &TextLogColumns::new()
+                            .with_timeline_columns([TimelineColumn(
+                                blueprint_data::TimelineColumn {
+                                    visible: Bool(false),
+                                    timeline: "step".into(),
+                                },
+                            )])
+                            .with_text_log_columns([
+                                column(TextLogColumnKind::EntityPath, false),
+                                column(TextLogColumnKind::LogLevel, true),
+                                column(TextLogColumnKind::Body, true),
+                            ]),
+                    )?;
+                }
+                Ok((path, uuid))
+            }
+            Pane::Row(children, shares) | Pane::Column(children, shares) => {
+                let mut contents = Vec::with_capacity(children.len());
+                for child in children {
+                    let (child_path, _) = Self::log_pane(stream, child, next)?;
+                    contents.push(IncludedContent(child_path.as_str().into()));
+                }
+                let path = format!("container/{}", hyphenated(&uuid));
+                let shares = shares.iter().map(|&s| Float32(s));
+                let container = if matches!(pane, Pane::Row(..)) {
+                    ContainerBlueprint::new(ContainerKind::Horizontal)
+                        .with_contents(contents)
+                        .with_col_shares(shares.map(ColumnShare))
+                } else {
+                    ContainerBlueprint::new(ContainerKind::Vertical)
+                        .with_contents(contents)
+                        .with_row_shares(shares.map(RowShare))
+                };
+                stream.log(path.as_str(), &container)?;
+                Ok((path, uuid))
+            }
+        }
+    }
+
+    /// Sends the layout into `rec`'s sinks and makes it the active one, as Rerun's
+    /// `with_blueprint` does.
+    pub fn send(&self, rec: &RecordingStream) -> RecordingStreamResult<()> {
+        let (stream, storage) = RecordingStreamBuilder::new(APP_ID)
+            .recording_id(RecordingId::random())
+            .blueprint()
+            .memory()?;
+        // The viewer finds blueprint data on this timeline.
+        stream.set_time_sequence("blueprint", 0);
+        let mut next = 0;
+        let (_, root) = Self::log_pane(&stream, &self.root, &mut next)?;
+        stream.log(
+            "viewport",
+            &ViewportBlueprint::new()
+                .with_root_container(RootContainer(root))
+                .with_auto_views(AutoViews(Bool(false))),
+        )?;
+        // The side panels start collapsed: the domain needs the width (a channel is ten times
+        // wider than high); one click brings them back.
+        for panel in ["blueprint_panel", "selection_panel"] {
+            stream.log(
+                panel,
+                &PanelBlueprint::new().with_state(PanelState::Collapsed),
+            )?;
+        }
+        stream.log(
+            "time_panel",
+            &TimePanelBlueprint::new()
+                .with_timeline(TimelineName(self.timeline.as_str().into()))
+                .with_play_state(self.play),
+        )?;
+        let messages = storage.take();
+        let Some(blueprint_id) = messages.iter().find_map(|msg| match msg {
+            LogMsg::SetStoreInfo(info) => Some(info.info.store_id.clone()),
+            _ => None,
+        }) else {
+            return Ok(());
+        };
+        rec.send_blueprint(
+            messages,
+            BlueprintActivationCommand {
+                blueprint_id,
+                make_active: true,
+                make_default: true,
+            },
+        );
+        Ok(())
+    }
 }

@@ -15,7 +15,7 @@ mod sinks;
 pub mod svg;
 mod trajectory;
 
-pub use blueprint::{blueprint, compare_blueprint};
+pub use blueprint::{blueprint, compare_blueprint, Layout};
 pub use compare_recorder::{rises_in_words, CompareRecorder};
 pub use connection::{check_listener, Connection, ConnectionWatch, WarningSink};
 pub use defaults::{APP_ID, DEFAULT_CONNECT_URL};

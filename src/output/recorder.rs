@@ -116,20 +116,24 @@ impl RerunRecorder {
             force_vectors.push(arrow(f));
             velocity_vectors.push(arrow(velocity));
         }
+        // Where the wall removes nothing the two arrows coincide: the force is drawn wider and
+        // below, so that the velocity shows as a cyan core inside a white rim.
         let radius = (0.25 * self.point_radius) as f32;
         self.rec.log(
             paths::FORCE_ARROWS,
             &rerun::Arrows2D::from_vectors(force_vectors)
                 .with_origins(origins.clone())
-                .with_radii([radius])
-                .with_colors([rerun_colour(FORCE_ARROW_RGB)]),
+                .with_radii([1.8 * radius])
+                .with_colors([rerun_colour(FORCE_ARROW_RGB)])
+                .with_draw_order(32.0),
         )?;
         self.rec.log(
             paths::VELOCITY_ARROWS,
             &rerun::Arrows2D::from_vectors(velocity_vectors)
                 .with_origins(origins)
                 .with_radii([radius])
-                .with_colors([rerun_colour(VELOCITY_ARROW_RGB)]),
+                .with_colors([rerun_colour(VELOCITY_ARROW_RGB)])
+                .with_draw_order(33.0),
         )?;
         Ok(())
     }
@@ -241,6 +245,16 @@ impl Observer for RerunRecorder {
             ),
         )?;
         self.log_boundary(self.drawn_x_range)?;
+        for &id in &self.options.track {
+            let base = format!("{}/{id}", paths::TRACKS_SERIES);
+            for (series, what) in [("distance_to_wall", "distance to ∂Ω"), ("f_dot_nu", "F·ν")]
+            {
+                self.rec.log_static(
+                    format!("{base}/{series}"),
+                    &rerun::SeriesLines::new().with_names([format!("particle {id}: {what}")]),
+                )?;
+            }
+        }
         // Colour classes and radius never change: logged once, the per-step data is positions.
         self.rec.log_static(
             paths::PARTICLES,
@@ -353,8 +367,8 @@ impl Observer for RerunRecorder {
             let (text, level) = match event.kind {
                 EventKind::Attach => (
                     format!(
-                        "particle {} attached to ∂Ω at ({:.5}, {:.5}), t = {}",
-                        event.particle, p.x, p.y, frame.time
+                        "step {}: particle {} attached to ∂Ω at ({:.5}, {:.5}), t = {}",
+                        frame.step, event.particle, p.x, p.y, frame.time
                     ),
                     rerun::TextLogLevel::INFO,
                 ),
@@ -362,7 +376,8 @@ impl Observer for RerunRecorder {
                     let warn = angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
                     (
                         format!(
-                            "particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",
+                            "step {}: particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",
+                            frame.step,
                             event.particle,
                             p.x,
                             p.y,

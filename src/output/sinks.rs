@@ -2,13 +2,13 @@
 //! sink is checked before any file is created, so that a viewer that is not there, a port that
 //! is taken or a viewer that cannot start leaves nothing behind.
 
+use super::blueprint::Layout;
 use super::connection::{grpc_sink, ConnectionSink, ConnectionWatch};
 use super::defaults::APP_ID;
 use super::error::RecordingError;
 use super::file::{self, ProgressEntities, RecordingFile};
 use super::paths;
 use crate::output::file::{FileError, Placed};
-use rerun::blueprint::Blueprint;
 use rerun::sink::LogSink;
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use std::net::{SocketAddr, TcpListener, TcpStream};
@@ -198,7 +198,7 @@ impl Output {
 pub fn open(
     recording_name: &str,
     sinks: &[SinkSpec],
-    blueprint: Blueprint,
+    layout: &Layout,
     progress: ProgressEntities,
 ) -> Result<Output, RecordingError> {
     for sink in sinks {
@@ -296,7 +296,6 @@ pub fn open(
     }
     let rec = match RecordingStreamBuilder::new(APP_ID)
         .recording_name(recording_name)
-        .with_blueprint(blueprint)
         .set_sinks(boxed)
     {
         Ok(rec) => rec,
@@ -308,6 +307,10 @@ pub fn open(
     };
     // Wall-clock time would make two runs of the same scene and seed differ.
     rec.set_log_time_enabled(false);
+    if let Err(error) = layout.send(&rec) {
+        files.into_iter().for_each(RecordingFile::discard);
+        return Err(stop_viewer(error.into()));
+    }
     let (web_server, web_page) = web.unzip();
     Ok(Output {
         rec,
@@ -328,12 +331,11 @@ fn stream_url((host, port): &(String, u16)) -> String {
     }
 }
 
+/// A sink and the address (host, port) where it listens.
+type ServedSink = (Box<dyn LogSink>, (String, u16));
+
 /// A gRPC server that viewers connect to, and the address it listens on.
-fn serve_stream(
-    bind: &str,
-    port: u16,
-    memory_limit: &str,
-) -> Result<(Box<dyn LogSink>, (String, u16)), RecordingError> {
+fn serve_stream(bind: &str, port: u16, memory_limit: &str) -> Result<ServedSink, RecordingError> {
     let (bind, port) = serve_address(bind, port)?;
     let addr = format!("{bind}:{port}");
     let memory_limit =

@@ -53,6 +53,15 @@ impl fmt::Display for Approx {
     }
 }
 
+/// "1 step", "3 steps": a count with its noun in the right number.
+pub fn counted(count: u64, noun: &str) -> String {
+    if count == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{count} {noun}s")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     #[test]
@@ -101,13 +110,11 @@ mod tests {
             assert_eq!(Approx(x).to_string(), text);
         }
     }
-}
 
-/// "1 step", "3 steps": a count with its noun in the right number.
-pub fn counted(count: u64, noun: &str) -> String {
-    if count == 1 {
-        format!("1 {noun}")
-    } else {
-        format!("{count} {noun}s")
+    #[test]
+    fn counts_say_one_step_and_many_steps() {
+        assert_eq!(counted(1, "step"), "1 step");
+        assert_eq!(counted(0, "step"), "0 steps");
+        assert_eq!(counted(12, "rk4 step"), "12 rk4 steps");
     }
 }

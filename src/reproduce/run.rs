@@ -138,7 +138,7 @@ pub fn run(
                 // Rerunning the reproduction replaces its own earlier results.
                 replace: true,
             }],
-            recording::compare_blueprint(&c.title, c.timeline),
+            &recording::compare_blueprint(&c.title, c.timeline),
             ProgressEntities::default(),
         )
         .map_err(|source| ReproduceError::Recording {
@@ -186,7 +186,7 @@ pub fn run(
                     // Rerunning the reproduction replaces its own earlier results.
                     replace: true,
                 }],
-                recording::blueprint(&scene, false),
+                &recording::blueprint(&scene, false, &recording::RecorderOptions::default()),
                 recording::run_progress(),
             )
             .map_err(|source| ReproduceError::Recording {
