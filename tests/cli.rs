@@ -474,21 +474,23 @@ fn ctrl_c_and_sigterm_stop_after_the_current_step_with_a_complete_recording() {
     for signal in ["INT", "TERM"] {
         let file = dir.join(format!("{signal}.rrd"));
         // The full circle case 1 takes a minute: it is certainly still running when signalled.
-        let child = Command::new(env!("CARGO_BIN_EXE_confine"))
-            .args([
-                "--scene",
-                "circle-case1",
-                "--log-every",
-                "5",
-                "--quiet",
-                "--save",
-            ])
-            .arg(&file)
-            .current_dir(&dir)
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .unwrap();
+        let child = Running::new(
+            Command::new(env!("CARGO_BIN_EXE_confine"))
+                .args([
+                    "--scene",
+                    "circle-case1",
+                    "--log-every",
+                    "5",
+                    "--quiet",
+                    "--save",
+                ])
+                .arg(&file)
+                .current_dir(&dir)
+                .stdout(Stdio::piped())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap(),
+        );
         // Wait for the condition "the run is under way": its recording, written under its
         // partial name until it is complete, has grown past the static data and first frames.
         let partial = dir.join(format!("{signal}.rrd.partial"));

@@ -1,5 +1,5 @@
 use crate::common::*;
-use std::process::{Child, Command};
+use std::process::Command;
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
@@ -82,7 +82,7 @@ fn connect_to_a_port_where_nothing_listens_fails_fast_and_clearly() {
     );
 }
 
-fn stdout_of(child: &mut Child) -> String {
+fn stdout_of(child: &mut Running) -> String {
     let mut out = String::new();
     std::io::Read::read_to_string(child.stdout.as_mut().unwrap(), &mut out).unwrap();
     out
@@ -93,7 +93,7 @@ fn stdout_of(child: &mut Child) -> String {
 fn streaming_run(
     dir: &std::path::Path,
     extra: &[String],
-) -> (Listener, String, Child, mpsc::Receiver<(Instant, String)>) {
+) -> (Listener, String, Running, mpsc::Receiver<(Instant, String)>) {
     let port = free_port();
     let received = dir.join("received.rrd");
     let listener = Listener::start(port, &received);

@@ -530,7 +530,8 @@ fn a_killed_run_keeps_the_old_file_and_leaves_a_partial_recording_that_recover_c
         "leftover",
     );
     assert!(
-        message.contains("k.rrd.partial holds what an earlier run wrote before it stopped unfinished")
+        message
+            .contains("k.rrd.partial holds what an earlier run wrote before it stopped unfinished")
             && message.contains("confine recover k.rrd.partial"),
         "{message}"
     );

@@ -4,6 +4,7 @@
 //! values swapped, numbers replaced by NaN, infinities, huge, tiny, negative or random values,
 //! keys added); `CONFINE_FUZZ_CASES` sets how many (default 500, under a second here).
 
+use crate::common::persisted_failures;
 use confine::physics::geometry::BoundaryQuery;
 use confine::physics::Initial;
 use confine::scene::catalog;
@@ -381,7 +382,8 @@ fn the_wrong_walls_of_the_corpus_are_errors_that_name_the_problem() {
 fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
     let mut runner = TestRunner::new(Config {
         cases: fuzz_cases(),
-        failure_persistence: None,
+        // A case that failed once is tried first on every later run.
+        failure_persistence: persisted_failures("fuzz-scenes.txt"),
         ..Config::default()
     });
     let scenes: Vec<&str> = catalog::BUILTIN

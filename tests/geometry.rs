@@ -1,3 +1,4 @@
+use crate::common::persisted_failures;
 use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::Vec2;
 use confine::scene::catalog;
@@ -58,7 +59,10 @@ fn inside_by_ray_casting(domain: &Domain, p: Vec2, x_range: (f64, f64)) -> bool 
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(400))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: persisted_failures("geometry-nearest-point.txt"),
+        ..ProptestConfig::with_cases(400)
+    })]
 
     #[test]
     fn nearest_point_normal_and_projection(scene_index in 0..6usize, u in 0.0..1.0f64, v in 0.0..1.0f64) {
@@ -108,7 +112,10 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(300))]
+    #![proptest_config(ProptestConfig {
+        failure_persistence: persisted_failures("geometry-normal-tangent.txt"),
+        ..ProptestConfig::with_cases(300)
+    })]
 
     #[test]
     fn the_normal_is_orthogonal_to_the_boundary_tangent(

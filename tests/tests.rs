@@ -24,12 +24,18 @@ mod integrators;
 /// The class of models: every law, field and species table against the direct sum and its
 /// derivatives, the fast summations, equilibria against potential theory, the scene keys.
 mod laws;
+/// Every integrator, force summation and θ, `--compare`, `bench`, recordings = library runs.
+mod modes;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
 /// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.
 mod reproduce;
 /// The tree code against the direct sum, and a run at n = 10⁵.
 mod scale;
+/// `--table`: full-precision data for pandas, polars and pyarrow, equal to the library's run.
+mod table;
 /// Against the theory: a closed-form solution through a contact, the penalty approximation
 /// theorem, energy decay and tangential detachment in every scene, reproducibility.
 mod verification;
+/// `--serve-web`: the web viewer served with the run's stream, drawn by a real browser.
+mod web;

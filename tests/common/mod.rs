@@ -11,8 +11,10 @@ use confine::physics::interaction::{Drive, Field};
 use confine::physics::Vec2;
 use confine::physics::{Initial, RunParams, Setup};
 use confine::scene::{ColourRule, Colouring, Scene, ViewSettings};
+use proptest::test_runner::{FailurePersistence, FileFailurePersistence};
 use std::io::BufRead;
 use std::net::{TcpListener, TcpStream};
+use std::ops::{Deref, DerefMut};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Output, Stdio};
@@ -87,14 +89,122 @@ pub fn python() -> PathBuf {
     venv_bin("python")
 }
 
-/// A fresh, empty folder for one test.
-pub fn scratch(name: &str) -> PathBuf {
+/// A fresh, empty folder for one test, removed when the guard is dropped: when the test ends,
+/// passed or failed.
+pub fn scratch(name: &str) -> Scratch {
     let dir = std::env::temp_dir()
         .join("confine-tests")
         .join(format!("{name}-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    dir
+    Scratch(dir)
+}
+
+/// A test's folder (see [`scratch`]): a `Path`, removed with everything in it on drop.
+#[derive(Debug)]
+pub struct Scratch(PathBuf);
+
+impl Deref for Scratch {
+    type Target = Path;
+
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<std::ffi::OsStr> for Scratch {
+    fn as_ref(&self) -> &std::ffi::OsStr {
+        self.0.as_os_str()
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        // Whatever is still mounted or open inside goes with the rest once it is released.
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// A child process that ends with its guard: on drop it is killed, with the process group it
+/// leads where the test started it in one, and waited for, so that a failed assertion leaves no
+/// process behind.
+#[derive(Debug)]
+pub struct Running {
+    child: Option<Child>,
+    group: bool,
+}
+
+impl Running {
+    /// Guards `child`.
+    pub fn new(child: Child) -> Running {
+        Running {
+            child: Some(child),
+            group: false,
+        }
+    }
+
+    /// Guards `child`, started with `process_group(0)`: its whole group is killed on drop.
+    pub fn group_leader(child: Child) -> Running {
+        Running {
+            child: Some(child),
+            group: true,
+        }
+    }
+
+    /// [`Child::wait_with_output`]: waits for the exit, collecting the piped output.
+    pub fn wait_with_output(mut self) -> std::io::Result<Output> {
+        self.child
+            .take()
+            .expect("a guarded child")
+            .wait_with_output()
+    }
+}
+
+impl Deref for Running {
+    type Target = Child;
+
+    fn deref(&self) -> &Child {
+        self.child.as_ref().expect("a guarded child")
+    }
+}
+
+impl DerefMut for Running {
+    fn deref_mut(&mut self) -> &mut Child {
+        self.child.as_mut().expect("a guarded child")
+    }
+}
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        let Some(mut child) = self.child.take() else {
+            return;
+        };
+        if self.group {
+            // The group may be gone already; then there is nothing to end.
+            let _ = Command::new("kill")
+                .args(["-KILL", "--", &format!("-{}", child.id())])
+                .stderr(Stdio::null())
+                .status();
+        }
+        if matches!(child.try_wait(), Ok(None)) {
+            let _ = child.kill();
+        }
+        let _ = child.wait();
+    }
+}
+
+/// Where a property test keeps the failing cases it finds: `tests/proptest-regressions/NAME`,
+/// committed, so that a case that failed once is tried first on every later run.
+pub fn persisted_failures(name: &str) -> Option<Box<dyn FailurePersistence>> {
+    let path = repo().join("tests/proptest-regressions").join(name);
+    let path: &'static str = Box::leak(path.to_str().unwrap().to_owned().into_boxed_str());
+    Some(Box::new(FileFailurePersistence::Direct(path)))
 }
 
 pub fn confine(args: &[&str], cwd: &Path) -> Output {
@@ -204,7 +314,7 @@ pub fn free_port() -> u16 {
 
 /// A `rerun` process that accepts SDK connections and saves what arrives.
 pub struct Listener {
-    pub child: Child,
+    pub child: Running,
 }
 
 impl Listener {
@@ -221,7 +331,9 @@ impl Listener {
             .process_group(0)
             .spawn()
             .expect("rerun starts");
-        Listener { child }
+        Listener {
+            child: Running::group_leader(child),
+        }
     }
 
     pub fn start(port: u16, save: &std::path::Path) -> Listener {
@@ -265,34 +377,26 @@ impl Listener {
     }
 }
 
-impl Drop for Listener {
-    fn drop(&mut self) {
-        // The group may be gone already; then there is nothing to end.
-        let _ = Command::new("kill")
-            .args(["-KILL", "--", &format!("-{}", self.child.id())])
-            .stderr(Stdio::null())
-            .status();
-        let _ = self.child.wait();
-    }
-}
-
 /// Starts the binary with piped output; its stderr lines arrive with the time they were read.
 pub fn spawn_confine(
     args: &[String],
     cwd: &std::path::Path,
-) -> (Child, mpsc::Receiver<(Instant, String)>) {
+) -> (Running, mpsc::Receiver<(Instant, String)>) {
     let mut command = Command::new(env!("CARGO_BIN_EXE_confine"));
     command.args(args).current_dir(cwd);
     spawn_command(command)
 }
 
-/// Starts `command` with piped output; its stderr lines arrive with the time they were read.
-pub fn spawn_command(mut command: Command) -> (Child, mpsc::Receiver<(Instant, String)>) {
-    let mut child = command
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
+/// Starts `command` with piped output; its stderr lines arrive with the time they were read. The
+/// process ends when the guard is dropped.
+pub fn spawn_command(mut command: Command) -> (Running, mpsc::Receiver<(Instant, String)>) {
+    let mut child = Running::new(
+        command
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap(),
+    );
     let stderr = child.stderr.take().unwrap();
     let (lines, received) = mpsc::channel();
     std::thread::spawn(move || {
