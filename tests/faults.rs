@@ -158,7 +158,7 @@ fn with_path(bin: &Path) -> String {
 }
 
 #[test]
-fn spawn_waits_for_a_viewer_that_starts_slowly_and_reports_one_that_fails() {
+fn spawn_waits_for_a_slow_viewer_reports_a_failing_one_and_streams_to_the_real_one() {
     // --spawn always asks for port 9876, so both cases run here, one after the other.
     assert!(
         std::net::TcpStream::connect("127.0.0.1:9876").is_err(),
@@ -265,6 +265,113 @@ fn spawn_waits_for_a_viewer_that_starts_slowly_and_reports_one_that_fails() {
     );
     assert!(!message.contains("panicked"), "{message}");
     assert!(!dir.join("new.rrd").exists() && !dir.join("new.rrd.partial").exists());
+
+    // The real viewer, found on PATH, drawing into a virtual display: it gets the whole run,
+    // and hands it on to a second viewer that connects to it.
+    let display = VirtualDisplay::start();
+    let viewer_bin = rerun_cli().parent().unwrap().to_path_buf();
+    let (out, err) = (dir.join("real.out"), dir.join("real.err"));
+    let status = Command::new(env!("CARGO_BIN_EXE_confine"))
+        .args([
+            "--scene",
+            "circle-case1",
+            "--n",
+            "80",
+            "--t-end",
+            "5",
+            "--log-every",
+            "2",
+            "--quiet",
+            "--spawn",
+        ])
+        .env("PATH", with_path(&viewer_bin))
+        .env("DISPLAY", &display.name)
+        .current_dir(&dir)
+        .stdout(std::fs::File::create(&out).unwrap())
+        .stderr(std::fs::File::create(&err).unwrap())
+        .status()
+        .unwrap();
+    let _viewer = RealViewer;
+    let said = std::fs::read_to_string(&out).unwrap() + &std::fs::read_to_string(&err).unwrap();
+    assert!(status.success(), "{said}");
+    assert!(said.contains("10 rk4 steps"), "{said}");
+    let copy = dir.join("from-viewer.rrd");
+    let client = Listener::client("rerun+http://127.0.0.1:9876/proxy", &copy);
+    let fixed = dir.join("from-viewer-fixed.rrd");
+    let deadline = Instant::now() + Duration::from_secs(90);
+    loop {
+        let complete = Command::new(rerun_cli())
+            .args(["rrd", "optimize"])
+            .arg(&copy)
+            .arg("-o")
+            .arg(&fixed)
+            .output()
+            .is_ok_and(|o| o.status.success())
+            && recording_series_len(&fixed, "/energy") == 11;
+        if complete {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the spawned viewer did not hand on the run"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    drop(client);
+}
+
+/// An X server without a screen (Xvfb, installed by `scripts/test`) for the native viewer; it
+/// stops with the test.
+struct VirtualDisplay {
+    name: String,
+    _server: Running,
+}
+
+impl VirtualDisplay {
+    fn start() -> VirtualDisplay {
+        // Xvfb picks a free display and writes its number to the descriptor it is given.
+        let mut command = Command::new("Xvfb");
+        command
+            .args([
+                "-displayfd",
+                "1",
+                "-screen",
+                "0",
+                "1280x800x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::piped())
+            .stderr(Stdio::null());
+        let mut server = Running::new(
+            command
+                .spawn()
+                .expect("Xvfb starts (scripts/test installs it)"),
+        );
+        let mut number = String::new();
+        std::io::BufRead::read_line(
+            &mut std::io::BufReader::new(server.stdout.take().unwrap()),
+            &mut number,
+        )
+        .unwrap();
+        let number = number.trim();
+        assert!(number.parse::<u32>().is_ok(), "Xvfb said {number:?}");
+        VirtualDisplay {
+            name: format!(":{number}"),
+            _server: server,
+        }
+    }
+}
+
+/// The viewer `--spawn` started lives in a session of its own: it is ended by its command line.
+struct RealViewer;
+
+impl Drop for RealViewer {
+    fn drop(&mut self) {
+        let _ = Command::new("pkill")
+            .args(["-KILL", "-f", "rerun --port=9876 --memory-limit"])
+            .status();
+    }
 }
 
 #[test]
