@@ -526,6 +526,73 @@ fn a_full_disk_stops_the_run_at_once_naming_the_cause_and_what_the_file_holds() 
 }
 
 #[test]
+fn a_full_disk_under_the_table_stops_the_run_and_keeps_its_whole_frames_for_recover() {
+    let dir = scratch("full-disk-table");
+    // Room for the table's estimate (800 frames of 3000 rows, about 190 MB) when the run
+    // starts, so that it is the filler that fills the disk.
+    let disk = SmallDisk::mount(&dir.join("small"), "256m");
+    let table = disk.path.join("full.arrow");
+    let args = strings(&[
+        "--scene",
+        "circle-case1",
+        "--t-end",
+        "400",
+        "--log-every",
+        "1",
+        "--quiet",
+        "--save",
+        "beside.rrd",
+        "--table",
+        table.to_str().unwrap(),
+    ]);
+    let (mut run, lines) = spawn_confine(&args, &dir);
+    let partial = PathBuf::from(format!("{}.partial", table.display()));
+    wait_for_growth(&partial, 1 << 20);
+    let filler = disk.fill();
+    let status = wait_for_exit(&mut run, Duration::from_secs(120));
+    let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
+    let message = message.join("\n");
+    assert_eq!(status.code(), Some(1), "{message}");
+    assert!(
+        message.contains(&format!(
+            "writing {} failed: the disk is full",
+            table.display()
+        )),
+        "{message}"
+    );
+    assert!(
+        message.contains(&format!(
+            "is kept in {}; free space, then run `confine recover {}`",
+            partial.display(),
+            partial.display()
+        )),
+        "{message}"
+    );
+    // The recording beside it is complete up to the failure.
+    assert_verifies(&dir.join("beside.rrd"));
+    // The message says how far the table got; that is what recover gives back.
+    let last = number_after(&message, "the table, steps 0 to ");
+    std::fs::remove_file(filler).unwrap();
+    let said = confine_ok(&["recover", partial.to_str().unwrap()], &dir);
+    assert!(!partial.exists(), "{said}");
+    // Whole frames of the 3000 particles, at consecutive steps from 0.
+    let checked = Command::new(python())
+        .arg("-c")
+        .arg(format!(
+            "import pyarrow.feather as f\nt = f.read_table({:?})\nsteps = sorted(set(t.column('step').to_pylist()))\nprint(t.num_rows == 3000 * len(steps), steps == list(range({})))",
+            table.display().to_string(),
+            last + 1
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&checked.stdout).trim(),
+        "True True",
+        "{said}"
+    );
+}
+
+#[test]
 fn a_file_size_limit_is_reported_like_a_full_disk_instead_of_killing_the_run() {
     let dir = scratch("file-size-limit");
     let target = dir.join("limited.rrd");

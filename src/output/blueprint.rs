@@ -218,9 +218,10 @@ impl Layout {
                     stream.log(format!("{path}/PlotLegend"), &legend)?;
                 }
                 if v.class == "TextLog" {
-                    // The level and the message, which starts with its step: the viewer's
-                    // step column is a few characters wide and cuts "#4762" to "#4 …", and
-                    // every entry of a log has the same entity path.
+                    // The step (a button that moves the time cursor there), the level and the
+                    // message, without the entity path, the same for every entry. The viewer
+                    // sizes the step column to the first entries it shows and then cuts
+                    // "#4762" to "#4 …", so every message also starts with its step.
                     let column = |kind, visible| {
                         TextLogColumn(blueprint_data::TextLogColumn {
                             kind,
@@ -232,7 +233,7 @@ impl Layout {
                         &TextLogColumns::new()
                             .with_timeline_columns([TimelineColumn(
                                 blueprint_data::TimelineColumn {
-                                    visible: Bool(false),
+                                    visible: Bool(true),
                                     timeline: "step".into(),
                                 },
                             )])
