@@ -73,33 +73,40 @@ pub fn sinks(outputs: &Outputs, default_name: &str) -> Result<Vec<SinkSpec>> {
     Ok(sinks)
 }
 
+/// Refuses a file (`what`: "recording", "table") of about `estimate` bytes beyond
+/// `--max-recording`, or beyond the free space of the folder it goes to.
+fn check_fits(outputs: &Outputs, what: &str, path: &Path, estimate: f64) -> Result<()> {
+    let (limit, as_given) = &outputs.max_recording;
+    if estimate > *limit {
+        bail!(
+            "the {what} {} would take about {}, more than --max-recording {as_given}; log positions less often (--log-every), shorten the run, or raise the limit",
+            path.display(),
+            bytes(estimate)
+        );
+    }
+    if let Some(free) = file::free_bytes(path) {
+        if estimate > free as f64 {
+            bail!(
+                "the {what} {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
+                path.display(),
+                bytes(estimate),
+                bytes(free as f64)
+            );
+        }
+    }
+    Ok(())
+}
+
 /// Refuses a run whose recording would not fit: beyond `--max-recording`, or beyond the free
 /// space of the folder it goes to.
 pub fn check_recording_size(outputs: &Outputs, sinks: &[SinkSpec], estimate: f64) -> Result<()> {
-    let (limit, as_given) = &outputs.max_recording;
     for sink in sinks {
         let SinkSpec::Save { path, replace } = sink else {
             continue;
         };
         // A file that cannot be written at all says so first.
         file::check(path, *replace)?;
-        if estimate > *limit {
-            bail!(
-                "the recording {} would take about {}, more than --max-recording {as_given}; log positions less often (--log-every), shorten the run, or raise the limit",
-                path.display(),
-                bytes(estimate)
-            );
-        }
-        if let Some(free) = file::free_bytes(path) {
-            if estimate > free as f64 {
-                bail!(
-                    "the recording {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
-                    path.display(),
-                    bytes(estimate),
-                    bytes(free as f64)
-                );
-            }
-        }
+        check_fits(outputs, "recording", path, estimate)?;
     }
     Ok(())
 }
@@ -114,29 +121,15 @@ pub fn check_table(
     n: usize,
 ) -> Result<()> {
     file::check_table(path, replace)?;
-    let Some(frames) = frames else {
-        return Ok(());
-    };
-    let estimate = file::estimated_table_bytes(frames, n);
-    let (limit, as_given) = &outputs.max_recording;
-    if estimate > *limit {
-        bail!(
-            "the table {} would take about {}, more than --max-recording {as_given}; log positions less often (--log-every), shorten the run, or raise the limit",
-            path.display(),
-            bytes(estimate)
-        );
+    match frames {
+        Some(frames) => check_fits(
+            outputs,
+            "table",
+            path,
+            file::estimated_table_bytes(frames, n),
+        ),
+        None => Ok(()),
     }
-    if let Some(free) = file::free_bytes(path) {
-        if estimate > free as f64 {
-            bail!(
-                "the table {} would take about {}, but its folder has {} free; log positions less often (--log-every), shorten the run, or free space",
-                path.display(),
-                bytes(estimate),
-                bytes(free as f64)
-            );
-        }
-    }
-    Ok(())
 }
 
 /// A served recording stays available to late viewers until the first Ctrl-C; the stream (and
