@@ -270,7 +270,52 @@ fn a_killed_runs_table_is_recovered_with_its_whole_frames() {
         "{}",
         text(&refused)
     );
+    // Recover never reads a finished file, never writes over the partial file it reads, and
+    // writes a table only into a .arrow file; each refusal keeps the partial file as it was.
+    let size = std::fs::metadata(&partial).unwrap().len();
+    std::fs::write(dir.join("finished.arrow"), "the user's table").unwrap();
+    for (args, expected) in [
+        (
+            vec![
+                "recover",
+                "k.arrow.partial",
+                "--save",
+                "k.arrow.partial",
+                "--force",
+            ],
+            "is the partial file itself",
+        ),
+        (
+            vec!["recover", "k.arrow.partial", "--save", "k.rrd"],
+            "holds a table, which goes to a .arrow file",
+        ),
+        (
+            vec!["recover", "finished.arrow", "--save", "copy.arrow"],
+            "finished.arrow does not end in .partial",
+        ),
+    ] {
+        let refused = confine(&args, dir);
+        assert_eq!(
+            refused.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            text(&refused)
+        );
+        assert!(
+            text(&refused).contains(expected),
+            "{args:?}: {}",
+            text(&refused)
+        );
+        assert_eq!(std::fs::metadata(&partial).unwrap().len(), size);
+    }
+    assert_eq!(
+        std::fs::read_to_string(dir.join("finished.arrow")).unwrap(),
+        "the user's table"
+    );
+    // The temporary file of a recover that was killed does not block the next one.
+    std::fs::write(dir.join("k.arrow.recovering"), "cut off").unwrap();
     let said = confine_ok(&["recover", "k.arrow.partial"], dir);
+    assert!(!dir.join("k.arrow.recovering").exists());
     assert!(said.contains("whole frames"), "{said}");
     assert!(!partial.exists());
     // Whole frames of 600 particles at steps 0, 5, 10, …, with nothing cut off.

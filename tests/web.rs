@@ -153,6 +153,13 @@ fn serve_web_on_a_taken_port_fails_before_anything_is_touched() {
     );
     assert_eq!(said.trim().lines().count(), 1, "{said}");
     assert!(!dir.join("never.rrd").exists() && !dir.join("never.rrd.partial").exists());
+    let same = confine(&["--serve", "9321", "--serve-web", "9321", "--quiet"], dir);
+    assert_eq!(same.status.code(), Some(1));
+    assert!(
+        text(&same).contains("--serve and --serve-web both ask for port 9321"),
+        "{}",
+        text(&same)
+    );
     let bad = confine(&["--serve-web", "127.0.0.1:http"], dir);
     assert!(
         text(&bad).contains("--serve-web 127.0.0.1:http: \"http\" is not a port number"),

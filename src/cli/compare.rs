@@ -120,6 +120,6 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
     if !note.is_empty() {
         say(note.trim_start())?;
     }
-    keep_serving(&output);
+    keep_serving(&output, interrupted);
     Ok(interrupted)
 }

@@ -134,7 +134,11 @@ pub fn check_table(
 
 /// A served recording stays available to late viewers until the first Ctrl-C; the stream (and
 /// with it the server) lives as long as `output`.
-pub fn keep_serving(output: &Output) {
+pub fn keep_serving(output: &Output, interrupted: bool) {
+    // A Ctrl-C during the run was the one that ends the serving too.
+    if interrupted {
+        return;
+    }
     let served: Vec<&str> = [&output.serving, &output.web_page]
         .into_iter()
         .flatten()

@@ -89,6 +89,7 @@ impl Outputs {
 
 fn parse_serve(flag: &str, arg: &str) -> Result<(String, u16)> {
     let (bind, port) = match arg.rsplit_once(':') {
+        Some(("", port)) => ("127.0.0.1".to_string(), port),
         Some((bind, port)) => (bind.trim_matches(['[', ']']).to_string(), port),
         None => ("127.0.0.1".to_string(), arg),
     };
@@ -242,20 +243,27 @@ impl Request {
         let forces = args.forces.as_deref().map(|name| {
             ForcesChoice::from_name(name).expect("clap admits the summations' names only")
         });
+        let serve = args
+            .serve
+            .as_deref()
+            .map(|arg| parse_serve("--serve", arg))
+            .transpose()?;
+        let serve_web = args
+            .serve_web
+            .as_deref()
+            .map(|arg| parse_serve("--serve-web", arg))
+            .transpose()?;
+        if let (Some((_, stream)), Some((_, page))) = (&serve, &serve_web) {
+            if stream == page && *stream != 0 {
+                bail!("--serve and --serve-web both ask for port {stream}: the stream and the web page need a port each");
+            }
+        }
         let outputs = Outputs {
             save: args.save.map(|path| (path, args.force)),
             connect: args.connect,
             spawn: args.spawn,
-            serve: args
-                .serve
-                .as_deref()
-                .map(|arg| parse_serve("--serve", arg))
-                .transpose()?,
-            serve_web: args
-                .serve_web
-                .as_deref()
-                .map(|arg| parse_serve("--serve-web", arg))
-                .transpose()?,
+            serve,
+            serve_web,
             table: args.table.map(|path| (path, args.force)),
             serve_memory_limit: args.serve_memory_limit,
             max_recording: (parse_size(&args.max_recording)?, args.max_recording),

@@ -146,6 +146,6 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         summary.n,
         written_note(&written)
     ))?;
-    keep_serving(&output);
+    keep_serving(&output, summary.interrupted);
     Ok(summary.interrupted)
 }

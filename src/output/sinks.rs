@@ -171,8 +171,6 @@ pub struct Output {
     pub serving: Option<String>,
     /// The page to open in a browser, with `--serve-web`.
     pub web_page: Option<String>,
-    /// The web viewer's HTTP server, serving while it lives.
-    _web_server: Option<Box<dyn std::any::Any + Send>>,
 }
 
 impl Output {
@@ -262,9 +260,9 @@ pub fn open(
                         _ => stream_bind,
                     };
                     let stream = stream_url(&(stream_host, stream_port));
-                    let (server, page) = serve_web_viewer(bind, *port, &stream)?;
+                    let page = serve_web_viewer(bind, *port, &stream)?;
                     watch.lasting.push(format!("the web viewer at {page}"));
-                    web = Some((server, page));
+                    web = Some(page);
                 }
             }
         }
@@ -311,14 +309,12 @@ pub fn open(
         files.into_iter().for_each(RecordingFile::discard);
         return Err(stop_viewer(error.into()));
     }
-    let (web_server, web_page) = web.unzip();
     Ok(Output {
         rec,
         watch,
         files,
         serving,
-        web_page,
-        _web_server: web_server,
+        web_page: web,
     })
 }
 
@@ -356,15 +352,17 @@ fn serve_stream(bind: &str, port: u16, memory_limit: &str) -> Result<ServedSink,
     Ok((Box::new(server), (bind, port)))
 }
 
-/// Serves the web viewer's page on `bind:port`, pointed at the stream `url`; returns the server
-/// (it serves while it lives) and the page's URL, which opens the stream.
-fn serve_web_viewer(
-    bind: &str,
-    port: u16,
-    url: &str,
-) -> Result<(Box<dyn std::any::Any + Send>, String), RecordingError> {
-    let addr = format!("{bind}:{port}");
-    let (bind, port) = serve_address(bind, port)?;
+/// Serves the web viewer's page on `bind:port`, pointed at the stream `url`, until the process
+/// ends; returns the page's URL, which opens the stream.
+fn serve_web_viewer(bind: &str, port: u16, url: &str) -> Result<String, RecordingError> {
+    let addr = format!("{bind}:{port} (the web viewer's page)");
+    let (bind, port) = serve_address(bind, port).map_err(|error| match error {
+        RecordingError::Serve { reason, .. } => RecordingError::Serve {
+            addr: addr.clone(),
+            reason,
+        },
+        other => other,
+    })?;
     let config = rerun::web_viewer::WebViewerConfig {
         bind_ip: bind,
         web_port: port.into(),
@@ -387,5 +385,8 @@ fn serve_web_viewer(
         }
     }
     let page = format!("{}/?url={encoded}", server.server_url());
-    Ok((Box::new(server), page))
+    // It serves until the process ends: stopping it would wait for every download in flight
+    // (a slow browser fetching the 41 MB viewer held a Ctrl-C for minutes).
+    server.detach();
+    Ok(page)
 }

@@ -204,6 +204,17 @@ pub(super) fn open_locked(target: &Path, partial: &Path) -> Result<File, FileErr
     )))
 }
 
+/// Removes the temporary file of a `recover` that was killed (nothing else writes `path`, and
+/// the partial file it read is intact); one that a running `recover` holds stays.
+pub(super) fn clear_stale_recovery(path: &Path) {
+    let Ok(file) = std::fs::OpenOptions::new().write(true).open(path) else {
+        return;
+    };
+    if lock(&file, true).unwrap_or(false) {
+        let _ = std::fs::remove_file(path);
+    }
+}
+
 /// `rename` that fails with `AlreadyExists` instead of replacing `to`.
 pub(super) fn rename_no_replace(from: &Path, to: &Path) -> std::io::Result<()> {
     #[cfg(target_os = "linux")]

@@ -1,7 +1,7 @@
 //! Completing the partial file of a run that was killed: every whole message it holds, then a
 //! footer.
 
-use super::partial::{lock, shown, FileError};
+use super::partial::{clear_stale_recovery, lock, shown, FileError};
 use super::writer::{Placed, Progress, ProgressEntities, RecordingFile};
 use rerun::external::re_log_encoding::DecoderApp;
 use std::fs::File;
@@ -47,6 +47,7 @@ pub fn recover(
     // is never the partial file being read.
     let mut scratch = target.as_os_str().to_owned();
     scratch.push(".recovering");
+    clear_stale_recovery(Path::new(&scratch));
     let output =
         RecordingFile::create_with_partial(target, &PathBuf::from(scratch), replace, entities)?;
     let mut messages = 0;

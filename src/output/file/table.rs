@@ -6,7 +6,9 @@
 //! every frame is one record batch written whole, so the partial file of a killed run holds whole
 //! frames, and `confine recover` makes it a complete table.
 
-use super::partial::{check_partial, check_target, lock, open_locked, rename_no_replace, shown};
+use super::partial::{
+    check_partial, check_target, clear_stale_recovery, lock, open_locked, rename_no_replace, shown,
+};
 use super::partial::{partial_path, FileError};
 use crate::physics::contact::ContactState;
 use crate::physics::geometry::{BoundaryQuery, Domain};
@@ -361,7 +363,7 @@ pub fn recover_table(
     let mut header = [0u8; 128];
     input
         .read_exact(&mut header)
-        .map_err(|e| failed(format!("it holds no table: {e}")))?;
+        .map_err(|_| failed("it is too short to hold a table".to_string()))?;
     let stream_start = header[MAGIC.len()..]
         .iter()
         .position(|&b| b != 0)
@@ -379,6 +381,7 @@ pub fn recover_table(
     let mut scratch = target.as_os_str().to_owned();
     scratch.push(".recovering");
     let scratch = PathBuf::from(scratch);
+    clear_stale_recovery(&scratch);
     check_target(target, replace)?;
     check_partial(target, &scratch)?;
     let out = open_locked(target, &scratch)?;

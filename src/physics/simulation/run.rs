@@ -185,7 +185,11 @@ pub fn run_until(
             energy_rose,
             on_boundary,
             projected,
-            positions: (step.is_multiple_of(setup.run.log_every) || last).then_some(&pos),
+            // The last frame of a run is logged whole, also of one that stops at --max-steps.
+            positions: (step.is_multiple_of(setup.run.log_every)
+                || last
+                || step >= setup.run.max_steps)
+                .then_some(&pos),
             current: &pos,
             forces: stepper.current_force(),
             contacts: &contacts,
