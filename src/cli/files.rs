@@ -70,7 +70,7 @@ impl FileProblem {
     /// The table's problem: a write that failed leaves its whole frames in the partial file.
     pub fn of_table(error: &FileError, table: &TableFile) -> FileProblem {
         let note = match error {
-            FileError::Write { .. } if table.holds() != "no frame" => format!(
+            FileError::Write { .. } if !table.is_empty() => format!(
                 "the table, {}, is kept in {}; free space, then run `confine recover {}` to complete it",
                 table.holds(),
                 table.partial().display(),

@@ -74,16 +74,13 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     let visible = !request.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
     let mut table = match &request.outputs.table {
-        Some((path, replace)) => {
-            let initial = scene.setup.initial_positions()?;
-            match TableFile::create(path, *replace, &scene, &initial) {
-                Ok(table) => Some(table),
-                Err(error) => {
-                    output.discard_files();
-                    return Err(error).context("opening the table");
-                }
+        Some((path, replace)) => match TableFile::create(path, *replace, &scene) {
+            Ok(table) => Some(table),
+            Err(error) => {
+                output.discard_files();
+                return Err(error).context("opening the table");
             }
-        }
+        },
         None => None,
     };
     let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)

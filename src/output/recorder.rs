@@ -262,12 +262,7 @@ impl Observer for RerunRecorder {
                 .with_class_ids(run.initial.iter().enumerate().map(|(i, p)| {
                     rerun::components::ClassId::from(match &self.colours {
                         Colouring::Rule(rule) => class_id(rule.group_of(p)),
-                        Colouring::Species(species) => species_class(
-                            species
-                                .iter()
-                                .position(|s| s.particles.contains(&i))
-                                .unwrap_or(0),
-                        ),
+                        Colouring::Species(_) => species_class(self.colours.group_index(i, p)),
                     })
                 }))
                 .with_radii([self.point_radius as f32])

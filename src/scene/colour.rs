@@ -88,6 +88,26 @@ pub enum Colouring {
 }
 
 impl Colouring {
+    /// The group of particle `i`, started at `initial`: its species' index, or 0 for red and 1
+    /// for blue under a rule (the order of [`Colouring::group_names`]).
+    pub fn group_index(&self, i: usize, initial: Vec2) -> usize {
+        match self {
+            Colouring::Rule(rule) => usize::from(rule.group_of(initial) == Group::Blue),
+            Colouring::Species(species) => species
+                .iter()
+                .position(|s| s.particles.contains(&i))
+                .unwrap_or(0),
+        }
+    }
+
+    /// The groups' names: the species', or "red" and "blue".
+    pub fn group_names(&self) -> Vec<String> {
+        match self {
+            Colouring::Rule(_) => vec!["red".to_string(), "blue".to_string()],
+            Colouring::Species(species) => species.iter().map(|s| s.name.clone()).collect(),
+        }
+    }
+
     /// The red/blue rule, for a scene without species.
     pub fn rule(&self) -> Option<ColourRule> {
         match self {

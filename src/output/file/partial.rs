@@ -215,6 +215,58 @@ pub(super) fn clear_stale_recovery(path: &Path) {
     }
 }
 
+/// The cause of a failed write in a user's words: a full disk, a used-up quota, `ulimit -f`.
+pub(super) fn describe_io(io: &std::io::Error) -> String {
+    match io.raw_os_error() {
+        Some(libc::ENOSPC) => format!("the disk is full ({io})"),
+        Some(libc::EDQUOT) => format!("the disk quota is used up ({io})"),
+        Some(libc::EFBIG) => {
+            format!("the file reached the size limit of this process, `ulimit -f` ({io})")
+        }
+        _ => io.to_string(),
+    }
+}
+
+/// Where `recover` writes the complete file beside `target` until it is in place: never the
+/// partial file it reads.
+pub(super) fn recovering_path(target: &Path) -> PathBuf {
+    let mut name = target.as_os_str().to_owned();
+    name.push(".recovering");
+    PathBuf::from(name)
+}
+
+/// Renames a complete `partial` file to `target` (never over an existing file unless
+/// `replace`), durably.
+pub(super) fn place(partial: &Path, target: &Path, replace: bool) -> Result<(), FileError> {
+    let result = if replace {
+        std::fs::rename(partial, target)
+    } else {
+        rename_no_replace(partial, target)
+    };
+    result.map_err(|e| {
+        if !replace && e.kind() == std::io::ErrorKind::AlreadyExists {
+            FileError::AppearedMeanwhile {
+                target: shown(target),
+                partial: shown(partial),
+            }
+        } else {
+            FileError::Write {
+                path: shown(target),
+                reason: format!("renaming {} into place: {e}", shown(partial)),
+            }
+        }
+    })?;
+    // The rename is durable only once the folder is written.
+    let folder = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if let Ok(dir) = File::open(folder) {
+        let _ = dir.sync_all();
+    }
+    Ok(())
+}
+
 /// `rename` that fails with `AlreadyExists` instead of replacing `to`.
 pub(super) fn rename_no_replace(from: &Path, to: &Path) -> std::io::Result<()> {
     #[cfg(target_os = "linux")]

@@ -1,7 +1,7 @@
 //! Completing the partial file of a run that was killed: every whole message it holds, then a
 //! footer.
 
-use super::partial::{clear_stale_recovery, lock, shown, FileError};
+use super::partial::{clear_stale_recovery, lock, recovering_path, shown, FileError};
 use super::writer::{Placed, Progress, ProgressEntities, RecordingFile};
 use rerun::external::re_log_encoding::DecoderApp;
 use std::fs::File;
@@ -45,11 +45,9 @@ pub fn recover(
     let size = input.metadata().map_err(|e| failed(e.to_string()))?.len();
     // The recovered recording is written beside the target under its own temporary name, which
     // is never the partial file being read.
-    let mut scratch = target.as_os_str().to_owned();
-    scratch.push(".recovering");
-    clear_stale_recovery(Path::new(&scratch));
-    let output =
-        RecordingFile::create_with_partial(target, &PathBuf::from(scratch), replace, entities)?;
+    let scratch = recovering_path(target);
+    clear_stale_recovery(&scratch);
+    let output = RecordingFile::create_with_partial(target, &scratch, replace, entities)?;
     let mut messages = 0;
     let mut decoder = DecoderApp::decode_lazy(std::io::BufReader::new(&input));
     for msg in decoder.by_ref() {

@@ -7,14 +7,14 @@
 //! frames, and `confine recover` makes it a complete table.
 
 use super::partial::{
-    check_partial, check_target, clear_stale_recovery, lock, open_locked, rename_no_replace, shown,
+    check_partial, check_target, clear_stale_recovery, describe_io, lock, open_locked, place,
+    recovering_path, shown,
 };
 use super::partial::{partial_path, FileError};
 use crate::physics::contact::ContactState;
 use crate::physics::geometry::{BoundaryQuery, Domain};
-use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
-use crate::physics::vectors::Vec2;
-use crate::scene::{Colouring, Group, Scene};
+use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo};
+use crate::scene::{Colouring, Scene};
 use rayon::prelude::*;
 use rerun::external::arrow::array::{
     ArrayRef, BooleanArray, DictionaryArray, Float64Array, RecordBatch, StringArray, UInt16Array,
@@ -76,7 +76,8 @@ pub struct TableFile {
     writer: Option<FileWriter<File>>,
     schema: SchemaRef,
     domain: Domain,
-    /// Every particle's group (index into `group_names`).
+    colours: Colouring,
+    /// Every particle's group (index into `group_names`), set when the run starts.
     groups: UInt16Array,
     group_names: ArrayRef,
     state_names: ArrayRef,
@@ -95,12 +96,7 @@ pub fn check_table(target: &Path, replace: bool) -> Result<(), FileError> {
 
 fn write_error(target: &Path, error: &ArrowError) -> FileError {
     let reason = match error {
-        ArrowError::IoError(_, io) if io.raw_os_error() == Some(libc::ENOSPC) => {
-            format!("the disk is full ({io})")
-        }
-        ArrowError::IoError(_, io) if io.raw_os_error() == Some(libc::EFBIG) => {
-            format!("the file reached the size limit of this process, ulimit -f ({io})")
-        }
+        ArrowError::IoError(_, io) => describe_io(io),
         other => other.to_string(),
     };
     FileError::Write {
@@ -110,32 +106,9 @@ fn write_error(target: &Path, error: &ArrowError) -> FileError {
 }
 
 impl TableFile {
-    /// Starts the table of a run of `scene` from `initial`: each particle's group is its
-    /// species, or the red or blue of the scene's colouring rule.
-    pub fn create(
-        target: &Path,
-        replace: bool,
-        scene: &Scene,
-        initial: &[Vec2],
-    ) -> Result<TableFile, FileError> {
-        let (groups, group_names): (Vec<u16>, Vec<String>) = match &scene.colours {
-            Colouring::Rule(rule) => (
-                initial
-                    .iter()
-                    .map(|&p| u16::from(rule.group_of(p) == Group::Blue))
-                    .collect(),
-                vec!["red".to_string(), "blue".to_string()],
-            ),
-            Colouring::Species(species) => {
-                let mut groups = vec![0; initial.len()];
-                for (k, s) in species.iter().enumerate() {
-                    for i in s.particles.clone() {
-                        groups[i] = k as u16;
-                    }
-                }
-                (groups, species.iter().map(|s| s.name.clone()).collect())
-            }
-        };
+    /// Starts the table of a run of `scene`; each particle's group (its species, or the red or
+    /// blue of the scene's colouring rule) is known from the run's start.
+    pub fn create(target: &Path, replace: bool, scene: &Scene) -> Result<TableFile, FileError> {
         check_table(target, replace)?;
         let partial = partial_path(target);
         let file = open_locked(target, &partial)?;
@@ -148,8 +121,9 @@ impl TableFile {
             writer: Some(writer),
             schema,
             domain: scene.setup.domain.clone(),
-            groups: UInt16Array::from(groups),
-            group_names: Arc::new(StringArray::from(group_names)),
+            colours: scene.colours.clone(),
+            groups: UInt16Array::from(Vec::<u16>::new()),
+            group_names: Arc::new(StringArray::from(scene.colours.group_names())),
             state_names: Arc::new(StringArray::from(STATES.to_vec())),
             frames: 0,
             first_step: None,
@@ -166,6 +140,11 @@ impl TableFile {
     /// Where it is written until it is complete.
     pub fn partial(&self) -> &Path {
         &self.partial
+    }
+
+    /// Whether no frame is written yet.
+    pub fn is_empty(&self) -> bool {
+        self.frames == 0
     }
 
     /// "steps 0 to 512 (3 frames)": what the file holds so far.
@@ -279,33 +258,18 @@ impl TableFile {
     }
 }
 
-/// Renames `partial` to `target`, never over an existing file unless `replace`.
-fn place(partial: &Path, target: &Path, replace: bool) -> Result<(), FileError> {
-    let result = if replace {
-        std::fs::rename(partial, target)
-    } else {
-        rename_no_replace(partial, target)
-    };
-    result.map_err(|e| {
-        if e.kind() == std::io::ErrorKind::AlreadyExists {
-            FileError::AppearedMeanwhile {
-                target: shown(target),
-                partial: shown(partial),
-            }
-        } else {
-            FileError::Write {
-                path: shown(target),
-                reason: format!("renaming {} into place: {e}", shown(partial)),
-            }
-        }
-    })
-}
-
 /// The table as an observer of the run: the rows of every logged step.
 pub struct TableRecorder<'a>(pub &'a mut TableFile);
 
 impl Observer for TableRecorder<'_> {
-    fn start(&mut self, _run: &RunInfo<'_>) -> Result<(), ObserverError> {
+    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+        let colours = &self.0.colours;
+        self.0.groups = run
+            .initial
+            .iter()
+            .enumerate()
+            .map(|(i, p)| colours.group_index(i, p) as u16)
+            .collect();
         Ok(())
     }
 
@@ -313,10 +277,6 @@ impl Observer for TableRecorder<'_> {
         if frame.positions.is_some() {
             self.0.write_frame(frame)?;
         }
-        Ok(())
-    }
-
-    fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
         Ok(())
     }
 }
@@ -378,9 +338,7 @@ pub fn recover_table(
     let schema = reader.schema();
     // The complete table is written beside the target under its own temporary name, which is
     // never the partial file being read.
-    let mut scratch = target.as_os_str().to_owned();
-    scratch.push(".recovering");
-    let scratch = PathBuf::from(scratch);
+    let scratch = recovering_path(target);
     clear_stale_recovery(&scratch);
     check_target(target, replace)?;
     check_partial(target, &scratch)?;

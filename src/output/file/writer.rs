@@ -13,7 +13,7 @@
 //!   [`recover()`] turns into a complete recording.
 
 use super::partial::{
-    check_partial, check_target, open_locked, partial_path, rename_no_replace, shown, FileError,
+    check_partial, check_target, describe_io, open_locked, partial_path, place, shown, FileError,
 };
 use rerun::external::re_log_encoding::Encoder;
 use rerun::external::re_log_encoding::{CrateVersion, EncodeError, EncodingOptions};
@@ -307,34 +307,7 @@ impl Shared {
 
     /// Renames the partial file to the target (never over an existing file unless `replace`).
     fn place(&self) -> Result<PathBuf, FileError> {
-        let failed = |reason: String| FileError::Write {
-            path: shown(&self.target),
-            reason,
-        };
-        if self.replace {
-            std::fs::rename(&self.partial, &self.target).map_err(|e| {
-                failed(format!("renaming {} into place: {e}", shown(&self.partial)))
-            })?;
-        } else {
-            rename_no_replace(&self.partial, &self.target).map_err(|e| {
-                if e.kind() == std::io::ErrorKind::AlreadyExists {
-                    FileError::AppearedMeanwhile {
-                        target: shown(&self.target),
-                        partial: shown(&self.partial),
-                    }
-                } else {
-                    failed(format!("renaming {} into place: {e}", shown(&self.partial)))
-                }
-            })?;
-        }
-        // The rename is durable only once the folder is written.
-        let folder = match self.target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-            _ => PathBuf::from("."),
-        };
-        if let Ok(dir) = File::open(folder) {
-            let _ = dir.sync_all();
-        }
+        place(&self.partial, &self.target, self.replace)?;
         Ok(self.target.clone())
     }
 }
@@ -351,14 +324,7 @@ impl Drop for Shared {
 /// The cause of a write error in a user's words.
 fn describe(error: &EncodeError) -> String {
     match error {
-        EncodeError::Write(io) => match io.raw_os_error() {
-            Some(libc::ENOSPC) => format!("the disk is full ({io})"),
-            Some(libc::EDQUOT) => format!("the disk quota is used up ({io})"),
-            Some(libc::EFBIG) => {
-                format!("the file reached the size limit of this process, `ulimit -f` ({io})")
-            }
-            _ => io.to_string(),
-        },
+        EncodeError::Write(io) => describe_io(io),
         other => other.to_string(),
     }
 }
