@@ -424,6 +424,19 @@ impl SmallDisk {
         }
     }
 
+    /// Runs the binary with `args`, fills the disk once `growing` has 1 MiB, and insists that
+    /// the run then fails: what it said, and the filler to remove.
+    fn fill_during(&self, args: &[String], cwd: &Path, growing: &Path) -> (String, PathBuf) {
+        let (mut run, lines) = spawn_confine(args, cwd);
+        wait_for_growth(growing, 1 << 20);
+        let filler = self.fill();
+        let status = wait_for_exit(&mut run, Duration::from_secs(120));
+        let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
+        let message = message.join("\n");
+        assert_eq!(status.code(), Some(1), "{message}");
+        (message, filler)
+    }
+
     /// Writes a file until the disk is full.
     fn fill(&self) -> PathBuf {
         let filler = self.path.join("filler");
@@ -503,16 +516,11 @@ fn a_full_disk_stops_the_run_at_once_naming_the_cause_and_what_the_file_holds() 
         "--save",
         target.to_str().unwrap(),
     ]);
-    let (mut run, lines) = spawn_confine(&args, &dir);
-    wait_for_growth(
+    let (message, filler) = disk.fill_during(
+        &args,
+        &dir,
         &PathBuf::from(format!("{}.partial", target.display())),
-        1 << 20,
     );
-    let filler = disk.fill();
-    let status = wait_for_exit(&mut run, Duration::from_secs(120));
-    let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
-    let message = message.join("\n");
-    assert_eq!(status.code(), Some(1), "{message}");
     assert!(
         message.contains("the disk is full") && message.contains("No space left on device"),
         "{message}"
@@ -545,14 +553,8 @@ fn a_full_disk_under_the_table_stops_the_run_and_keeps_its_whole_frames_for_reco
         "--table",
         table.to_str().unwrap(),
     ]);
-    let (mut run, lines) = spawn_confine(&args, &dir);
     let partial = PathBuf::from(format!("{}.partial", table.display()));
-    wait_for_growth(&partial, 1 << 20);
-    let filler = disk.fill();
-    let status = wait_for_exit(&mut run, Duration::from_secs(120));
-    let message: Vec<String> = lines.iter().map(|(_, line)| line).collect();
-    let message = message.join("\n");
-    assert_eq!(status.code(), Some(1), "{message}");
+    let (message, filler) = disk.fill_during(&args, &dir, &partial);
     assert!(
         message.contains(&format!(
             "writing {} failed: the disk is full",
