@@ -12,6 +12,8 @@ mod cli;
 mod connect;
 /// Wall contact states and events against the physics; energy-rise warnings.
 mod contact;
+/// The event-driven reference against closed forms through attach, sliding and detach.
+mod events;
 /// Faults that must not lose data or run silently wrong: full disks, killed runs, two runs on
 /// one file, failing sinks, closed output, touching walls, runs that could never finish.
 mod faults;

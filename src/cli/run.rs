@@ -51,12 +51,13 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     }
     let options = request.recorder.clone();
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
-    if !run.method.is_adaptive() {
+    if !run.method.chooses_its_steps() {
         let estimate = estimated_bytes(run.steps(), run.log_every, run.n, &options);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
     if let Some((path, replace)) = &request.outputs.table {
-        let frames = (!run.method.is_adaptive()).then(|| (run.steps() / run.log_every + 2) as f64);
+        let frames =
+            (!run.method.chooses_its_steps()).then(|| (run.steps() / run.log_every + 2) as f64);
         outputs::check_table(&request.outputs, path, *replace, frames, run.n)?;
     }
     let output = output::open(
@@ -128,7 +129,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         "{}: {} of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
         scene.name,
         counted(summary.steps, &format!("{} step", run.method.name())),
-        if run.method.is_adaptive() {
+        if run.method.chooses_its_steps() {
             format!("(first {})", Num(run.dt))
         } else {
             Num(run.dt).to_string()

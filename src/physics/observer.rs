@@ -2,6 +2,7 @@
 //! recording, the progress bar and the tests are all observers, and `()` observes nothing.
 
 use crate::physics::contact::ContactTracker;
+use crate::physics::integrator::Located;
 use crate::physics::setup::Setup;
 use crate::physics::vectors::{Forces, Positions};
 
@@ -52,6 +53,8 @@ pub struct Frame<'a> {
     pub step_taken: f64,
     /// Attempts the adaptive integrator rejected before that step.
     pub rejected: usize,
+    /// Wall events the event-driven integrator located in that step, which ends at the first.
+    pub located: Located,
     /// Something the user should know about this step (at step 0: a start that the first step
     /// resolves poorly).
     pub warning: Option<&'a str>,
@@ -77,6 +80,8 @@ pub struct Summary {
     /// Steps in which E rose beyond the evaluation's error (each one also a frame's
     /// `energy_rose`).
     pub energy_rises: u64,
+    /// Wall events the event-driven integrator located, over the whole run.
+    pub located: Located,
 }
 
 /// Whoever wants to hear about a run: one report before the first step, one per step, one at

@@ -36,7 +36,7 @@ pub const DEFAULT_MAX_STEPS: u64 = 10_000_000;
 impl RunParams {
     /// The run's clock at t = 0.
     pub fn clock(&self) -> Clock {
-        Clock::new(self.dt, self.t_end, !self.method.is_adaptive())
+        Clock::new(self.dt, self.t_end, !self.method.chooses_its_steps())
     }
 
     /// Number of steps the run plans (an estimate for the adaptive method); see [`Clock`].

@@ -142,7 +142,7 @@ pub(super) fn params(
         Method::Penalty { k } => {
             positive("penalty k", k)?;
         }
-        Method::Adaptive { tolerance } => {
+        Method::Adaptive { tolerance } | Method::EventDriven { tolerance } => {
             positive("tolerance", tolerance)?;
         }
         Method::Rk4Projection | Method::ProjectedEuler => {}
@@ -181,7 +181,7 @@ pub(super) fn params(
         return Err(invalid("max_steps", "must be at least 1"));
     }
     let steps = run.t_end / run.dt;
-    if !run.method.is_adaptive() && steps > run.max_steps as f64 {
+    if !run.method.chooses_its_steps() && steps > run.max_steps as f64 {
         return Err(invalid(
             "dt",
             format!(
@@ -202,9 +202,10 @@ pub(super) fn params(
     Ok(run)
 }
 
-/// The adaptive method's tolerance against what f64 positions resolve in `domain`.
+/// The tolerance of a method that chooses its steps against what f64 positions resolve in
+/// `domain`.
 pub(super) fn check_tolerance(run: &RunParams, domain: &Domain) -> Result<(), SceneError> {
-    if let Method::Adaptive { tolerance } = run.method {
+    if let Some(tolerance) = run.method.tolerance() {
         // Positions carry about 16 digits: a displacement error far below their round-off
         // cannot be met, and the step would shrink until time stands still.
         let (lo, hi) = domain.finite_bounding_box();

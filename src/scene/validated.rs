@@ -136,7 +136,7 @@ impl SceneFile {
 /// A fixed step must sample an oscillating drive at least twice per period (ω Δt ≤ π):
 /// otherwise the steps see an alias of its frequency, and the run follows a different drive.
 fn resolves_the_drive(energy: &Energy, run: &RunParams) -> Result<(), SceneError> {
-    if run.method.is_adaptive() {
+    if run.method.chooses_its_steps() {
         return Ok(());
     }
     let omega = energy

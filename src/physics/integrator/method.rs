@@ -17,20 +17,27 @@ pub enum Method {
         /// Largest displacement error per step.
         tolerance: f64,
     },
+    /// Event-driven Dormand–Prince 5(4): the sliding law on the active set, steps cut at each
+    /// attach and detach.
+    EventDriven {
+        /// Largest displacement error per step.
+        tolerance: f64,
+    },
 }
 
 impl Method {
     /// The names the command line and `--compare` use, the one place they are spelled.
-    pub const NAMES: &'static [&'static str] = &["rk4", "euler", "penalty", "adaptive"];
+    pub const NAMES: &'static [&'static str] = &["rk4", "euler", "penalty", "adaptive", "event"];
 
     /// The method called `name`, with the penalty stiffness and adaptive tolerance to use if it
-    /// is one of those.
+    /// is one of those (the event-driven method takes the same tolerance).
     pub fn from_name(name: &str, penalty_k: f64, tolerance: f64) -> Option<Method> {
         Some(match Method::NAMES.iter().position(|n| *n == name)? {
             0 => Method::Rk4Projection,
             1 => Method::ProjectedEuler,
             2 => Method::Penalty { k: penalty_k },
-            _ => Method::Adaptive { tolerance },
+            3 => Method::Adaptive { tolerance },
+            _ => Method::EventDriven { tolerance },
         })
     }
 
@@ -41,12 +48,21 @@ impl Method {
             Method::ProjectedEuler => 1,
             Method::Penalty { .. } => 2,
             Method::Adaptive { .. } => 3,
+            Method::EventDriven { .. } => 4,
         }]
     }
 
     /// Whether the method chooses its own steps (the others take the clock's).
-    pub fn is_adaptive(&self) -> bool {
-        matches!(self, Method::Adaptive { .. })
+    pub fn chooses_its_steps(&self) -> bool {
+        self.tolerance().is_some()
+    }
+
+    /// The local error per step that a method choosing its own steps keeps to.
+    pub fn tolerance(&self) -> Option<f64> {
+        match self {
+            Method::Adaptive { tolerance } | Method::EventDriven { tolerance } => Some(*tolerance),
+            Method::Rk4Projection | Method::ProjectedEuler | Method::Penalty { .. } => None,
+        }
     }
 }
 

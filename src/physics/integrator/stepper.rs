@@ -9,6 +9,7 @@
 //! | `euler` projected explicit Euler | Maury & Venel's catching-up scheme (Maury, Venel 2011) | 1 | 1 |
 //! | `penalty` the penalty ODE ẋ = F − k d∇d | the paper's Problem 2 | 4 | 2 in Δt for fixed k; → the projected flow as k → ∞ (the paper's approximation theorem) |
 //! | `adaptive` Bogacki–Shampine 3(2) + projection | Bogacki & Shampine 1989 | 3, step size from the error estimate | 1; the step size also bounds the projection's error; steps that raise E are rejected |
+//! | `event` event-driven Dormand–Prince 5(4) on the active set | Dormand & Prince 1980; Acary & Brogliato 2008 | 5, step size from the error estimate | 5 while sliding, steps cut at every attach and detach (see `event.rs`) |
 //!
 //! The penalty term is stiff (rate k), so it is not integrated explicitly: along the normal line
 //! through a point outside Ω̄ the nearest boundary point q stays the same, and the exact flow of
@@ -16,6 +17,7 @@
 //! relaxation on each side of an RK4 step of F; it is stable for every k and Δt, and at
 //! k Δt ≫ 1 it becomes the projection scheme.
 
+use super::event::EventDriven;
 use super::method::Method;
 use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::geometry::{BoundaryQuery, Domain};
@@ -37,6 +39,8 @@ pub struct Integrator {
     prepared: Option<(f64, Evaluation)>,
     /// The adaptive method's next step size.
     next_dt: f64,
+    /// The event-driven method's active set and stages, made at its first step.
+    event_driven: Option<Box<EventDriven>>,
 }
 
 /// What one step did.
@@ -51,6 +55,34 @@ pub struct StepReport {
     pub dt: f64,
     /// Attempts the adaptive method rejected before this step (error too large or E rising).
     pub rejected: usize,
+    /// The wall events located inside the step (by the event-driven method only; the step ends
+    /// at the first of them).
+    pub located: Located,
+}
+
+/// Attach and detach events located by the event-driven method: in one step, or added up over a
+/// run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Located {
+    /// Particles that reached ∂Ω and joined the active set.
+    pub attached: u64,
+    /// Particles that left the active set where F·ν reached 0.
+    pub detached: u64,
+}
+
+impl Located {
+    /// Both counts of `self` and `other` added.
+    pub fn plus(self, other: Located) -> Located {
+        Located {
+            attached: self.attached + other.attached,
+            detached: self.detached + other.detached,
+        }
+    }
+
+    /// Attach and detach events together.
+    pub fn total(&self) -> u64 {
+        self.attached + self.detached
+    }
 }
 
 fn axpy_into(out: &mut Positions, base: &Positions, a: f64, k: &Forces) {
@@ -129,6 +161,7 @@ impl Integrator {
             stage: Positions::zeros(n),
             prepared: None,
             next_dt: dt,
+            event_driven: None,
         }
     }
 
@@ -169,6 +202,7 @@ impl Integrator {
         let before_energy = self.prepare(energy, t, pos).energy;
         let start = pos.clone();
         self.prepared = None;
+        let mut located = Located::default();
         let (projected, dt_taken, rejected) = match self.method {
             Method::Rk4Projection => {
                 self.rk4_into_stage(energy, t, pos, dt);
@@ -192,12 +226,26 @@ impl Integrator {
             Method::Adaptive { tolerance } => {
                 self.adaptive(energy, domain, t, pos, dt, tolerance, before_energy)
             }
+            Method::EventDriven { tolerance } => {
+                let (n, first_dt) = (pos.len(), self.next_dt);
+                let stepper = self
+                    .event_driven
+                    .get_or_insert_with(|| Box::new(EventDriven::new(tolerance, n, first_dt)));
+                let step = stepper.advance(energy, domain, t, pos, &mut self.k1, dt);
+                self.prepared = Some((t + step.dt, step.evaluation));
+                located = Located {
+                    attached: step.attached as u64,
+                    detached: step.detached as u64,
+                };
+                (step.attached, step.dt, step.rejected)
+            }
         };
         StepReport {
             projected,
             max_displacement: max_distance(&start, pos),
             dt: dt_taken,
             rejected,
+            located,
         }
     }
 

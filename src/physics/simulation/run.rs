@@ -7,7 +7,7 @@ use super::error::{Advice, SimError};
 use super::start::judge_start;
 use crate::physics::contact::ContactTracker;
 use crate::physics::energy::{Energy, Evaluation};
-use crate::physics::integrator::Integrator;
+use crate::physics::integrator::{Integrator, Located};
 use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
 use crate::physics::setup::Setup;
 use crate::physics::vectors::Positions;
@@ -132,6 +132,8 @@ pub fn run_until(
     let mut max_displacement = 0.0;
     let mut rejected = 0;
     let mut energy_rises = 0;
+    let mut located = Located::default();
+    let mut located_in_run = Located::default();
     loop {
         let step = clock.step();
         let evaluation = stepper.prepare(&setup.energy, clock.time(), &pos);
@@ -197,6 +199,7 @@ pub fn run_until(
             max_displacement,
             step_taken: clock.last_step(),
             rejected,
+            located,
             warning: warning.as_deref(),
         };
         previous_energy = Some((energy, power));
@@ -214,6 +217,7 @@ pub fn run_until(
                 on_boundary,
                 n: pos.len(),
                 energy_rises,
+                located: located_in_run,
             };
             observer
                 .finish(&summary)
@@ -241,5 +245,7 @@ pub fn run_until(
         projected = report.projected;
         max_displacement = report.max_displacement;
         rejected = report.rejected;
+        located = report.located;
+        located_in_run = located_in_run.plus(located);
     }
 }

@@ -38,7 +38,7 @@ pub(super) fn judge_start(
     closest: usize,
     distance: f64,
 ) -> Result<Option<String>, SimError> {
-    if setup.run.method.is_adaptive() || pos.len() < 2 {
+    if setup.run.method.chooses_its_steps() || pos.len() < 2 {
         return Ok(None);
     }
     let dt = setup.run.dt;

@@ -1,0 +1,492 @@
+//! One cohesive event-driven integrator, the reference that stays high order through contacts.
+//!
+//! Time-stepping schemes such as the paper's RK4 + projection are first order once a particle
+//! touches a curved wall, because a step flies straight through the contact and is projected
+//! back. Event-driven schemes (Acary & Brogliato, Numerical Methods for Nonsmooth Dynamical
+//! Systems, 2008, Ch. 7) instead keep the order of a smooth integrator between events and cut
+//! the step at each event. Here the smooth integrator is Dormand–Prince 5(4) with error control,
+//! applied to the dynamics of the current active set A (the particles the wall holds):
+//!
+//! - a particle outside A follows ẋ = F;
+//! - a particle in A follows the sliding law ẋ = F − (F·ν)ν, with ν the normal at its nearest wall
+//!   point. This field is tangent to the level sets of the distance to ∂Ω, so its exact flow keeps
+//!   the particle on ∂Ω; the step's end is projected onto ∂Ω (the standard projection method,
+//!   which keeps the order of the pair: Hairer, Lubich & Wanner, Geometric Numerical Integration,
+//!   Section IV.4).
+//!
+//! Events are located on the pair's continuous extension of order 4:
+//!
+//! - attach: a free particle's signed distance changes sign; its root is found on the dense path
+//!   (no force evaluation needed);
+//! - detach: F·ν of a particle in A reaches 0 (Prop. 2.5 of the paper: it leaves tangentially);
+//!   F depends on every particle, so each iteration of this root evaluates the forces on the dense
+//!   state.
+//!
+//! The step is cut at the earliest event, and every particle is then classified again: a free
+//! particle within the tolerance of ∂Ω that F pushes outward joins A (events closer than the
+//! tolerance are handled together), a particle of A that F no longer pushes leaves it.
+
+use super::dopri::{self, DensePath, COUPLING, NODES, STAGES, WEIGHTS};
+use crate::physics::energy::{Energy, Evaluation};
+use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::pairs::KernelChoice;
+use crate::physics::vectors::{Forces, ParticleVectors, Positions, Vec2};
+use rayon::prelude::*;
+
+/// Events are located to this many units of time, relative to max(1, |t|): far below the
+/// tolerances the method is used at, a few hundred round-offs above what f64 times resolve.
+const TIME_RESOLUTION: f64 = 1e-13;
+
+/// A root search stops after this many iterations even if its bracket is wider than
+/// [`TIME_RESOLUTION`] (the Illinois method needs about ten for a simple root).
+const MAX_ROOT_ITERATIONS: usize = 100;
+
+/// A point this close to its nearest wall point, relative to its size, is on the wall.
+const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
+
+/// The event-driven integrator's state: the active set and the stage buffers.
+#[derive(Debug, Clone)]
+pub struct EventDriven {
+    tolerance: f64,
+    next_dt: f64,
+    /// The active set A: whether the wall holds particle i (then it is on ∂Ω and slides).
+    held: Vec<bool>,
+    classified: bool,
+    slopes: Vec<ParticleVectors>,
+    stage: Positions,
+    stage_force: Forces,
+    end: Positions,
+    end_force: Forces,
+    probe: Positions,
+    probe_force: Forces,
+}
+
+/// What one accepted step of the event-driven integrator did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventStep {
+    /// The step taken: the trial step, or less when it was cut at an event.
+    pub dt: f64,
+    /// Trial steps rejected by the error control before this one.
+    pub rejected: usize,
+    /// Particles that reached ∂Ω in the step and joined the active set.
+    pub attached: usize,
+    /// Particles that left the active set in the step (F·ν reached 0).
+    pub detached: usize,
+    /// E and the closest pair at the step's end.
+    pub evaluation: Evaluation,
+}
+
+/// A root of `f` in [lo, hi] with f(lo) < 0 ≤ f(hi), by the Illinois variant of regula falsi
+/// (Dowell & Jarratt 1971); returns the end of the final bracket where f ≥ 0, so that the state
+/// there is past the event.
+fn bracketed_root(
+    mut f: impl FnMut(f64) -> f64,
+    (mut lo, mut f_lo): (f64, f64),
+    (mut hi, mut f_hi): (f64, f64),
+    width: f64,
+) -> f64 {
+    let mut last_side = 0;
+    for _ in 0..MAX_ROOT_ITERATIONS {
+        if hi - lo <= width {
+            break;
+        }
+        let secant = hi - f_hi * (hi - lo) / (f_hi - f_lo);
+        let c = if secant > lo && secant < hi {
+            secant
+        } else {
+            0.5 * (lo + hi)
+        };
+        let f_c = f(c);
+        if f_c >= 0.0 {
+            (hi, f_hi) = (c, f_c);
+            if last_side == 1 {
+                f_lo *= 0.5;
+            }
+            last_side = 1;
+        } else {
+            (lo, f_lo) = (c, f_c);
+            if last_side == -1 {
+                f_hi *= 0.5;
+            }
+            last_side = -1;
+        }
+    }
+    hi
+}
+
+/// The velocity of every particle under the current active set: F, or F without its normal part
+/// for the particles the wall holds.
+fn velocities(domain: &Domain, pos: &Positions, force: &Forces, held: &[bool], out: &mut Forces) {
+    out.x
+        .par_iter_mut()
+        .zip(out.y.par_iter_mut())
+        .enumerate()
+        .for_each(|(i, (x, y))| {
+            let mut v = force.get(i);
+            if held[i] {
+                let normal = domain.nearest(pos.get(i)).normal;
+                v -= v.dot(&normal) * normal;
+            }
+            *x = v.x;
+            *y = v.y;
+        });
+}
+
+/// Puts every held particle back onto ∂Ω, its nearest point.
+fn project_held(domain: &Domain, pos: &mut Positions, held: &[bool]) {
+    pos.x
+        .par_iter_mut()
+        .zip(pos.y.par_iter_mut())
+        .zip(held.par_iter())
+        .filter(|(_, &h)| h)
+        .for_each(|((x, y), _)| {
+            let p = domain.nearest(Vec2::new(*x, *y)).point;
+            *x = p.x;
+            *y = p.y;
+        });
+}
+
+/// The smallest F·ν over the held particles at `pos` (+∞ when none is held).
+fn least_push(domain: &Domain, pos: &Positions, force: &Forces, held: &[bool]) -> f64 {
+    (0..pos.len())
+        .into_par_iter()
+        .filter(|&i| held[i])
+        .map(|i| force.get(i).dot(&domain.nearest(pos.get(i)).normal))
+        .reduce(|| f64::INFINITY, f64::min)
+}
+
+/// What a classification changed.
+#[derive(Debug, Clone, Copy, Default)]
+struct Changes {
+    attached: usize,
+    detached: usize,
+    /// Whether a particle was moved onto the wall (then F must be evaluated again).
+    moved: bool,
+}
+
+impl EventDriven {
+    /// Steps of at most `tolerance` local error, the first trial step `dt`.
+    pub fn new(tolerance: f64, n: usize, dt: f64) -> EventDriven {
+        EventDriven {
+            tolerance,
+            next_dt: dt,
+            held: vec![false; n],
+            classified: false,
+            slopes: vec![ParticleVectors::zeros(n); STAGES],
+            stage: Positions::zeros(n),
+            stage_force: Forces::zeros(n),
+            end: Positions::zeros(n),
+            end_force: Forces::zeros(n),
+            probe: Positions::zeros(n),
+            probe_force: Forces::zeros(n),
+        }
+    }
+
+    /// Whether the wall holds each particle.
+    pub fn held(&self) -> &[bool] {
+        &self.held
+    }
+
+    /// The active set after an event or at the start: a free particle within the tolerance of
+    /// ∂Ω (or past it) that F pushes outward is put on ∂Ω and held; a held particle that F no
+    /// longer pushes is let go; a free particle past ∂Ω that F does not push is put back on it.
+    fn classify(&mut self, domain: &Domain, pos: &mut Positions, force: &Forces) -> Changes {
+        let snap = self.tolerance;
+        pos.x
+            .par_iter_mut()
+            .zip(pos.y.par_iter_mut())
+            .zip(self.held.par_iter_mut())
+            .enumerate()
+            .map(|(i, ((x, y), held))| {
+                let nearest = domain.nearest(Vec2::new(*x, *y));
+                let push = force.get(i).dot(&nearest.normal);
+                let mut changes = Changes::default();
+                if *held {
+                    if push <= 0.0 {
+                        *held = false;
+                        changes.detached = 1;
+                    }
+                } else if nearest.signed_distance > 0.0
+                    || (nearest.signed_distance >= -snap && push > 0.0)
+                {
+                    *held = push > 0.0;
+                    changes.attached = usize::from(*held);
+                    let p = Vec2::new(*x, *y);
+                    // A particle on ∂Ω to round-off stays where it is: moving it would only
+                    // cost another force evaluation.
+                    if (nearest.point - p).norm() > ROUND_OFF * p.norm().max(1.0) {
+                        changes.moved = true;
+                        *x = nearest.point.x;
+                        *y = nearest.point.y;
+                    }
+                }
+                changes
+            })
+            .reduce(Changes::default, |a, b| Changes {
+                attached: a.attached + b.attached,
+                detached: a.detached + b.detached,
+                moved: a.moved || b.moved,
+            })
+    }
+
+    /// Classifies at `pos` and evaluates F again where that moved a particle; returns the
+    /// changes.
+    fn settle(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        t: f64,
+        pos: &mut Positions,
+        force: &mut Forces,
+    ) -> (Changes, Option<Evaluation>) {
+        let changes = self.classify(domain, pos, force);
+        let evaluation = changes
+            .moved
+            .then(|| energy.evaluate_full(KernelChoice::Best, t, pos, force));
+        (changes, evaluation)
+    }
+
+    /// One trial step of `dt` from (t, `pos`) with F(t, pos) = `force`: the stage slopes, the
+    /// end in `end` with F there in `end_force`, and the error estimate.
+    fn trial(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        t: f64,
+        pos: &Positions,
+        force: &Forces,
+        dt: f64,
+    ) -> (Evaluation, f64) {
+        let best = KernelChoice::Best;
+        velocities(domain, pos, force, &self.held, &mut self.slopes[0]);
+        for s in 1..STAGES - 1 {
+            let (done, rest) = self.slopes.split_at_mut(s);
+            dopri::combine(&mut self.stage, pos, dt, COUPLING[s], done);
+            energy.evaluate_with(
+                best,
+                t + NODES[s] * dt,
+                &self.stage,
+                &mut self.stage_force,
+                false,
+            );
+            velocities(
+                domain,
+                &self.stage,
+                &self.stage_force,
+                &self.held,
+                &mut rest[0],
+            );
+        }
+        dopri::combine(&mut self.end, pos, dt, &WEIGHTS, &self.slopes);
+        project_held(domain, &mut self.end, &self.held);
+        let evaluation = energy.evaluate_full(best, t + dt, &self.end, &mut self.end_force);
+        velocities(
+            domain,
+            &self.end,
+            &self.end_force,
+            &self.held,
+            &mut self.slopes[STAGES - 1],
+        );
+        let slopes = &self.slopes;
+        let error = (0..pos.len())
+            .into_par_iter()
+            .map(|i| dopri::local_error(i, dt, slopes).norm())
+            .reduce(|| 0.0, f64::max);
+        (evaluation, error)
+    }
+
+    /// The earliest attach in the trial step from `pos` to `end`, as a fraction of the step,
+    /// and the particle; or the free particles that start the step on ∂Ω and still leave Ω̄,
+    /// which the wall must hold from the start instead.
+    fn earliest_attach(
+        &self,
+        domain: &Domain,
+        pos: &Positions,
+        dt: f64,
+        width: f64,
+    ) -> Result<Option<(f64, usize)>, Vec<usize>> {
+        let candidates: Vec<(usize, f64)> = (0..pos.len())
+            .into_par_iter()
+            .filter(|&i| !self.held[i] && domain.signed_distance(self.end.get(i)) > 0.0)
+            .map(|i| (i, domain.signed_distance(pos.get(i))))
+            .collect();
+        let on_wall: Vec<usize> = candidates
+            .iter()
+            .filter(|c| c.1 >= -self.tolerance)
+            .map(|c| c.0)
+            .collect();
+        if !on_wall.is_empty() {
+            return Err(on_wall);
+        }
+        let slopes = &self.slopes;
+        Ok(candidates
+            .par_iter()
+            .map(|&(i, start_distance)| {
+                let path = DensePath::new(i, pos, &self.end, dt, slopes);
+                let distance = |theta: f64| domain.signed_distance(path.at(theta));
+                let root =
+                    bracketed_root(distance, (0.0, start_distance), (1.0, distance(1.0)), width);
+                (root, i)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0)))
+    }
+
+    /// The earliest detach in [0, `limit`] of the trial step, as a fraction of the step: where
+    /// the least F·ν over the held particles along the dense path first reaches 0 (the forces
+    /// on the dense state are evaluated for each iteration).
+    #[allow(clippy::too_many_arguments)]
+    fn earliest_detach(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        t: f64,
+        pos: &Positions,
+        force: &Forces,
+        dt: f64,
+        limit: f64,
+        width: f64,
+    ) -> Option<f64> {
+        let at_limit = if limit == 1.0 {
+            least_push(domain, &self.end, &self.end_force, &self.held)
+        } else {
+            self.push_at(energy, domain, t, pos, dt, limit)
+        };
+        if at_limit > 0.0 {
+            return None;
+        }
+        let at_start = least_push(domain, pos, force, &self.held);
+        Some(bracketed_root(
+            |theta| -self.push_at(energy, domain, t, pos, dt, theta),
+            (0.0, -at_start),
+            (limit, -at_limit),
+            width,
+        ))
+    }
+
+    /// The least F·ν over the held particles on the dense state at the fraction `theta`.
+    fn push_at(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        t: f64,
+        pos: &Positions,
+        dt: f64,
+        theta: f64,
+    ) -> f64 {
+        dopri::dense_into(&mut self.probe, pos, &self.end, dt, &self.slopes, theta);
+        energy.evaluate_with(
+            KernelChoice::Best,
+            t + theta * dt,
+            &self.probe,
+            &mut self.probe_force,
+            false,
+        );
+        least_push(domain, &self.probe, &self.probe_force, &self.held)
+    }
+
+    /// Advances (t, `pos`), with F(t, pos) in `force` on entry, by one step of at most `max_dt`:
+    /// the largest step within the tolerance, cut at the earliest attach or detach event. On
+    /// return `force` holds F at the new state.
+    pub fn advance(
+        &mut self,
+        energy: &Energy,
+        domain: &Domain,
+        t: f64,
+        pos: &mut Positions,
+        force: &mut Forces,
+        max_dt: f64,
+    ) -> EventStep {
+        let mut attached = 0;
+        if !self.classified {
+            self.classified = true;
+            attached += self.settle(energy, domain, t, pos, force).0.attached;
+        }
+        let width_in_time = TIME_RESOLUTION * t.abs().max(1.0);
+        let mut rejected = 0;
+        loop {
+            let dt = self.next_dt.min(max_dt);
+            let (evaluation, error) = self.trial(energy, domain, t, pos, force, dt);
+            // The usual controller for a pair of order 5(4), with a safety factor and bounds.
+            let factor =
+                (0.9 * (self.tolerance / error.max(f64::MIN_POSITIVE)).powf(0.2)).clamp(0.2, 5.0);
+            if error > self.tolerance && dt > width_in_time {
+                self.next_dt = dt * factor;
+                rejected += 1;
+                continue;
+            }
+            let width = width_in_time / dt;
+            let attach = match self.earliest_attach(domain, pos, dt, width) {
+                Ok(attach) => attach,
+                Err(leaving_from_the_wall) => {
+                    for i in leaving_from_the_wall {
+                        self.held[i] = true;
+                        attached += 1;
+                    }
+                    project_held(domain, pos, &self.held);
+                    energy.evaluate_with(KernelChoice::Best, t, pos, force, false);
+                    continue;
+                }
+            };
+            let limit = attach.map_or(1.0, |a| a.0);
+            let detach = self.earliest_detach(energy, domain, t, pos, force, dt, limit, width);
+            self.next_dt = dt * factor;
+            let Some(cut) = detach.or(attach.map(|a| a.0)) else {
+                // No event: the whole trial step is taken.
+                std::mem::swap(pos, &mut self.end);
+                std::mem::swap(force, &mut self.end_force);
+                let (changes, settled) = self.settle(energy, domain, t + dt, pos, force);
+                return EventStep {
+                    dt,
+                    rejected,
+                    attached: attached + changes.attached,
+                    detached: changes.detached,
+                    evaluation: settled.unwrap_or(evaluation),
+                };
+            };
+            // Cut at the event: the dense state there, the held particles back on ∂Ω, and the
+            // active set classified again under F at that state.
+            let dt_cut = cut * dt;
+            dopri::dense_into(&mut self.probe, pos, &self.end, dt, &self.slopes, cut);
+            std::mem::swap(pos, &mut self.probe);
+            project_held(domain, pos, &self.held);
+            if detach.is_none() {
+                if let Some((_, particle)) = attach {
+                    // The root is past the wall by at most the time resolution: on it.
+                    let nearest = domain.nearest(pos.get(particle));
+                    pos.set(particle, nearest.point);
+                }
+            }
+            let evaluation = energy.evaluate_full(KernelChoice::Best, t + dt_cut, pos, force);
+            let (changes, settled) = self.settle(energy, domain, t + dt_cut, pos, force);
+            return EventStep {
+                dt: dt_cut,
+                rejected,
+                attached: attached + changes.attached,
+                detached: changes.detached,
+                evaluation: settled.unwrap_or(evaluation),
+            };
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_illinois_root_is_bracketed_from_above_to_the_width() {
+        let mut calls = 0;
+        let root = bracketed_root(
+            |x: f64| {
+                calls += 1;
+                x.powi(3) - 0.3
+            },
+            (0.0, -0.3),
+            (1.0, 0.7),
+            1e-14,
+        );
+        let exact = 0.3f64.cbrt();
+        assert!(root >= exact && root - exact < 1e-14, "{root} vs {exact}");
+        assert!(calls < 20, "{calls} evaluations");
+    }
+}

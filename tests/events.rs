@@ -1,0 +1,249 @@
+//! The event-driven reference integrator against closed forms through attach, sliding and detach:
+//! its order, the event times and the leave angle.
+
+use crate::common::points_scene;
+use confine::physics::contact::ContactState;
+use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
+use confine::physics::integrator::Method;
+use confine::physics::interaction::{Drive, Field, Oscillation};
+use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
+use confine::physics::simulation;
+use confine::physics::Vec2;
+use confine::scene::{catalog, Overrides, Scene};
+
+/// The end of a run, the times of the steps in which the integrator located an attach or a
+/// detach (each such step ends at the event), and the force and contact state there.
+#[derive(Default)]
+struct Events {
+    end: Vec2,
+    attach_times: Vec<f64>,
+    detaches: Vec<(f64, Vec2, Vec2, ContactState)>,
+    steps: u64,
+}
+
+impl Observer for Events {
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.end = frame.current.get(0);
+        if frame.located.attached > 0 {
+            self.attach_times.push(frame.time);
+        }
+        if frame.located.detached > 0 {
+            self.detaches.push((
+                frame.time,
+                frame.current.get(0),
+                frame.forces.get(0),
+                frame.contacts.states()[0],
+            ));
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.steps = summary.steps;
+        Ok(())
+    }
+}
+
+fn events(scene: &Scene) -> Events {
+    let mut events = Events::default();
+    simulation::run(&scene.setup, &mut events).unwrap();
+    events
+}
+
+/// Slope of log(error) against log(steps) between the first and the last measurement.
+fn order(steps: &[f64], errors: &[f64]) -> f64 {
+    let k = steps.len() - 1;
+    (errors[0] / errors[k]).ln() / (steps[k] / steps[0]).ln()
+}
+
+fn sci(values: &[f64]) -> String {
+    let parts: Vec<String> = values.iter().map(|v| format!("{v:.3e}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// The event method's tolerances: the local error per step, which also bounds how far from the
+/// exact path the dense output locates an event (an attach at normal speed |ẋ·ν| is found to
+/// about tolerance / |ẋ·ν| in time).
+const TOLERANCES: [f64; 3] = [1e-7, 1e-9, 1e-11];
+
+// ---- The unit disk under a constant force: flight, attach, sliding (tests/verification.rs). --
+
+const F_NORM: f64 = 2.0;
+const THETA_F: f64 = 0.7;
+const DISK_END: f64 = 1.5;
+
+fn disk_drive() -> Vec2 {
+    F_NORM * Vec2::new(THETA_F.cos(), THETA_F.sin())
+}
+
+fn disk_start() -> Vec2 {
+    Vec2::new(-0.3, 0.2)
+}
+
+/// The attach time, and the exact position at time t: straight flight x₀ + tF until |x| = 1,
+/// then tan((θ − θ_F)/2) = tan((θ* − θ_F)/2) e^{−|F|(t − t*)}.
+fn disk_closed_form(t: f64) -> (f64, Vec2) {
+    let (x0, f) = (disk_start(), disk_drive());
+    let (a, b, c) = (f.norm_squared(), x0.dot(&f), x0.norm_squared() - 1.0);
+    let contact = (-b + (b * b - a * c).sqrt()) / a;
+    if t <= contact {
+        return (contact, x0 + t * f);
+    }
+    let hit = x0 + contact * f;
+    let theta_hit = hit.y.atan2(hit.x);
+    let half = ((theta_hit - THETA_F) / 2.0).tan() * (-F_NORM * (t - contact)).exp();
+    let theta = THETA_F + 2.0 * half.atan();
+    (contact, Vec2::new(theta.cos(), theta.sin()))
+}
+
+fn disk_run(tolerance: f64) -> Events {
+    let disk = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
+    events(&points_scene(
+        "event-disk",
+        disk,
+        vec![disk_start()],
+        Some(disk_drive()),
+        Method::EventDriven { tolerance },
+        0.1,
+        DISK_END,
+    ))
+}
+
+#[test]
+fn through_an_attach_on_the_circle_the_event_method_is_high_order_and_finds_the_contact_time() {
+    let (contact, _) = disk_closed_form(0.0);
+    let exact_end = disk_closed_form(DISK_END).1;
+    let (mut steps, mut errors, mut attach_errors) = (Vec::new(), Vec::new(), Vec::new());
+    for tolerance in TOLERANCES {
+        let run = disk_run(tolerance);
+        assert_eq!(
+            run.attach_times.len(),
+            1,
+            "one attach: {:?}",
+            run.attach_times
+        );
+        assert!(run.detaches.is_empty(), "it never leaves the wall");
+        steps.push(run.steps as f64);
+        errors.push((run.end - exact_end).norm());
+        attach_errors.push((run.attach_times[0] - contact).abs());
+    }
+    let observed = order(&steps, &errors);
+    eprintln!(
+        "event, circle: contact at t* = {contact:.6}; steps {steps:?}; errors {}; order {observed:.2}; attach time errors {}",
+        sci(&errors),
+        sci(&attach_errors)
+    );
+    assert!(observed >= 3.0, "order {observed}");
+    assert!(attach_errors[2] <= 1e-10, "{attach_errors:?}");
+    // The end sits on the wall to round-off.
+    let end = disk_run(TOLERANCES[2]).end;
+    assert!(
+        (end.norm() - 1.0).abs() < 1e-14,
+        "|x| − 1 = {}",
+        end.norm() - 1.0
+    );
+}
+
+// ---- The channel's floor under a force whose normal part changes sign at a known time. -----
+//
+// F(t) = (a, −1 + 2 sin t) on one particle started at height y₀ over the floor x₂ = 0: it falls,
+// y(t) = y₀ − t + 2(1 − cos t), until y = 0 at t_a; slides at speed a while F₂ < 0; and leaves
+// where F₂ = 0, at t_d = π/6, with velocity (a, 0): tangentially. After that
+// y(t) = −(t − t_d) + 2(cos t_d − cos t).
+
+const SLIDE_SPEED: f64 = 0.5;
+const FLOOR_START: [f64; 2] = [0.0, 0.1];
+const FLOOR_END: f64 = 1.5;
+const DETACH_TIME: f64 = std::f64::consts::FRAC_PI_6;
+
+fn floor_height_in_flight(t: f64) -> f64 {
+    FLOOR_START[1] - t + 2.0 * (1.0 - t.cos())
+}
+
+/// The first root of the free fall's height, by Newton's method from t = 0.
+fn floor_attach_time() -> f64 {
+    let mut t = 0.0;
+    for _ in 0..50 {
+        t -= floor_height_in_flight(t) / (-1.0 + 2.0 * t.sin());
+    }
+    assert!(floor_height_in_flight(t).abs() < 1e-15);
+    t
+}
+
+fn floor_closed_form(t: f64) -> Vec2 {
+    let x = FLOOR_START[0] + SLIDE_SPEED * t;
+    if t <= floor_attach_time() {
+        Vec2::new(x, floor_height_in_flight(t))
+    } else if t <= DETACH_TIME {
+        Vec2::new(x, 0.0)
+    } else {
+        Vec2::new(x, -(t - DETACH_TIME) + 2.0 * (DETACH_TIME.cos() - t.cos()))
+    }
+}
+
+fn channel() -> Domain {
+    catalog::load("channel")
+        .unwrap()
+        .into_scene(&Overrides::default())
+        .unwrap()
+        .setup
+        .domain
+}
+
+fn floor_run(tolerance: f64) -> Events {
+    let mut scene = points_scene(
+        "event-floor",
+        channel(),
+        vec![Vec2::new(FLOOR_START[0], FLOOR_START[1])],
+        None,
+        Method::EventDriven { tolerance },
+        0.1,
+        FLOOR_END,
+    );
+    scene.setup.energy.fields = vec![Field::Drive(Drive {
+        force: Vec2::new(SLIDE_SPEED, -1.0),
+        oscillation: Some(Oscillation {
+            amplitude: Vec2::new(0.0, 2.0),
+            angular_frequency: 1.0,
+            phase: 0.0,
+        }),
+        weight: 1.0,
+    })];
+    events(&scene)
+}
+
+#[test]
+fn through_attach_sliding_and_detach_on_a_flat_wall_the_event_times_and_the_leave_angle_are_exact()
+{
+    let attach = floor_attach_time();
+    let exact_end = floor_closed_form(FLOOR_END);
+    let (mut steps, mut errors) = (Vec::new(), Vec::new());
+    for tolerance in TOLERANCES {
+        let run = floor_run(tolerance);
+        assert_eq!(run.attach_times.len(), 1, "{:?}", run.attach_times);
+        assert_eq!(run.detaches.len(), 1, "{:?}", run.detaches);
+        steps.push(run.steps as f64);
+        errors.push((run.end - exact_end).norm());
+        let (detach_time, at, force, state) = run.detaches[0];
+        let leave_angle = force.y.abs().atan2(force.x.abs()).to_degrees();
+        eprintln!(
+            "event, floor, tolerance {tolerance:e}: attach error {:.2e}, detach error {:.2e}, leave angle {leave_angle:.2e}° at x = {:.12}, {state:?}",
+            (run.attach_times[0] - attach).abs(),
+            (detach_time - DETACH_TIME).abs(),
+            at.x
+        );
+        if tolerance == TOLERANCES[2] {
+            assert!((run.attach_times[0] - attach).abs() <= 1e-10);
+            assert!((detach_time - DETACH_TIME).abs() <= 1e-10);
+            assert!(leave_angle <= 1e-8, "{leave_angle}°");
+            assert_eq!(state, ContactState::Detaching);
+        }
+    }
+    let observed = order(&steps, &errors);
+    eprintln!(
+        "event, floor: steps {steps:?}; errors {}; order {observed:.2}",
+        sci(&errors)
+    );
+    assert!(observed >= 3.0, "order {observed}");
+    assert!(channel().signed_distance(floor_run(TOLERANCES[2]).end) < 0.0);
+}
