@@ -86,14 +86,14 @@ fn every_projecting_integrator_records_a_verifying_run_with_every_position_insid
     let dir = scratch("modes-integrators");
     for (name, base) in SMALL {
         let domain = domain(name);
-        for integrator in ["rk4", "euler", "adaptive"] {
+        for integrator in ["rk4", "euler", "adaptive", "event"] {
             let mut args = base.to_vec();
             args.extend(["--integrator", integrator, "--log-every", "2"]);
             let (out, recording) = saved_run(&dir, &format!("{name}-{integrator}.rrd"), &args);
             // The summary names the integrator and its steps: 20 of Δt = 0.5 to t = 10 for the
-            // fixed-step ones, as many as it chose for the adaptive one.
+            // fixed-step ones, as many as it chose for the adaptive and event-driven ones.
             let steps = number_before(&out, &format!(" {integrator} steps"));
-            if integrator != "adaptive" {
+            if !["adaptive", "event"].contains(&integrator) {
                 assert_eq!(steps, 20, "{name} {integrator}: {out}");
             }
             let energy = series(&recording, "/energy");
@@ -121,11 +121,11 @@ fn every_projecting_integrator_records_a_verifying_run_with_every_position_insid
 }
 
 #[test]
-fn rk4_euler_and_adaptive_never_raise_the_energy_at_a_step_that_resolves_the_closest_pair() {
+fn rk4_euler_adaptive_and_event_never_raise_the_energy_at_a_step_that_resolves_the_closest_pair() {
     let dir = scratch("modes-energy");
     // At n = 60 the closest pair of circle-case1 asks for Δt ≤ 1.0e-2 (the start check's
     // advice); 0.01 resolves it.
-    for integrator in ["rk4", "euler", "adaptive"] {
+    for integrator in ["rk4", "euler", "adaptive", "event"] {
         let (out, recording) = saved_run(
             &dir,
             &format!("{integrator}.rrd"),
@@ -158,13 +158,13 @@ fn rk4_euler_and_adaptive_never_raise_the_energy_at_a_step_that_resolves_the_clo
 }
 
 #[test]
-fn adaptive_chooses_its_steps_and_they_add_up_to_t_end() {
+fn adaptive_and_event_choose_their_steps_and_they_add_up_to_t_end() {
     let dir = scratch("modes-adaptive");
-    for (name, base) in SMALL {
+    for ((name, base), integrator) in SMALL.iter().flat_map(|s| [(s, "adaptive"), (s, "event")]) {
         let mut args = base.to_vec();
-        args.extend(["--integrator", "adaptive"]);
-        let (out, recording) = saved_run(&dir, &format!("{name}.rrd"), &args);
-        let steps = number_before(&out, " adaptive steps");
+        args.extend(["--integrator", integrator]);
+        let (out, recording) = saved_run(&dir, &format!("{name}-{integrator}.rrd"), &args);
+        let steps = number_before(&out, &format!(" {integrator} steps"));
         let dt = series(&recording, "/diagnostics/dt");
         assert_eq!(dt.len() as u64, steps + 1, "{name}");
         // Step 0 has taken no step; every other one a positive Δt (growing past the first 0.5
@@ -184,8 +184,13 @@ fn adaptive_chooses_its_steps_and_they_add_up_to_t_end() {
             (total - 10.0).abs() < 1e-9,
             "{name}: the steps add up to {total}"
         );
-        // It rejects the steps that would raise E.
-        assert_eq!(rises(&series(&recording, "/energy")), Vec::<u64>::new());
+        // The adaptive method rejects the steps that would raise E; the event-driven one
+        // follows the exact flow, which never does, to its tolerance.
+        assert_eq!(
+            rises(&series(&recording, "/energy")),
+            Vec::<u64>::new(),
+            "{integrator}"
+        );
     }
 }
 

@@ -11,6 +11,7 @@ use confine::output::file::{TableFile, TableRecorder};
 use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
+use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Energy9, Num};
 use confine::physics::simulation;
 use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
@@ -126,7 +127,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         ))?;
     }
     say(&format!(
-        "{}: {} of dt = {} to t = {} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
+        "{}: {} of dt = {} to t = {}{} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
         scene.name,
         counted(summary.steps, &format!("{} step", run.method.name())),
         if run.method.chooses_its_steps() {
@@ -135,6 +136,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
             Num(run.dt).to_string()
         },
         Num(summary.time),
+        located_in_words(run.method, summary.located),
         wall,
         summary.steps as f64 / wall.max(1e-9),
         Energy9(summary.final_energy),
@@ -146,4 +148,19 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     ))?;
     keep_serving(&output, summary.interrupted);
     Ok(summary.interrupted)
+}
+
+/// ", locating 12 attach events and 3 detach events" for the event-driven method; nothing for the
+/// others,
+/// which locate no events.
+fn located_in_words(method: Method, located: Located) -> String {
+    if matches!(method, Method::EventDriven { .. }) {
+        format!(
+            ", locating {} and {}",
+            counted(located.attached, "attach event"),
+            counted(located.detached, "detach event")
+        )
+    } else {
+        String::new()
+    }
 }

@@ -53,15 +53,17 @@ fn compare_over_n_records_one_energy_curve_per_n_to_the_same_rescaled_time() {
     assert_eq!(compared, single);
 }
 
-/// `--compare integrator=rk4,euler,penalty,adaptive`: one energy curve per integrator on the
-/// simulated time axis, 21 values for the fixed steps of Δt = 0.5 to t = 10, one per chosen step
-/// for the adaptive one, as many as its single run takes; all from the same E(X°) to t = 10.
+/// `--compare integrator=rk4,euler,penalty,adaptive,event`: one energy curve per integrator on
+/// the simulated time axis, 21 values for the fixed steps of Δt = 0.5 to t = 10, one per chosen
+/// step for the adaptive and event-driven ones, as many as their single runs take; all from the
+/// same E(X°) to t = 10.
 #[test]
 fn compare_over_the_integrator_records_one_energy_curve_per_integrator() {
     let dir = scratch("modes-compare-integrator");
     let base = ["--scene", "circle-case1", "--n", "60", "--t-end", "10"];
     let mut args = base.to_vec();
-    args.extend(["--compare", "integrator=rk4,euler,penalty,adaptive"]);
+    let every = format!("integrator={}", Method::NAMES.join(","));
+    args.extend(["--compare", &every]);
     let (out, recording) = saved_run(&dir, "compare.rrd", &args);
     assert_eq!(recording["timelines"], serde_json::json!(["sim_time"]));
     let runs = recording["texts"]["/compare_runs"].to_string();
@@ -81,7 +83,8 @@ fn compare_over_the_integrator_records_one_energy_curve_per_integrator() {
         );
         let expected = number_before(&single_out, &format!(" {integrator} steps"));
         assert_eq!(steps, expected, "{integrator}: {out}");
-        if *integrator != "adaptive" {
+        let method = Method::from_name(integrator, 100.0, 1e-6).unwrap();
+        if !method.chooses_its_steps() {
             assert_eq!(steps, 20, "{integrator}");
         }
         let curve = timed_series(&recording, &format!("/compare/integrator_{integrator}"));

@@ -51,6 +51,11 @@ pub struct EventDriven {
     next_dt: f64,
     /// The active set A: whether the wall holds particle i (then it is on ∂Ω and slides).
     held: Vec<bool>,
+    /// Particles let go at the event that ended the step: F·ν is 0 there to round-off, and the
+    /// classification must not take them back.
+    released: Vec<bool>,
+    /// F·ν of every held particle on the last dense state probed.
+    pushes: Vec<f64>,
     classified: bool,
     slopes: Vec<ParticleVectors>,
     stage: Positions,
@@ -146,12 +151,26 @@ fn project_held(domain: &Domain, pos: &mut Positions, held: &[bool]) {
         });
 }
 
-/// The smallest F·ν over the held particles at `pos` (+∞ when none is held).
-fn least_push(domain: &Domain, pos: &Positions, force: &Forces, held: &[bool]) -> f64 {
-    (0..pos.len())
-        .into_par_iter()
-        .filter(|&i| held[i])
-        .map(|i| force.get(i).dot(&domain.nearest(pos.get(i)).normal))
+/// F·ν of every held particle at `pos` into `pushes` (+∞ for the free ones); returns the
+/// smallest (+∞ when none is held).
+fn pushes_into(
+    domain: &Domain,
+    pos: &Positions,
+    force: &Forces,
+    held: &[bool],
+    pushes: &mut [f64],
+) -> f64 {
+    pushes
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, push)| {
+            *push = if held[i] {
+                force.get(i).dot(&domain.nearest(pos.get(i)).normal)
+            } else {
+                f64::INFINITY
+            };
+            *push
+        })
         .reduce(|| f64::INFINITY, f64::min)
 }
 
@@ -171,6 +190,8 @@ impl EventDriven {
             tolerance,
             next_dt: dt,
             held: vec![false; n],
+            released: vec![false; n],
+            pushes: vec![f64::INFINITY; n],
             classified: false,
             slopes: vec![ParticleVectors::zeros(n); STAGES],
             stage: Positions::zeros(n),
@@ -197,6 +218,7 @@ impl EventDriven {
             .zip(pos.y.par_iter_mut())
             .zip(self.held.par_iter_mut())
             .enumerate()
+            .filter(|(i, _)| !self.released[*i])
             .map(|(i, ((x, y), held))| {
                 let nearest = domain.nearest(Vec2::new(*x, *y));
                 let push = force.get(i).dot(&nearest.normal);
@@ -331,9 +353,9 @@ impl EventDriven {
             .min_by(|a, b| a.0.total_cmp(&b.0)))
     }
 
-    /// The earliest detach in [0, `limit`] of the trial step, as a fraction of the step: where
-    /// the least F·ν over the held particles along the dense path first reaches 0 (the forces
-    /// on the dense state are evaluated for each iteration).
+    /// The earliest detach in [0, `limit`] of the trial step, as a fraction of the step, and the
+    /// particles that leave there: where the least F·ν over the held particles along the dense
+    /// path first reaches 0 (the forces on the dense state are evaluated for each iteration).
     #[allow(clippy::too_many_arguments)]
     fn earliest_detach(
         &mut self,
@@ -345,22 +367,31 @@ impl EventDriven {
         dt: f64,
         limit: f64,
         width: f64,
-    ) -> Option<f64> {
+    ) -> Option<(f64, Vec<usize>)> {
         let at_limit = if limit == 1.0 {
-            least_push(domain, &self.end, &self.end_force, &self.held)
+            pushes_into(
+                domain,
+                &self.end,
+                &self.end_force,
+                &self.held,
+                &mut self.pushes,
+            )
         } else {
             self.push_at(energy, domain, t, pos, dt, limit)
         };
         if at_limit > 0.0 {
             return None;
         }
-        let at_start = least_push(domain, pos, force, &self.held);
-        Some(bracketed_root(
+        let at_start = pushes_into(domain, pos, force, &self.held, &mut self.pushes);
+        let root = bracketed_root(
             |theta| -self.push_at(energy, domain, t, pos, dt, theta),
             (0.0, -at_start),
             (limit, -at_limit),
             width,
-        ))
+        );
+        self.push_at(energy, domain, t, pos, dt, root);
+        let leaving = (0..pos.len()).filter(|&i| self.pushes[i] <= 0.0).collect();
+        Some((root, leaving))
     }
 
     /// The least F·ν over the held particles on the dense state at the fraction `theta`.
@@ -381,7 +412,13 @@ impl EventDriven {
             &mut self.probe_force,
             false,
         );
-        least_push(domain, &self.probe, &self.probe_force, &self.held)
+        pushes_into(
+            domain,
+            &self.probe,
+            &self.probe_force,
+            &self.held,
+            &mut self.pushes,
+        )
     }
 
     /// Advances (t, `pos`), with F(t, pos) in `force` on entry, by one step of at most `max_dt`:
@@ -430,7 +467,7 @@ impl EventDriven {
             let limit = attach.map_or(1.0, |a| a.0);
             let detach = self.earliest_detach(energy, domain, t, pos, force, dt, limit, width);
             self.next_dt = dt * factor;
-            let Some(cut) = detach.or(attach.map(|a| a.0)) else {
+            let Some(cut) = detach.as_ref().map(|d| d.0).or(attach.map(|a| a.0)) else {
                 // No event: the whole trial step is taken.
                 std::mem::swap(pos, &mut self.end);
                 std::mem::swap(force, &mut self.end_force);
@@ -449,20 +486,30 @@ impl EventDriven {
             dopri::dense_into(&mut self.probe, pos, &self.end, dt, &self.slopes, cut);
             std::mem::swap(pos, &mut self.probe);
             project_held(domain, pos, &self.held);
-            if detach.is_none() {
-                if let Some((_, particle)) = attach {
+            let mut detached = 0;
+            match (&detach, attach) {
+                (Some((_, leaving)), _) => {
+                    for &i in leaving {
+                        self.held[i] = false;
+                        self.released[i] = true;
+                    }
+                    detached = leaving.len();
+                }
+                (None, Some((_, particle))) => {
                     // The root is past the wall by at most the time resolution: on it.
                     let nearest = domain.nearest(pos.get(particle));
                     pos.set(particle, nearest.point);
                 }
+                (None, None) => {}
             }
             let evaluation = energy.evaluate_full(KernelChoice::Best, t + dt_cut, pos, force);
             let (changes, settled) = self.settle(energy, domain, t + dt_cut, pos, force);
+            self.released.fill(false);
             return EventStep {
                 dt: dt_cut,
                 rejected,
                 attached: attached + changes.attached,
-                detached: changes.detached,
+                detached: detached + changes.detached,
                 evaluation: settled.unwrap_or(evaluation),
             };
         }
