@@ -247,3 +247,120 @@ fn through_attach_sliding_and_detach_on_a_flat_wall_the_event_times_and_the_leav
     assert!(observed >= 3.0, "order {observed}");
     assert!(channel().signed_distance(floor_run(TOLERANCES[2]).end) < 0.0);
 }
+
+// ---- Every scene of the catalogue. ----------------------------------------------------------
+
+/// What a run of the event method shows at every step.
+#[derive(Default)]
+struct Watch {
+    /// The largest signed distance of any particle at any step (≤ 0: inside Ω̄).
+    worst_escape: f64,
+    energy_rises: u64,
+    /// The largest |F·ν| / |F| of the particles that went from sliding to on ∂Ω but no longer
+    /// pushed at a step that ends at a detach: the sine of the leave angle.
+    worst_leave_sine: f64,
+    leaving: u64,
+    sliding: Vec<bool>,
+    located: (u64, u64),
+    on_wall_at_start: usize,
+    on_wall_at_end: usize,
+}
+
+struct Watching<'a>(&'a Domain, Watch);
+
+impl Observer for Watching<'_> {
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        let watch = &mut self.1;
+        for p in frame.current.iter() {
+            watch.worst_escape = watch.worst_escape.max(self.0.signed_distance(p));
+        }
+        watch.energy_rises += u64::from(frame.energy_rose);
+        if frame.step == 0 {
+            watch.on_wall_at_start = frame.on_boundary;
+        }
+        watch.on_wall_at_end = frame.on_boundary;
+        let states = frame.contacts.states();
+        if frame.located.detached > 0 {
+            for (i, state) in states.iter().enumerate() {
+                if *state == ContactState::Detaching && watch.sliding[i] {
+                    watch.leaving += 1;
+                    let force = frame.forces.get(i);
+                    let normal = self.0.nearest(frame.current.get(i)).normal;
+                    let sine = force.dot(&normal).abs() / force.norm();
+                    watch.worst_leave_sine = watch.worst_leave_sine.max(sine);
+                    if sine > 1e-9 {
+                        eprintln!(
+                            "DBG t {} particle {i} sine {sine} sd {}",
+                            frame.time,
+                            self.0.signed_distance(frame.current.get(i))
+                        );
+                    }
+                }
+            }
+        }
+        watch.sliding = states.iter().map(|s| *s == ContactState::Sliding).collect();
+        Ok(())
+    }
+
+    fn finish(&mut self, summary: &Summary) -> Result<(), ObserverError> {
+        self.1.located = (summary.located.attached, summary.located.detached);
+        Ok(())
+    }
+}
+
+#[test]
+fn in_every_scene_the_event_method_keeps_particles_in_the_domain_lowers_e_and_leaves_tangentially()
+{
+    let mut detaches = 0;
+    for entry in std::fs::read_dir(crate::common::repo().join("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_stem().unwrap().to_str().unwrap().to_string();
+        let file = catalog::load(path.to_str().unwrap()).unwrap();
+        let full = file.clone().into_scene(&Overrides::default()).unwrap();
+        // A fifth of each scene's horizon at n = 150: every scene reaches its walls by then.
+        let scene = file
+            .into_scene(&Overrides {
+                n: Some(150),
+                t_end: Some(full.setup.run.t_end / 5.0),
+                method: Some(Method::EventDriven { tolerance: 1e-6 }),
+                log_every: Some(u64::MAX),
+                ..Default::default()
+            })
+            .unwrap();
+        let domain = scene.setup.domain.clone();
+        let mut watching = Watching(&domain, Watch::default());
+        simulation::run(&scene.setup, &mut watching).unwrap();
+        let watch = watching.1;
+        eprintln!(
+            "{name}: {} attach and {} detach events, on ∂Ω {} → {}, worst escape {:.1e}, worst leave sine {:.1e}",
+            watch.located.0,
+            watch.located.1,
+            watch.on_wall_at_start,
+            watch.on_wall_at_end,
+            watch.worst_escape,
+            watch.worst_leave_sine
+        );
+        assert!(
+            watch.worst_escape <= 1e-14,
+            "{name}: {}",
+            watch.worst_escape
+        );
+        assert_eq!(watch.energy_rises, 0, "{name}");
+        // Every particle on the wall at the end got there by an attach, or started there.
+        assert!(
+            watch.located.0 as usize + watch.on_wall_at_start >= watch.on_wall_at_end,
+            "{name}"
+        );
+        assert!(watch.on_wall_at_end > 0, "{name}: nothing reached the wall");
+        // Prop. 2.5: a particle leaves where F·ν = 0; the root is found to round-off.
+        assert!(
+            watch.worst_leave_sine <= 1e-9,
+            "{name}: {}",
+            watch.worst_leave_sine
+        );
+        // Each located detach is a particle that slid and is let go.
+        assert_eq!(watch.leaving, watch.located.1, "{name}");
+        detaches += watch.located.1;
+    }
+    assert!(detaches > 0, "no scene had a particle leave the wall");
+}

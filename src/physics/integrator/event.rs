@@ -394,7 +394,8 @@ impl EventDriven {
         Some((root, leaving))
     }
 
-    /// The least F·ν over the held particles on the dense state at the fraction `theta`.
+    /// The least F·ν over the held particles on the dense state at the fraction `theta` (and
+    /// every held particle's in `pushes`).
     fn push_at(
         &mut self,
         energy: &Energy,
@@ -405,6 +406,9 @@ impl EventDriven {
         theta: f64,
     ) -> f64 {
         dopri::dense_into(&mut self.probe, pos, &self.end, dt, &self.slopes, theta);
+        // The dense path is off ∂Ω by up to the tolerance: F·ν is measured where the state at
+        // the event will be, with the held particles on the wall.
+        project_held(domain, &mut self.probe, &self.held);
         energy.evaluate_with(
             KernelChoice::Best,
             t + theta * dt,
