@@ -364,3 +364,108 @@ fn in_every_scene_the_event_method_keeps_particles_in_the_domain_lowers_e_and_le
     }
     assert!(detaches > 0, "no scene had a particle leave the wall");
 }
+
+// ---- The README's recipe: a run against the reference. --------------------------------------
+
+/// The final positions of `scene` at the README's settings with `method`, by the library.
+fn library_final(method: Method, dt: Option<f64>) -> Vec<Vec2> {
+    let scene = catalog::load("dumbbell")
+        .unwrap()
+        .into_scene(&Overrides {
+            n: Some(300),
+            t_end: Some(100.0),
+            dt,
+            method: Some(method),
+            ..Default::default()
+        })
+        .unwrap();
+    let mut events = Ended(Vec::new());
+    simulation::run(&scene.setup, &mut events).unwrap();
+    events.0
+}
+
+struct Ended(Vec<Vec2>);
+
+impl Observer for Ended {
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.0 = frame.current.iter().collect();
+        Ok(())
+    }
+}
+
+#[test]
+fn the_readme_recipe_measures_the_distance_of_a_run_to_the_event_driven_reference() {
+    let readme = std::fs::read_to_string(crate::common::repo().join("README.md")).unwrap();
+    let section = readme
+        .split("## Is it physics or the scheme?")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("the README has the section");
+    let block = |fence: &str| {
+        section
+            .split(fence)
+            .nth(1)
+            .and_then(|b| b.split("```").next())
+            .unwrap_or_else(|| panic!("a {fence} block"))
+            .to_string()
+    };
+    let commands = block("```sh\n");
+    let snippet = block("```python\n");
+    let dir = crate::common::scratch("events-readme");
+    let dir: &std::path::Path = dir.as_ref();
+    for command in commands.lines() {
+        let args: Vec<&str> = command
+            .strip_prefix("cargo run --release -- ")
+            .expect("a cargo run command")
+            .split_whitespace()
+            .chain(["--quiet"])
+            .collect();
+        crate::common::confine_ok(&args, dir);
+    }
+    let output = std::process::Command::new(crate::common::python())
+        .arg("-c")
+        .arg(&snippet)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", crate::common::text(&output));
+    let printed = String::from_utf8(output.stdout).unwrap();
+    // The same distance from the library's own runs (the table keeps f64 positions).
+    let run = library_final(Method::Rk4Projection, None);
+    let reference = library_final(Method::EventDriven { tolerance: 1e-9 }, None);
+    let (worst, particle) = run
+        .iter()
+        .zip(&reference)
+        .map(|(a, b)| (a - b).norm())
+        .enumerate()
+        .fold(
+            (0.0, 0),
+            |best, (i, d)| if d > best.0 { (d, i) } else { best },
+        );
+    let (gap, rest) = printed
+        .trim()
+        .strip_prefix("rk4 is ")
+        .and_then(|p| p.split_once(" from the reference at worst (particle "))
+        .unwrap_or_else(|| panic!("{printed}"));
+    let gap: f64 = gap.parse().unwrap();
+    // Printed to three digits.
+    assert!((gap - worst).abs() <= 5e-3 * worst, "{gap} vs {worst}");
+    assert_eq!(rest.trim_end_matches(')'), particle.to_string());
+    // What the README says it prints, and the first order it claims over Δt = 0.125, 0.0625.
+    assert!(
+        section.contains(&format!("This prints `{}`", printed.trim())),
+        "{printed}"
+    );
+    let gaps: Vec<f64> = [0.125, 0.0625]
+        .iter()
+        .map(|&dt| {
+            let run = library_final(Method::Rk4Projection, Some(dt));
+            run.iter()
+                .zip(&reference)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max)
+        })
+        .collect();
+    let order = (gaps[0] / gaps[1]).log2();
+    assert!((0.7..1.4).contains(&order), "{gaps:?}: order {order}");
+}

@@ -92,7 +92,9 @@ pub struct Args {
 
     /// Integrator: rk4 (the paper's RK4 + projection), euler (projected explicit Euler),
     /// penalty (the penalty ODE of the paper's Problem 2), adaptive (Bogacki–Shampine 3(2)
-    /// with error control, rejecting steps that raise E).
+    /// with error control, rejecting steps that raise E), event (the event-driven reference:
+    /// Dormand–Prince 5(4) with the sliding law on the wall, steps cut at every attach and
+    /// detach, high order through contacts).
     #[arg(long, default_value = "rk4", value_parser = PossibleValuesParser::new(Method::NAMES))]
     pub integrator: String,
 
@@ -100,7 +102,7 @@ pub struct Args {
     #[arg(long, value_name = "K", default_value_t = 100.0)]
     pub penalty_k: f64,
 
-    /// Largest displacement error per step for the adaptive integrator.
+    /// Largest displacement error per step for the adaptive and event integrators.
     #[arg(long, default_value_t = 1e-6)]
     pub tolerance: f64,
 
