@@ -150,15 +150,16 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     Ok(summary.interrupted)
 }
 
-/// ", locating 12 attach events and 3 detach events" for the event-driven method; nothing for the
-/// others,
+/// ", locating 12 attach events and 3 detach events (10 steps cut at one)" for the event-driven
+/// method; nothing for the others,
 /// which locate no events.
 fn located_in_words(method: Method, located: Located) -> String {
     if matches!(method, Method::EventDriven { .. }) {
         format!(
-            ", locating {} and {}",
+            ", locating {} and {} ({} cut at one)",
             counted(located.attached, "attach event"),
-            counted(located.detached, "detach event")
+            counted(located.detached, "detach event"),
+            counted(located.cut_steps, "step")
         )
     } else {
         String::new()

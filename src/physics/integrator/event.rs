@@ -77,6 +77,8 @@ pub struct EventStep {
     pub attached: usize,
     /// Particles that left the active set in the step (F·ν reached 0).
     pub detached: usize,
+    /// Whether the step was cut short at an event.
+    pub cut: bool,
     /// E and the closest pair at the step's end.
     pub evaluation: Evaluation,
 }
@@ -481,6 +483,7 @@ impl EventDriven {
                     rejected,
                     attached: attached + changes.attached,
                     detached: changes.detached,
+                    cut: false,
                     evaluation: settled.unwrap_or(evaluation),
                 };
             };
@@ -514,6 +517,7 @@ impl EventDriven {
                 rejected,
                 attached: attached + changes.attached,
                 detached: detached + changes.detached,
+                cut: true,
                 evaluation: settled.unwrap_or(evaluation),
             };
         }

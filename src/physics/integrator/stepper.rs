@@ -68,6 +68,8 @@ pub struct Located {
     pub attached: u64,
     /// Particles that left the active set where F·ν reached 0.
     pub detached: u64,
+    /// Steps cut short at an event (0 or 1 for one step).
+    pub cut_steps: u64,
 }
 
 impl Located {
@@ -76,6 +78,7 @@ impl Located {
         Located {
             attached: self.attached + other.attached,
             detached: self.detached + other.detached,
+            cut_steps: self.cut_steps + other.cut_steps,
         }
     }
 
@@ -236,6 +239,7 @@ impl Integrator {
                 located = Located {
                     attached: step.attached as u64,
                     detached: step.detached as u64,
+                    cut_steps: u64::from(step.cut),
                 };
                 (step.attached, step.dt, step.rejected)
             }
