@@ -1001,6 +1001,14 @@ fn runs_that_could_never_finish_are_refused_before_they_start() {
             vec!["tolerance: 1e-300 is below what the positions can resolve"],
         ),
         (
+            vec!["--integrator", "event", "--tolerance", "1e-300"],
+            vec!["tolerance: 1e-300 is below what the positions can resolve"],
+        ),
+        (
+            vec!["--integrator", "event", "--tolerance=-1"],
+            vec!["invalid value for tolerance: must be positive, got -1"],
+        ),
+        (
             vec!["--t-end", "20", "--max-steps", "39"],
             vec!["takes 40 steps, more than the limit of 39"],
         ),
