@@ -2,7 +2,7 @@
 //! its order, the event times and the leave angle.
 
 use crate::common::points_scene;
-use confine::physics::contact::ContactState;
+use confine::physics::contact::{ContactState, EventKind};
 use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
 use confine::physics::integrator::Method;
 use confine::physics::interaction::{Drive, Field, Oscillation};
@@ -261,6 +261,9 @@ struct Watch {
     worst_leave_sine: f64,
     leaving: u64,
     sliding: Vec<bool>,
+    /// The largest angle of the event log's detach events (the velocity's where it left).
+    worst_logged_angle: f64,
+    logged_detaches: u64,
     located: (u64, u64),
     on_wall_at_start: usize,
     on_wall_at_end: usize,
@@ -279,6 +282,12 @@ impl Observer for Watching<'_> {
             watch.on_wall_at_start = frame.on_boundary;
         }
         watch.on_wall_at_end = frame.on_boundary;
+        for event in frame.contacts.events() {
+            if let EventKind::Detach { angle_degrees } = event.kind {
+                watch.worst_logged_angle = watch.worst_logged_angle.max(angle_degrees);
+                watch.logged_detaches += 1;
+            }
+        }
         let states = frame.contacts.states();
         if frame.located.detached > 0 {
             for (i, state) in states.iter().enumerate() {
@@ -332,13 +341,15 @@ fn in_every_scene_the_event_method_keeps_particles_in_the_domain_lowers_e_and_le
         simulation::run(&scene.setup, &mut watching).unwrap();
         let watch = watching.1;
         eprintln!(
-            "{name}: {} attach and {} detach events, on ∂Ω {} → {}, worst escape {:.1e}, worst leave sine {:.1e}",
+            "{name}: {} attach and {} detach events, on ∂Ω {} → {}, worst escape {:.1e}, worst leave sine {:.1e}, {} logged detaches at ≤ {:.1e}°",
             watch.located.0,
             watch.located.1,
             watch.on_wall_at_start,
             watch.on_wall_at_end,
             watch.worst_escape,
-            watch.worst_leave_sine
+            watch.worst_leave_sine,
+            watch.logged_detaches,
+            watch.worst_logged_angle
         );
         assert!(
             watch.worst_escape <= 1e-14,
@@ -357,6 +368,13 @@ fn in_every_scene_the_event_method_keeps_particles_in_the_domain_lowers_e_and_le
             watch.worst_leave_sine <= 1e-9,
             "{name}: {}",
             watch.worst_leave_sine
+        );
+        // The event log shows the same: each particle that leaves, at the angle of its velocity.
+        assert!(watch.logged_detaches <= watch.located.1, "{name}");
+        assert!(
+            watch.worst_logged_angle <= 1e-6,
+            "{name}: {}°",
+            watch.worst_logged_angle
         );
         // Each located detach is a particle that slid and is let go.
         assert_eq!(watch.leaving, watch.located.1, "{name}");

@@ -5,7 +5,10 @@
 //! Proposition 2.5 of the paper: a particle leaves ∂Ω only with F·ν = 0 and velocity F, i.e.
 //! tangentially. The angle between a detaching particle's step and the wall's tangent is
 //! therefore reported with every detach event: for the discrete scheme it is O(Δt), and a large
-//! one points at a time step too large for the local geometry or forces.
+//! one points at a time step too large for the local geometry or forces. The event-driven
+//! integrator ends a step where a particle leaves, so for it the angle is that of the velocity F
+//! at the particle's last state on ∂Ω: its steps afterwards are long and curved, and their
+//! chords would show an angle the flow does not have.
 
 use crate::physics::geometry::{BoundaryQuery, Domain, ON_WALL_TOLERANCE};
 use crate::physics::vectors::{Forces, Positions, Vec2};
@@ -38,7 +41,8 @@ pub enum EventKind {
     /// The particle reached ∂Ω in the step that led to this state.
     Attach,
     /// The particle left ∂Ω in the step that led to this state; `angle_degrees` is the angle
-    /// between its displacement in that step and the wall's tangent where it left.
+    /// between its displacement in that step (or its velocity where it left, see
+    /// [`LeaveAngle`]) and the wall's tangent there.
     Detach {
         /// Angle of the last step to the wall's tangent.
         angle_degrees: f64,
@@ -56,22 +60,44 @@ pub struct ContactEvent {
     pub position: Vec2,
 }
 
+/// What the angle of a detach event measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LeaveAngle {
+    /// The displacement of the step that left ∂Ω (the time-stepping schemes).
+    #[default]
+    OfTheStep,
+    /// The velocity F at the last state on ∂Ω (the event-driven integrator, whose steps end
+    /// where particles leave).
+    OfTheVelocity,
+}
+
 /// Per-particle contact states and the events between consecutive states.
 #[derive(Debug, Clone, Default)]
 pub struct ContactTracker {
+    leave_angle: LeaveAngle,
     states: Vec<ContactState>,
     /// Outward normal at each particle's wall point (meaningful for particles on the wall).
     normals: Vec<Vec2>,
     previous: Positions,
+    /// F at the previous state, kept for [`LeaveAngle::OfTheVelocity`].
+    previous_force: Forces,
     events: Vec<ContactEvent>,
     max_push: f64,
     initialised: bool,
 }
 
 impl ContactTracker {
-    /// No particles tracked yet.
+    /// No particles tracked yet; detach angles of the step that left.
     pub fn new() -> ContactTracker {
         ContactTracker::default()
+    }
+
+    /// No particles tracked yet; detach angles measured as `leave_angle` says.
+    pub fn measuring(leave_angle: LeaveAngle) -> ContactTracker {
+        ContactTracker {
+            leave_angle,
+            ..ContactTracker::default()
+        }
     }
 
     /// Classifies every particle at positions `pos` under forces `force` and records the
@@ -111,7 +137,10 @@ impl ContactTracker {
                     });
                 } else if was.on_wall() && !state.on_wall() {
                     let from = self.previous.get(i);
-                    let step = pos.get(i) - from;
+                    let step = match self.leave_angle {
+                        LeaveAngle::OfTheStep => pos.get(i) - from,
+                        LeaveAngle::OfTheVelocity => self.previous_force.get(i),
+                    };
                     let normal = self.normals[i];
                     let along_normal = step.dot(&normal).abs();
                     let along_wall = (step - step.dot(&normal) * normal).norm();
@@ -128,6 +157,9 @@ impl ContactTracker {
         self.states = classified.iter().map(|c| c.0).collect();
         self.normals = classified.iter().map(|c| c.1).collect();
         self.previous.clone_from(pos);
+        if self.leave_angle == LeaveAngle::OfTheVelocity {
+            self.previous_force.clone_from(force);
+        }
         self.initialised = true;
     }
 

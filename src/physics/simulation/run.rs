@@ -5,9 +5,9 @@ use super::clock::Clock;
 use super::closest::{closest_partner, coincident_pair};
 use super::error::{Advice, SimError};
 use super::start::judge_start;
-use crate::physics::contact::ContactTracker;
+use crate::physics::contact::{ContactTracker, LeaveAngle};
 use crate::physics::energy::{Energy, Evaluation};
-use crate::physics::integrator::{Integrator, Located};
+use crate::physics::integrator::{Integrator, Located, Method};
 use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
 use crate::physics::setup::Setup;
 use crate::physics::vectors::Positions;
@@ -122,7 +122,10 @@ pub fn run_until(
         .map_err(|source| SimError::Observer { step: 0, source })?;
 
     let mut stepper = Integrator::new(setup.run.method, pos.len(), setup.run.dt);
-    let mut contacts = ContactTracker::new();
+    let mut contacts = ContactTracker::measuring(match setup.run.method {
+        Method::EventDriven { .. } => LeaveAngle::OfTheVelocity,
+        _ => LeaveAngle::OfTheStep,
+    });
     let mut projected = 0;
     let mut initial_energy = f64::NAN;
     // E and ∂E/∂t one step before.
