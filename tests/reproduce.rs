@@ -51,11 +51,28 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     for figure in ["energy-case2.svg", "energy-channels-difference.svg"] {
         assert!(out.join(figure).is_file(), "{figure}");
     }
+    // The convergence study: one log–log panel per experiment, one curve per method.
+    let convergence = std::fs::read_to_string(out.join("convergence.svg")).unwrap();
+    assert!(convergence.starts_with("<svg") && convergence.trim_end().ends_with("</svg>"));
+    for experiment in CONVERGENCE {
+        assert!(
+            convergence.contains(&format!("{experiment}: n = 300")),
+            "{experiment}"
+        );
+    }
+    assert_eq!(
+        convergence.matches(": order ").count(),
+        4 * CONVERGENCE.len()
+    );
     let table = std::fs::read_to_string(out.join("table.md")).unwrap();
     assert!(
         printed.contains(table.trim_end()),
         "the printed table is table.md"
     );
+    // Four cells in every row: no `|` inside one.
+    for row in table.lines() {
+        assert_eq!(row.matches('|').count(), 5, "{row}");
+    }
     // The snapshots draw red and blue particles; the energy plots one curve per run.
     let case2 = std::fs::read_to_string(out.join("circle-case2.svg")).unwrap();
     assert!(case2.contains("#d62728") && case2.contains("#1f77b4"));
@@ -69,7 +86,65 @@ fn the_quick_reproduction_writes_verifying_recordings_figures_and_the_papers_obs
     assert_eq!((fine.len(), coarse.len()), (121, 21));
     assert_eq!(fine.last().unwrap().0, 60.0);
 
-    check_observations(&observations(&out), &[75, 150, 300, 600, 1200]);
+    let values = observations(&out);
+    check_observations(&values, &[75, 150, 300, 600, 1200]);
+    check_convergence(&values, &table);
+}
+
+/// The experiments of the convergence study.
+const CONVERGENCE: [&str; 2] = ["circle-case1", "dumbbell"];
+
+/// The convergence study against the event-driven reference (the same runs in the quick and the
+/// full reproduction).
+fn check_convergence(v: &HashMap<String, f64>, table: &str) {
+    let get = |name: &str| *v.get(name).unwrap_or_else(|| panic!("no {name} in {v:?}"));
+    for experiment in CONVERGENCE {
+        let value = |what: &str| get(&format!("{experiment}.convergence.{what}"));
+        // Many particles are on the curved wall at T (72 and 76 of 300 measured), so the
+        // contacts, not the smooth flow, set the order.
+        assert!(value("on_boundary") >= 50.0, "{experiment}");
+        let reference_error = value("reference_error");
+        assert!(
+            table.contains(&format!("| {experiment} convergence | (a reference")),
+            "{table}"
+        );
+        for method in ["rk4", "penalty", "euler", "adaptive"] {
+            let order = value(&format!("{method}.order"));
+            let errors: Vec<f64> = (0..)
+                .map_while(|k| v.get(&format!("{experiment}.convergence.{method}.error{k}")))
+                .copied()
+                .collect();
+            assert!(errors.len() >= 4, "{experiment} {method}: {errors:?}");
+            // The reference's own error (2.4e-10 and 6.3e-9 measured) is far below every error
+            // it judges (at least 1.0e-4), so the orders are those of the methods.
+            assert!(
+                errors.iter().all(|e| reference_error < 1e-3 * e),
+                "{experiment} {method}: reference error {reference_error} vs {errors:?}"
+            );
+            // Each halving of Δt (each tighter tolerance) brings the run closer.
+            assert!(
+                errors.windows(2).all(|w| w[1] < w[0]),
+                "{experiment} {method}: {errors:?}"
+            );
+            // First order: the fixed-step schemes measured 1.00 to 1.05, the adaptive one
+            // 0.99 and 0.87 in its mean step. The ranges leave room for round-off and a changed
+            // force kernel, and exclude what would mean something else: order 2 or more (the
+            // contacts no longer limit) or about 0 (errors that saturate: instability, chaos).
+            let first_order = if method == "adaptive" {
+                0.6..1.4
+            } else {
+                0.8..1.25
+            };
+            assert!(
+                first_order.contains(&order),
+                "{experiment} {method}: order {order}"
+            );
+            assert!(
+                table.contains(&format!("order {order:.2} (errors")),
+                "{experiment} {method}: {table}"
+            );
+        }
+    }
 }
 
 /// The table's numbers against the paper's observations (the same criteria for the quick and the
@@ -143,7 +218,10 @@ fn the_full_reproduction_shows_the_papers_observations() {
     for name in RECORDED.iter().chain(&COMPARISONS) {
         assert_verifies(&out.join(format!("{name}.rrd")));
     }
-    check_observations(&observations(&out), &[188, 375, 750, 1500, 3000]);
+    let values = observations(&out);
+    check_observations(&values, &[188, 375, 750, 1500, 3000]);
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    check_convergence(&values, &table);
 }
 
 #[test]

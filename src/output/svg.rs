@@ -159,81 +159,198 @@ pub fn line_plot(title: &str, x_label: &str, y_label: &str, series: &[Series]) -
     }
     let pad = 0.04 * (y_hi - y_lo);
     let (y_lo, y_hi) = (y_lo - pad, y_hi + pad);
-    let width = MARGIN_LEFT + PLOT_W + MARGIN_RIGHT;
-    let height = MARGIN_TOP + PLOT_H + MARGIN_BOTTOM;
-    let px = |x: f64| MARGIN_LEFT + (x - x_lo) / (x_hi - x_lo) * PLOT_W;
+    let mut svg = header(
+        MARGIN_LEFT + PLOT_W + MARGIN_RIGHT,
+        MARGIN_TOP + PLOT_H + MARGIN_BOTTOM,
+    );
+    let axes = Axes {
+        x0: MARGIN_LEFT,
+        width: PLOT_W,
+        x: (x_lo, x_hi),
+        y: (y_lo, y_hi),
+        ticks: [(x_lo, x_hi), (y_lo, y_hi)].map(|(lo, hi)| {
+            ticks(lo, hi)
+                .into_iter()
+                .map(|v| (v, tick_label(v)))
+                .collect()
+        }),
+        clip_id: "plot".into(),
+        few_points: false,
+        legend_x: MARGIN_LEFT + PLOT_W - 170.0,
+    };
+    draw_plot(&mut svg, &axes, [title, x_label, y_label], series);
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// Log–log plots side by side, one per panel (a title and its curves), each over the whole
+/// decades around its points, with a tick at every power of ten, a dot at every point and the
+/// legend in the upper left corner (which curves that fall with decreasing x leave free). Points
+/// a log axis cannot show (x ≤ 0 or y ≤ 0, not finite) are left out.
+pub fn log_log_plot(panels: &[(&str, &[Series])], x_label: &str, y_label: &str) -> String {
+    // Two panels side by side are about as wide as a line plot and a half.
+    let (width, panel_w) = (400.0, MARGIN_LEFT + 400.0 + MARGIN_RIGHT);
+    let panels_w = panel_w * panels.len().max(1) as f64;
+    let mut svg = header(panels_w, MARGIN_TOP + PLOT_H + MARGIN_BOTTOM);
+    for (k, (title, series)) in panels.iter().enumerate() {
+        let logs: Vec<Series> = series
+            .iter()
+            .map(|s| Series {
+                points: s
+                    .points
+                    .iter()
+                    .filter(|(x, y)| *x > 0.0 && *y > 0.0 && x.is_finite() && y.is_finite())
+                    .map(|(x, y)| (x.log10(), y.log10()))
+                    .collect(),
+                ..s.clone()
+            })
+            .collect();
+        let decades = |of: fn(&(f64, f64)) -> f64| {
+            let values = || logs.iter().flat_map(|s| s.points.iter()).map(of);
+            let lo = values().fold(f64::INFINITY, f64::min).floor();
+            let hi = values().fold(f64::NEG_INFINITY, f64::max).ceil();
+            if lo.is_finite() {
+                (lo, hi.max(lo + 1.0))
+            } else {
+                (0.0, 1.0)
+            }
+        };
+        let (x, y) = (decades(|p| p.0), decades(|p| p.1));
+        let x0 = k as f64 * panel_w + MARGIN_LEFT;
+        let axes = Axes {
+            x0,
+            width,
+            x,
+            y,
+            ticks: [decade_ticks(x), decade_ticks(y)],
+            clip_id: format!("plot{k}"),
+            few_points: true,
+            legend_x: x0 + 10.0,
+        };
+        draw_plot(&mut svg, &axes, [title, x_label, y_label], &logs);
+    }
+    svg.push_str("</svg>\n");
+    svg
+}
+
+/// Ticks at the powers of ten of the decades [lo, hi] (base-10 logarithms), labelled 10⁻³.
+fn decade_ticks((lo, hi): (f64, f64)) -> Vec<(f64, String)> {
+    const DIGITS: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
+    ((lo as i32)..=(hi as i32))
+        .map(|k| {
+            let exponent: String = k
+                .to_string()
+                .chars()
+                .map(|c| c.to_digit(10).map_or('⁻', |d| DIGITS[d as usize]))
+                .collect();
+            (f64::from(k), format!("10{exponent}"))
+        })
+        .collect()
+}
+
+/// Where a plot lies in its figure and what its axes show.
+struct Axes {
+    /// The left edge of the plotting area, and its width.
+    x0: f64,
+    width: f64,
+    /// The ranges shown, in the coordinates of the series drawn.
+    x: (f64, f64),
+    y: (f64, f64),
+    /// (position, label) along x and along y.
+    ticks: [Vec<(f64, String)>; 2],
+    /// Of the clip path that keeps the curves inside the frame; unique in the figure.
+    clip_id: String,
+    /// Curves of a few points: a dot at every point, and none left out (long curves keep the
+    /// extremes of every pixel column).
+    few_points: bool,
+    legend_x: f64,
+}
+
+/// A plot's title, frame, ticks, axis labels, curves and legend.
+fn draw_plot(svg: &mut String, axes: &Axes, text: [&str; 3], series: &[Series]) {
+    let [title, x_label, y_label] = text;
+    let (x0, width, bottom) = (axes.x0, axes.width, MARGIN_TOP + PLOT_H);
+    let ((x_lo, x_hi), (y_lo, y_hi)) = (axes.x, axes.y);
+    let px = |x: f64| x0 + (x - x_lo) / (x_hi - x_lo) * width;
     let py = |y: f64| MARGIN_TOP + (y_hi - y) / (y_hi - y_lo) * PLOT_H;
-    let mut svg = header(width, height);
     let _ = writeln!(
         svg,
         r#"<text x="{:.1}" y="18" font-size="14" text-anchor="middle">{}</text>"#,
-        MARGIN_LEFT + PLOT_W / 2.0,
+        x0 + width / 2.0,
         escape(title)
     );
     let _ = writeln!(
         svg,
-        r##"<rect x="{MARGIN_LEFT}" y="{MARGIN_TOP}" width="{PLOT_W}" height="{PLOT_H}" fill="none" stroke="#000"/>"##
+        r##"<rect x="{x0}" y="{MARGIN_TOP}" width="{width}" height="{PLOT_H}" fill="none" stroke="#000"/>"##
     );
-    for x in ticks(x_lo, x_hi) {
+    for (x, label) in &axes.ticks[0] {
         let _ = writeln!(
             svg,
             r##"<line x1="{0:.1}" y1="{1:.1}" x2="{0:.1}" y2="{2:.1}" stroke="#000"/><text x="{0:.1}" y="{3:.1}" font-size="11" text-anchor="middle">{4}</text>"##,
-            px(x),
-            MARGIN_TOP + PLOT_H,
-            MARGIN_TOP + PLOT_H + 5.0,
-            MARGIN_TOP + PLOT_H + 17.0,
-            tick_label(x)
+            px(*x),
+            bottom,
+            bottom + 5.0,
+            bottom + 17.0,
+            label
         );
     }
-    for y in ticks(y_lo, y_hi) {
+    for (y, label) in &axes.ticks[1] {
         let _ = writeln!(
             svg,
             r##"<line x1="{0:.1}" y1="{1:.1}" x2="{2:.1}" y2="{1:.1}" stroke="#000"/><text x="{3:.1}" y="{4:.1}" font-size="11" text-anchor="end">{5}</text>"##,
-            MARGIN_LEFT - 5.0,
-            py(y),
-            MARGIN_LEFT,
-            MARGIN_LEFT - 7.0,
-            py(y) + 4.0,
-            tick_label(y)
+            x0 - 5.0,
+            py(*y),
+            x0,
+            x0 - 7.0,
+            py(*y) + 4.0,
+            label
         );
     }
     let _ = writeln!(
         svg,
         r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{}</text>"#,
-        MARGIN_LEFT + PLOT_W / 2.0,
-        height - 8.0,
+        x0 + width / 2.0,
+        bottom + MARGIN_BOTTOM - 8.0,
         escape(x_label)
     );
     let _ = writeln!(
         svg,
-        r#"<text transform="translate(14 {:.1}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>"#,
+        r#"<text transform="translate({:.0} {:.1}) rotate(-90)" font-size="12" text-anchor="middle">{}</text>"#,
+        x0 - MARGIN_LEFT + 14.0,
         MARGIN_TOP + PLOT_H / 2.0,
         escape(y_label)
     );
+    let clip = &axes.clip_id;
     let _ = writeln!(
         svg,
-        r#"<clipPath id="plot"><rect x="{MARGIN_LEFT}" y="{MARGIN_TOP}" width="{PLOT_W}" height="{PLOT_H}"/></clipPath>"#
+        r#"<clipPath id="{clip}"><rect x="{x0}" y="{MARGIN_TOP}" width="{width}" height="{PLOT_H}"/></clipPath>"#
     );
-    for s in series {
+    for (k, s) in series.iter().enumerate() {
         let mut d = String::new();
-        for (i, (x, y)) in decimate(&s.points, x_lo, x_hi).into_iter().enumerate() {
-            let _ = write!(
-                d,
-                "{}{:.1} {:.1}",
-                if i == 0 { "M" } else { "L" },
-                px(x),
-                py(y)
-            );
+        let mut dots = String::new();
+        let points = if axes.few_points {
+            s.points.clone()
+        } else {
+            decimate(&s.points, x_lo, x_hi)
+        };
+        // Dots shrink with the series index, so that curves that coincide all stay visible.
+        let radius = (4.5 - k as f64).max(1.5);
+        for (i, &(x, y)) in points.iter().enumerate() {
+            let (x, y) = (px(x), py(y));
+            let _ = write!(d, "{}{x:.1} {y:.1}", if i == 0 { "M" } else { "L" });
+            let _ = write!(dots, r#"<circle cx="{x:.1}" cy="{y:.1}" r="{radius}"/>"#);
         }
         let _ = writeln!(
             svg,
-            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.3" clip-path="url(#plot)"/>"#,
+            r#"<path d="{d}" fill="none" stroke="{}" stroke-width="1.3" clip-path="url(#{clip})"/>"#,
             s.colour
         );
+        if axes.few_points {
+            let _ = writeln!(svg, r#"<g fill="{}">{dots}</g>"#, s.colour);
+        }
     }
     for (k, s) in series.iter().enumerate() {
-        let y = MARGIN_TOP + 14.0 + 16.0 * k as f64;
-        let x = MARGIN_LEFT + PLOT_W - 170.0;
+        let (x, y) = (axes.legend_x, MARGIN_TOP + 14.0 + 16.0 * k as f64);
         let _ = writeln!(
             svg,
             r#"<line x1="{x:.1}" y1="{:.1}" x2="{:.1}" y2="{:.1}" stroke="{}" stroke-width="2"/><text x="{:.1}" y="{:.1}" font-size="11">{}</text>"#,
@@ -246,8 +363,6 @@ pub fn line_plot(title: &str, x_label: &str, y_label: &str, series: &[Series]) -
             escape(&s.label)
         );
     }
-    svg.push_str("</svg>\n");
-    svg
 }
 
 fn header(width: f64, height: f64) -> String {
@@ -368,6 +483,28 @@ mod tests {
             GAP_PX + 100.0,
             GAP_PX + TITLE_PX + 100.0
         )));
+    }
+
+    #[test]
+    fn a_log_log_plot_spans_whole_decades_and_leaves_out_what_a_log_axis_cannot_show() {
+        let (label, colour) = ("a & b".to_string(), "#1f77b4");
+        let points = vec![(0.1, 0.001), (0.0, 1.0), (1.0, 0.02), (10.0, f64::NAN)];
+        let series = [Series {
+            label,
+            colour,
+            points,
+        }];
+        let svg = log_log_plot(&[("panel", &series[..]); 2], "Δt", "error");
+        assert_eq!(svg.matches("<circle").count(), 4, "two points per panel");
+        assert_eq!(svg.matches("a &amp; b").count(), 2);
+        assert!(svg.contains(r#"id="plot0""#) && svg.contains(r#"id="plot1""#));
+        // x over 10⁻¹ … 10⁰, y over 10⁻³ … 10⁻¹, in each of the two panels.
+        for (decade, n) in [("10⁰", 2), ("10⁻¹", 4), ("10⁻²", 2), ("10⁻³", 2)] {
+            assert_eq!(svg.matches(&format!(">{decade}<")).count(), n, "{decade}");
+        }
+        // (0.1, 0.001) is the lower left corner of the first panel: x and y from whole decades.
+        let corner = format!(r#"cx="{MARGIN_LEFT:.1}" cy="{:.1}""#, MARGIN_TOP + PLOT_H);
+        assert!(svg.contains(&corner), "{svg}");
     }
 
     #[test]

@@ -2,6 +2,8 @@
 //! of runs to the table of observations.
 
 mod collect;
+mod convergence;
+mod error;
 mod figures;
 mod measures;
 mod observations;
@@ -9,7 +11,8 @@ mod plan;
 mod report;
 mod run;
 
+pub use error::ReproduceError;
 pub use measures::{annulus_density, other_colour_neighbours};
 pub use plan::{Options, FLUX_LINE};
 pub use report::{Report, Row};
-pub use run::{run, ReproduceError};
+pub use run::run;

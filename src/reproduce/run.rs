@@ -2,92 +2,28 @@
 //! scene of the catalog simulated by [`simulation::run_until`]; it is recorded by the same
 //! observers as a single run ([`RerunRecorder`], [`CompareRecorder`]), and a collector keeps
 //! what the figures and the table of observations need. Writes one `.rrd` per experiment, SVG
-//! figures (snapshots at the paper's times and the energy plots), `table.md` and
-//! `observations.csv`.
+//! figures (snapshots at the paper's times, the energy plots and the convergence study's
+//! `convergence.svg`), `table.md` and `observations.csv`.
 
 use super::collect::{Collected, Fanout, Finished};
+use super::convergence::{convergence_figure, convergence_observations, convergence_studies};
+use super::error::ReproduceError;
 use super::figures::{energy_figure, snapshot_figure};
 use super::observations::observations;
 use super::plan::{plans, Options};
 use super::report::Report;
-use crate::output::file::{FileError, Placed, ProgressEntities};
+use crate::output::file::{Placed, ProgressEntities};
 use crate::output::palette::{COMPARE_COLOURS, SERIES_COLOURS};
 use crate::output::svg::{self, Series};
 use crate::output::{
-    self as recording, CompareRecorder, Output, RecorderOptions, RecordingError, RerunRecorder,
-    SinkSpec,
+    self as recording, CompareRecorder, Output, RecorderOptions, RerunRecorder, SinkSpec,
 };
 use crate::physics::observer::Observer;
-use crate::physics::simulation::{self, SimError};
-use crate::scene::catalog::{self, CatalogError};
-use crate::scene::SceneError;
+use crate::physics::simulation;
+use crate::scene::catalog;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
-
-/// Why the reproduction stopped.
-#[derive(Debug, thiserror::Error)]
-pub enum ReproduceError {
-    /// The output folder cannot be made.
-    #[error("cannot create the output folder {path}")]
-    CreateDir {
-        /// The file or folder.
-        path: String,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// A file cannot be written.
-    #[error("cannot write {path}")]
-    Write {
-        /// The file or folder.
-        path: String,
-        /// Why.
-        source: std::io::Error,
-    },
-    /// An experiment's scene is missing.
-    #[error("experiment {experiment}")]
-    Catalog {
-        /// The experiment.
-        experiment: String,
-        /// Why.
-        source: CatalogError,
-    },
-    /// An experiment's scene is invalid.
-    #[error("experiment {experiment}")]
-    Scene {
-        /// The experiment.
-        experiment: String,
-        /// Why.
-        source: SceneError,
-    },
-    /// A recording cannot be opened.
-    #[error("opening the recording {path}")]
-    Recording {
-        /// The file or folder.
-        path: String,
-        /// Why.
-        source: RecordingError,
-    },
-    /// A recording cannot be completed.
-    #[error("cannot finish the recording {path}: {reason}")]
-    Flush {
-        /// The file or folder.
-        path: String,
-        /// Why.
-        reason: String,
-    },
-    /// A recording file failed.
-    #[error(transparent)]
-    File(#[from] FileError),
-    /// A run failed.
-    #[error("simulating {experiment}")]
-    Simulation {
-        /// The experiment.
-        experiment: String,
-        /// Why.
-        source: SimError,
-    },
-}
 
 /// Writes a recording's footer and puts it in place; a recording that could not be completed is
 /// an error of the reproduction.
@@ -310,7 +246,16 @@ pub fn run(
         )?;
         report.figures.push(path);
     }
+    // The convergence study runs its own scenes; none of the runs above is one of them.
+    let Some(studies) = convergence_studies(stop, progress)? else {
+        report.interrupted = Some("the convergence study".to_string());
+        return Ok(report);
+    };
+    let path = out.join("convergence.svg");
+    write_file(&path, &convergence_figure(&studies))?;
+    report.figures.push(path);
     observations(&finished, options.quick, &mut report);
+    convergence_observations(&studies, &mut report);
     write_file(&out.join("table.md"), &report.markdown())?;
     write_file(&out.join("observations.csv"), &report.csv())?;
     Ok(report)
