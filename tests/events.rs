@@ -1,9 +1,10 @@
 //! The event-driven reference integrator against closed forms through attach, sliding and detach:
 //! its order, the event times and the leave angle.
 
+use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use crate::common::points_scene;
 use confine::physics::contact::{ContactState, EventKind};
-use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
+use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::integrator::Method;
 use confine::physics::interaction::{Drive, Field, Oscillation};
 use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
@@ -66,53 +67,24 @@ fn sci(values: &[f64]) -> String {
 /// about tolerance / |ẋ·ν| in time).
 const TOLERANCES: [f64; 3] = [1e-7, 1e-9, 1e-11];
 
-// ---- The unit disk under a constant force: flight, attach, sliding (tests/verification.rs). --
-
-const F_NORM: f64 = 2.0;
-const THETA_F: f64 = 0.7;
-const DISK_END: f64 = 1.5;
-
-fn disk_drive() -> Vec2 {
-    F_NORM * Vec2::new(THETA_F.cos(), THETA_F.sin())
-}
-
-fn disk_start() -> Vec2 {
-    Vec2::new(-0.3, 0.2)
-}
-
-/// The attach time, and the exact position at time t: straight flight x₀ + tF until |x| = 1,
-/// then tan((θ − θ_F)/2) = tan((θ* − θ_F)/2) e^{−|F|(t − t*)}.
-fn disk_closed_form(t: f64) -> (f64, Vec2) {
-    let (x0, f) = (disk_start(), disk_drive());
-    let (a, b, c) = (f.norm_squared(), x0.dot(&f), x0.norm_squared() - 1.0);
-    let contact = (-b + (b * b - a * c).sqrt()) / a;
-    if t <= contact {
-        return (contact, x0 + t * f);
-    }
-    let hit = x0 + contact * f;
-    let theta_hit = hit.y.atan2(hit.x);
-    let half = ((theta_hit - THETA_F) / 2.0).tan() * (-F_NORM * (t - contact)).exp();
-    let theta = THETA_F + 2.0 * half.atan();
-    (contact, Vec2::new(theta.cos(), theta.sin()))
-}
+// ---- The unit disk under a constant force: flight, attach, sliding (`common::flight`). ------
 
 fn disk_run(tolerance: f64) -> Events {
-    let disk = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
     events(&points_scene(
         "event-disk",
-        disk,
-        vec![disk_start()],
-        Some(disk_drive()),
+        unit_disk(),
+        vec![start()],
+        Some(drive()),
         Method::EventDriven { tolerance },
         0.1,
-        DISK_END,
+        END,
     ))
 }
 
 #[test]
 fn through_an_attach_on_the_circle_the_event_method_is_high_order_and_finds_the_contact_time() {
-    let (contact, _) = disk_closed_form(0.0);
-    let exact_end = disk_closed_form(DISK_END).1;
+    let (contact, _) = closed_form(0.0);
+    let exact_end = closed_form(END).1;
     let (mut steps, mut errors, mut attach_errors) = (Vec::new(), Vec::new(), Vec::new());
     for tolerance in TOLERANCES {
         let run = disk_run(tolerance);

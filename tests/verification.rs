@@ -2,9 +2,10 @@
 //! approximation theorem in the sup norm, energy decay and tangential detachment along every
 //! scene at the paper's Δt, and reproducibility across runs and thread counts.
 
+use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use crate::common::points_scene;
 use confine::physics::contact::EventKind;
-use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
+use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::integrator::Method;
 use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
 use confine::physics::simulation;
@@ -67,43 +68,7 @@ fn order(steps: &[f64], errors: &[f64]) -> f64 {
     (errors[0] / errors[k]).ln() / (steps[k] / steps[0]).ln()
 }
 
-// ---- Analytic sliding with a contact event inside a step. -----------------------------------
-//
-// One particle in the unit disk under the constant force F = |F|(cos θ_F, sin θ_F). It flies
-// straight, x(t) = x₀ + tF, until |x| = 1 at t*; from there its angle solves
-// θ' = −|F| sin(θ − θ_F), i.e. tan((θ − θ_F)/2) = tan((θ* − θ_F)/2) e^{−|F|(t − t*)}.
-
-const F_NORM: f64 = 2.0;
-const THETA_F: f64 = 0.7;
-const END: f64 = 1.5;
-
-fn drive() -> Vec2 {
-    F_NORM * Vec2::new(THETA_F.cos(), THETA_F.sin())
-}
-
-fn start() -> Vec2 {
-    Vec2::new(-0.3, 0.2)
-}
-
-/// The time of the contact, and the exact position at time t.
-fn closed_form(t: f64) -> (f64, Vec2) {
-    let (x0, f) = (start(), drive());
-    // |x₀ + t* F|² = 1, the positive root.
-    let (a, b, c) = (f.norm_squared(), x0.dot(&f), x0.norm_squared() - 1.0);
-    let contact = (-b + (b * b - a * c).sqrt()) / a;
-    if t <= contact {
-        return (contact, x0 + t * f);
-    }
-    let hit = x0 + contact * f;
-    let theta_hit = hit.y.atan2(hit.x);
-    let half = ((theta_hit - THETA_F) / 2.0).tan() * (-F_NORM * (t - contact)).exp();
-    let theta = THETA_F + 2.0 * half.atan();
-    (contact, Vec2::new(theta.cos(), theta.sin()))
-}
-
-fn unit_disk() -> Domain {
-    Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap()
-}
+// ---- Analytic sliding with a contact event inside a step (`common::flight`). ---------------
 
 /// Error at t = END against the closed form, and the steps taken.
 fn analytic_error(method: Method, dt: f64) -> (f64, u64) {

@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod flight;
+
 use confine::physics::energy::Energy;
 use confine::physics::geometry::Domain;
 use confine::physics::integrator::Method;

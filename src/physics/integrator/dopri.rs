@@ -40,16 +40,9 @@ pub const COUPLING: [&[f64]; STAGES] = [
     ],
 ];
 
-/// The fifth-order weights (the last row of the coupling; the seventh stage has weight 0).
-pub const WEIGHTS: [f64; STAGES] = [
-    35.0 / 384.0,
-    0.0,
-    500.0 / 1113.0,
-    125.0 / 192.0,
-    -2187.0 / 6784.0,
-    11.0 / 84.0,
-    0.0,
-];
+/// The fifth-order weights: the last row of the coupling (the seventh stage, the slope at the
+/// end, has weight 0).
+pub const WEIGHTS: &[f64] = COUPLING[STAGES - 1];
 
 /// Fifth- minus fourth-order weights: Δt Σ_s e_s k_s estimates the local error of the
 /// fourth-order solution, and so bounds that of the fifth-order one that is kept.
@@ -188,7 +181,7 @@ mod tests {
             slopes[s].set(0, rotate(stage.get(0)));
         }
         let mut end = Positions::zeros(1);
-        combine(&mut end, &start, dt, &WEIGHTS, &slopes);
+        combine(&mut end, &start, dt, WEIGHTS, &slopes);
         (start, end, slopes)
     }
 
@@ -198,7 +191,6 @@ mod tests {
             let sum: f64 = row.iter().sum();
             assert!((sum - NODES[s]).abs() < 1e-14, "row {s}: {sum}");
         }
-        assert!((WEIGHTS.iter().sum::<f64>() - 1.0).abs() < 1e-15);
         assert!(ERROR_WEIGHTS.iter().sum::<f64>().abs() < 1e-15);
         let (_, end, slopes) = step(0.1);
         assert!((slopes[STAGES - 1].get(0) - rotate(end.get(0))).norm() < 1e-15);

@@ -176,6 +176,17 @@ fn pushes_into(
         .reduce(|| f64::INFINITY, f64::min)
 }
 
+/// Where a trial step starts, and what it is stepped in.
+#[derive(Clone, Copy)]
+struct Start<'a> {
+    energy: &'a Energy,
+    domain: &'a Domain,
+    t: f64,
+    pos: &'a Positions,
+    /// F(t, pos).
+    force: &'a Forces,
+}
+
 /// What a classification changed.
 #[derive(Debug, Clone, Copy, Default)]
 struct Changes {
@@ -270,17 +281,16 @@ impl EventDriven {
         (changes, evaluation)
     }
 
-    /// One trial step of `dt` from (t, `pos`) with F(t, pos) = `force`: the stage slopes, the
+    /// One trial step of `dt` from `start`: the stage slopes, the
     /// end in `end` with F there in `end_force`, and the error estimate.
-    fn trial(
-        &mut self,
-        energy: &Energy,
-        domain: &Domain,
-        t: f64,
-        pos: &Positions,
-        force: &Forces,
-        dt: f64,
-    ) -> (Evaluation, f64) {
+    fn trial(&mut self, start: Start<'_>, dt: f64) -> (Evaluation, f64) {
+        let Start {
+            energy,
+            domain,
+            t,
+            pos,
+            force,
+        } = start;
         let best = KernelChoice::Best;
         velocities(domain, pos, force, &self.held, &mut self.slopes[0]);
         for s in 1..STAGES - 1 {
@@ -301,7 +311,7 @@ impl EventDriven {
                 &mut rest[0],
             );
         }
-        dopri::combine(&mut self.end, pos, dt, &WEIGHTS, &self.slopes);
+        dopri::combine(&mut self.end, pos, dt, WEIGHTS, &self.slopes);
         project_held(domain, &mut self.end, &self.held);
         let evaluation = energy.evaluate_full(best, t + dt, &self.end, &mut self.end_force);
         velocities(
@@ -319,13 +329,12 @@ impl EventDriven {
         (evaluation, error)
     }
 
-    /// The earliest attach in the trial step from `pos` to `end`, as a fraction of the step,
+    /// The earliest attach in the trial step from the start to `end`, as a fraction of the step,
     /// and the particle; or the free particles that start the step on ∂Ω and still leave Ω̄,
     /// which the wall must hold from the start instead.
     fn earliest_attach(
         &self,
-        domain: &Domain,
-        pos: &Positions,
+        Start { domain, pos, .. }: Start<'_>,
         dt: f64,
         width: f64,
     ) -> Result<Option<(f64, usize)>, Vec<usize>> {
@@ -358,18 +367,16 @@ impl EventDriven {
     /// The earliest detach in [0, `limit`] of the trial step, as a fraction of the step, and the
     /// particles that leave there: where the least F·ν over the held particles along the dense
     /// path first reaches 0 (the forces on the dense state are evaluated for each iteration).
-    #[allow(clippy::too_many_arguments)]
     fn earliest_detach(
         &mut self,
-        energy: &Energy,
-        domain: &Domain,
-        t: f64,
-        pos: &Positions,
-        force: &Forces,
+        start: Start<'_>,
         dt: f64,
         limit: f64,
         width: f64,
     ) -> Option<(f64, Vec<usize>)> {
+        let Start {
+            domain, pos, force, ..
+        } = start;
         let at_limit = if limit == 1.0 {
             pushes_into(
                 domain,
@@ -379,34 +386,33 @@ impl EventDriven {
                 &mut self.pushes,
             )
         } else {
-            self.push_at(energy, domain, t, pos, dt, limit)
+            self.push_at(start, dt, limit)
         };
         if at_limit > 0.0 {
             return None;
         }
         let at_start = pushes_into(domain, pos, force, &self.held, &mut self.pushes);
         let root = bracketed_root(
-            |theta| -self.push_at(energy, domain, t, pos, dt, theta),
+            |theta| -self.push_at(start, dt, theta),
             (0.0, -at_start),
             (limit, -at_limit),
             width,
         );
-        self.push_at(energy, domain, t, pos, dt, root);
+        self.push_at(start, dt, root);
         let leaving = (0..pos.len()).filter(|&i| self.pushes[i] <= 0.0).collect();
         Some((root, leaving))
     }
 
     /// The least F·ν over the held particles on the dense state at the fraction `theta` (and
     /// every held particle's in `pushes`).
-    fn push_at(
-        &mut self,
-        energy: &Energy,
-        domain: &Domain,
-        t: f64,
-        pos: &Positions,
-        dt: f64,
-        theta: f64,
-    ) -> f64 {
+    fn push_at(&mut self, start: Start<'_>, dt: f64, theta: f64) -> f64 {
+        let Start {
+            energy,
+            domain,
+            t,
+            pos,
+            ..
+        } = start;
         dopri::dense_into(&mut self.probe, pos, &self.end, dt, &self.slopes, theta);
         // The dense path is off ∂Ω by up to the tolerance: F·ν is measured where the state at
         // the event will be, with the held particles on the wall.
@@ -448,7 +454,14 @@ impl EventDriven {
         let mut rejected = 0;
         loop {
             let dt = self.next_dt.min(max_dt);
-            let (evaluation, error) = self.trial(energy, domain, t, pos, force, dt);
+            let start = Start {
+                energy,
+                domain,
+                t,
+                pos: &*pos,
+                force: &*force,
+            };
+            let (evaluation, error) = self.trial(start, dt);
             // The usual controller for a pair of order 5(4), with a safety factor and bounds.
             let factor =
                 (0.9 * (self.tolerance / error.max(f64::MIN_POSITIVE)).powf(0.2)).clamp(0.2, 5.0);
@@ -458,7 +471,7 @@ impl EventDriven {
                 continue;
             }
             let width = width_in_time / dt;
-            let attach = match self.earliest_attach(domain, pos, dt, width) {
+            let attach = match self.earliest_attach(start, dt, width) {
                 Ok(attach) => attach,
                 Err(leaving_from_the_wall) => {
                     for i in leaving_from_the_wall {
@@ -471,7 +484,7 @@ impl EventDriven {
                 }
             };
             let limit = attach.map_or(1.0, |a| a.0);
-            let detach = self.earliest_detach(energy, domain, t, pos, force, dt, limit, width);
+            let detach = self.earliest_detach(start, dt, limit, width);
             self.next_dt = dt * factor;
             let Some(cut) = detach.as_ref().map(|d| d.0).or(attach.map(|a| a.0)) else {
                 // No event: the whole trial step is taken.
