@@ -123,7 +123,7 @@ fn detach_angle(dt: f64) -> f64 {
         "left from {left_from}"
     );
     match kinds[1] {
-        EventKind::Detach { angle_degrees } => angle_degrees,
+        EventKind::Detach { angle_degrees, .. } => angle_degrees,
         other => panic!("expected a detach, got {other:?}"),
     }
 }

@@ -1,6 +1,9 @@
 //! The event-driven reference integrator against closed forms through attach, sliding and detach:
 //! its order, the event times and the leave angle.
 
+/// Obstacles crossed within a step, particles on the wall with no push or a push along it.
+mod edges;
+
 use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use crate::common::points_scene;
 use confine::physics::contact::{ContactState, EventKind};
@@ -255,7 +258,7 @@ impl Observer for Watching<'_> {
         }
         watch.on_wall_at_end = frame.on_boundary;
         for event in frame.contacts.events() {
-            if let EventKind::Detach { angle_degrees } = event.kind {
+            if let EventKind::Detach { angle_degrees, .. } = event.kind {
                 watch.worst_logged_angle = watch.worst_logged_angle.max(angle_degrees);
                 watch.logged_detaches += 1;
             }

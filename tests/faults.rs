@@ -1005,6 +1005,13 @@ fn runs_that_could_never_finish_are_refused_before_they_start() {
             vec!["tolerance: 1e-300 is below what the positions can resolve"],
         ),
         (
+            vec!["--integrator", "event", "--tolerance", "0.1"],
+            vec![
+                "0.1 is too loose for the event-driven reference",
+                "at most 0.001",
+            ],
+        ),
+        (
             vec!["--integrator", "event", "--tolerance=-1"],
             vec!["invalid value for tolerance: must be positive, got -1"],
         ),

@@ -218,7 +218,7 @@ impl Observer for EnergyAndEvents {
         for event in frame.contacts.events() {
             match event.kind {
                 EventKind::Attach => self.attaches += 1,
-                EventKind::Detach { angle_degrees } => {
+                EventKind::Detach { angle_degrees, .. } => {
                     self.first_detach.get_or_insert(frame.time);
                     self.detach_angles.push(angle_degrees);
                 }

@@ -367,8 +367,11 @@ impl Observer for RerunRecorder {
                     ),
                     rerun::TextLogLevel::INFO,
                 ),
-                EventKind::Detach { angle_degrees } => {
-                    let warn = angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
+                EventKind::Detach {
+                    angle_degrees,
+                    blames_the_step,
+                } => {
+                    let warn = blames_the_step && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
                     (
                         format!(
                             "step {}: particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",

@@ -46,6 +46,11 @@ pub enum EventKind {
     Detach {
         /// Angle of the last step to the wall's tangent.
         angle_degrees: f64,
+        /// Whether a large angle is a sign of too large a step. Always for the time-stepping
+        /// schemes, whose steps leave the wall at any angle after a projection; for the
+        /// event-driven method only after the wall held the particle (Prop. 2.5): one that
+        /// started on ∂Ω with F pointing inward leaves at F's angle, as the flow does.
+        blames_the_step: bool,
     },
 }
 
@@ -81,6 +86,11 @@ pub struct ContactTracker {
     previous: Positions,
     /// F at the previous state, kept for [`LeaveAngle::OfTheVelocity`].
     previous_force: Forces,
+    /// For [`LeaveAngle::OfTheVelocity`]: F and the normal at the state where a sliding
+    /// particle was let go (F·ν reached 0), for the detach it leads to.
+    let_go: Vec<Option<(Vec2, Vec2)>>,
+    /// Whether each particle on ∂Ω has slid during its stay there.
+    slid: Vec<bool>,
     events: Vec<ContactEvent>,
     max_push: f64,
     initialised: bool,
@@ -126,8 +136,12 @@ impl ContactTracker {
             .filter(|c| c.0 == ContactState::Sliding)
             .map(|c| c.2)
             .fold(0.0, f64::max);
+        if !self.initialised {
+            self.let_go = vec![None; n];
+            self.slid = vec![false; n];
+        }
         if self.initialised {
-            for (i, &(state, _, _)) in classified.iter().enumerate() {
+            for (i, &(state, normal, _)) in classified.iter().enumerate() {
                 let was = self.states[i];
                 if !was.on_wall() && state.on_wall() {
                     self.events.push(ContactEvent {
@@ -137,21 +151,43 @@ impl ContactTracker {
                     });
                 } else if was.on_wall() && !state.on_wall() {
                     let from = self.previous.get(i);
-                    let step = match self.leave_angle {
-                        LeaveAngle::OfTheStep => pos.get(i) - from,
-                        LeaveAngle::OfTheVelocity => self.previous_force.get(i),
+                    let (step, normal) = match self.leave_angle {
+                        LeaveAngle::OfTheStep => (pos.get(i) - from, self.normals[i]),
+                        LeaveAngle::OfTheVelocity => {
+                            self.let_go[i].unwrap_or((self.previous_force.get(i), self.normals[i]))
+                        }
                     };
-                    let normal = self.normals[i];
                     let along_normal = step.dot(&normal).abs();
                     let along_wall = (step - step.dot(&normal) * normal).norm();
                     self.events.push(ContactEvent {
                         particle: i,
                         kind: EventKind::Detach {
                             angle_degrees: along_normal.atan2(along_wall).to_degrees(),
+                            blames_the_step: self.slid[i]
+                                || self.leave_angle == LeaveAngle::OfTheStep,
                         },
                         position: from,
                     });
                 }
+                if self.leave_angle == LeaveAngle::OfTheVelocity
+                    && was == ContactState::Sliding
+                    && state == ContactState::Detaching
+                {
+                    self.let_go[i] = Some((force.get(i), normal));
+                }
+            }
+        }
+        for (i, &(state, _, _)) in classified.iter().enumerate() {
+            match state {
+                ContactState::Interior => {
+                    self.slid[i] = false;
+                    self.let_go[i] = None;
+                }
+                ContactState::Sliding => {
+                    self.slid[i] = true;
+                    self.let_go[i] = None;
+                }
+                ContactState::Detaching => {}
             }
         }
         self.states = classified.iter().map(|c| c.0).collect();

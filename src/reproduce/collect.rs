@@ -60,7 +60,7 @@ impl Observer for Collected {
             frame.current.x.iter().filter(|&&x| x >= FLUX_LINE).count(),
         ));
         for event in frame.contacts.events() {
-            if let EventKind::Detach { angle_degrees } = event.kind {
+            if let EventKind::Detach { angle_degrees, .. } = event.kind {
                 self.detach_angles.push(angle_degrees);
             }
         }

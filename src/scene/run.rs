@@ -222,6 +222,21 @@ pub(super) fn check_tolerance(run: &RunParams, domain: &Domain) -> Result<(), Sc
                 ),
             ));
         }
+        if matches!(run.method, Method::EventDriven { .. }) && tolerance > EVENT_TOLERANCE_LIMIT {
+            return Err(invalid(
+                "tolerance",
+                format!(
+                    "{} is too loose for the event-driven reference, which treats particles that close to the wall as on it; ask for at most {} (or use --integrator adaptive)",
+                    Num(tolerance),
+                    Num(EVENT_TOLERANCE_LIMIT)
+                ),
+            ));
+        }
     }
     Ok(())
 }
+
+/// The loosest tolerance of the event-driven method: it also groups the events within it, and
+/// puts a free particle that close to the wall and pushed outward onto it. Above this it is no
+/// reference (at 0.1 on circle case 1 the energy rose in 29 steps).
+pub const EVENT_TOLERANCE_LIMIT: f64 = 1e-3;

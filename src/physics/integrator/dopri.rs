@@ -136,6 +136,12 @@ impl DensePath {
         }
     }
 
+    /// A bound on the path's length over the whole step: |x'(θ)| ≤ |chord| + |c3| + |c4| +
+    /// |c5|·√3/9 on [0, 1] (the largest slopes of θ(1−θ), θ²(1−θ) and θ²(1−θ)² there).
+    pub fn length_bound(&self) -> f64 {
+        self.chord.norm() + self.c3.norm() + self.c4.norm() + self.c5.norm() * 3f64.sqrt() / 9.0
+    }
+
     /// The position at the fraction `theta` ∈ [0, 1] of the step.
     pub fn at(&self, theta: f64) -> Vec2 {
         let rest = 1.0 - theta;

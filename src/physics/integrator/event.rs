@@ -44,11 +44,31 @@ const MAX_ROOT_ITERATIONS: usize = 100;
 /// A point this close to its nearest wall point, relative to its size, is on the wall.
 const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
 
+/// A free particle is outside Ω̄ when its signed distance exceeds this many round-offs of the
+/// domain's coordinates: nearer than that, a particle at rest on the wall or moving along it would
+/// seem to leave Ω̄ by round-off and cut every step.
+const OUTSIDE_ROUND_OFFS: f64 = 16.0;
+
+/// A free particle on ∂Ω is taken into the active set when F pushes it outward by more than
+/// this fraction of |F|: a force along the wall to round-off would otherwise take it in and let
+/// it go at every step. (A particle whose attach was located is held for any outward push.)
+const HOLD_PUSH_FRACTION: f64 = 1e-12;
+
+/// Points of the dense path at which a free particle that can reach ∂Ω in the step is checked
+/// for a crossing. With the step's travel at most half the smallest wall radius R, a path that
+/// leaves Ω̄ and comes back between two of them goes at most R/(32·16²) outside.
+const CROSSING_SAMPLES: usize = 16;
+
 /// The event-driven integrator's state: the active set and the stage buffers.
 #[derive(Debug, Clone)]
 pub struct EventDriven {
     tolerance: f64,
     next_dt: f64,
+    /// The most a free particle may travel in one step: half the smallest radius of the walls,
+    /// so that no path crosses an obstacle or a bend of the wall between the dense checks.
+    reach: f64,
+    /// Signed distances above this are outside Ω̄ (see [`OUTSIDE_ROUND_OFFS`]).
+    outside: f64,
     /// The active set A: whether the wall holds particle i (then it is on ∂Ω and slides).
     held: Vec<bool>,
     /// Particles let go at the event that ended the step: F·ν is 0 there to round-off, and the
@@ -197,11 +217,17 @@ struct Changes {
 }
 
 impl EventDriven {
-    /// Steps of at most `tolerance` local error, the first trial step `dt`.
-    pub fn new(tolerance: f64, n: usize, dt: f64) -> EventDriven {
+    /// Steps of at most `tolerance` local error in `domain`, the first trial step `dt`.
+    pub fn new(tolerance: f64, n: usize, dt: f64, domain: &Domain) -> EventDriven {
+        let (lo, hi) = domain.finite_bounding_box();
+        let scale = lo.abs().max().max(hi.abs().max()).max(1.0);
         EventDriven {
             tolerance,
             next_dt: dt,
+            reach: domain
+                .min_curvature_radius()
+                .map_or(f64::INFINITY, |radius| 0.5 * radius),
+            outside: OUTSIDE_ROUND_OFFS * f64::EPSILON * scale,
             held: vec![false; n],
             released: vec![false; n],
             pushes: vec![f64::INFINITY; n],
@@ -222,10 +248,18 @@ impl EventDriven {
     }
 
     /// The active set after an event or at the start: a free particle within the tolerance of
-    /// ∂Ω (or past it) that F pushes outward is put on ∂Ω and held; a held particle that F no
-    /// longer pushes is let go; a free particle past ∂Ω that F does not push is put back on it.
-    fn classify(&mut self, domain: &Domain, pos: &mut Positions, force: &Forces) -> Changes {
-        let snap = self.tolerance;
+    /// ∂Ω (or past it) that F pushes outward is put on ∂Ω and held (`attacher`, whose attach was
+    /// located, for any outward push; the others for more than [`HOLD_PUSH_FRACTION`] |F|); a
+    /// held particle that F no longer pushes is let go; a free particle past ∂Ω that F does not
+    /// push is put back on it.
+    fn classify(
+        &mut self,
+        domain: &Domain,
+        pos: &mut Positions,
+        force: &Forces,
+        attacher: Option<usize>,
+    ) -> Changes {
+        let (snap, outside) = (self.tolerance, self.outside);
         pos.x
             .par_iter_mut()
             .zip(pos.y.par_iter_mut())
@@ -234,18 +268,26 @@ impl EventDriven {
             .filter(|(i, _)| !self.released[*i])
             .map(|(i, ((x, y), held))| {
                 let nearest = domain.nearest(Vec2::new(*x, *y));
-                let push = force.get(i).dot(&nearest.normal);
+                let f = force.get(i);
+                let push = f.dot(&nearest.normal);
                 let mut changes = Changes::default();
                 if *held {
                     if push <= 0.0 {
                         *held = false;
                         changes.detached = 1;
                     }
-                } else if nearest.signed_distance > 0.0
-                    || (nearest.signed_distance >= -snap && push > 0.0)
+                    return changes;
+                }
+                let threshold = if attacher == Some(i) {
+                    0.0
+                } else {
+                    HOLD_PUSH_FRACTION * f.norm()
+                };
+                let pushed = push > threshold;
+                if nearest.signed_distance > outside || (nearest.signed_distance >= -snap && pushed)
                 {
-                    *held = push > 0.0;
-                    changes.attached = usize::from(*held);
+                    *held = pushed;
+                    changes.attached = usize::from(pushed);
                     let p = Vec2::new(*x, *y);
                     // A particle on ∂Ω to round-off stays where it is: moving it would only
                     // cost another force evaluation.
@@ -273,8 +315,9 @@ impl EventDriven {
         t: f64,
         pos: &mut Positions,
         force: &mut Forces,
+        attacher: Option<usize>,
     ) -> (Changes, Option<Evaluation>) {
-        let changes = self.classify(domain, pos, force);
+        let changes = self.classify(domain, pos, force, attacher);
         let evaluation = changes
             .moved
             .then(|| energy.evaluate_full(KernelChoice::Best, t, pos, force));
@@ -330,38 +373,56 @@ impl EventDriven {
     }
 
     /// The earliest attach in the trial step from the start to `end`, as a fraction of the step,
-    /// and the particle; or the free particles that start the step on ∂Ω and still leave Ω̄,
-    /// which the wall must hold from the start instead.
+    /// and the particle. A free particle whose path cannot reach ∂Ω (its distance to it exceeds
+    /// a bound on the path's length) is skipped; the others are checked at
+    /// [`CROSSING_SAMPLES`] points of their dense path and the first crossing is refined.
     fn earliest_attach(
         &self,
         Start { domain, pos, .. }: Start<'_>,
         dt: f64,
         width: f64,
-    ) -> Result<Option<(f64, usize)>, Vec<usize>> {
-        let candidates: Vec<(usize, f64)> = (0..pos.len())
-            .into_par_iter()
-            .filter(|&i| !self.held[i] && domain.signed_distance(self.end.get(i)) > 0.0)
-            .map(|i| (i, domain.signed_distance(pos.get(i))))
-            .collect();
-        let on_wall: Vec<usize> = candidates
-            .iter()
-            .filter(|c| c.1 >= -self.tolerance)
-            .map(|c| c.0)
-            .collect();
-        if !on_wall.is_empty() {
-            return Err(on_wall);
-        }
+    ) -> Option<(f64, usize)> {
         let slopes = &self.slopes;
-        Ok(candidates
-            .par_iter()
-            .map(|&(i, start_distance)| {
+        let outside = self.outside;
+        (0..pos.len())
+            .into_par_iter()
+            .filter(|&i| !self.held[i])
+            .filter_map(|i| {
                 let path = DensePath::new(i, pos, &self.end, dt, slopes);
-                let distance = |theta: f64| domain.signed_distance(path.at(theta));
-                let root =
-                    bracketed_root(distance, (0.0, start_distance), (1.0, distance(1.0)), width);
-                (root, i)
+                // The path's distance past the round-off band: negative inside.
+                let beyond = |theta: f64| domain.signed_distance(path.at(theta)) - outside;
+                let start = beyond(0.0);
+                if start + path.length_bound() < 0.0 {
+                    return None;
+                }
+                let mut below = (0.0, start);
+                for k in 1..=CROSSING_SAMPLES {
+                    let theta = k as f64 / CROSSING_SAMPLES as f64;
+                    let here = beyond(theta);
+                    if here >= 0.0 {
+                        if below.1 >= 0.0 {
+                            // Past the wall at the start: the classification puts such a
+                            // particle back, so this is round-off at a wall point.
+                            return None;
+                        }
+                        return Some((bracketed_root(beyond, below, (theta, here), width), i));
+                    }
+                    below = (theta, here);
+                }
+                None
             })
-            .min_by(|a, b| a.0.total_cmp(&b.0)))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
+    /// The longest path any free particle may take in the trial step (a bound from its dense
+    /// path's coefficients).
+    fn free_travel(&self, pos: &Positions, dt: f64) -> f64 {
+        let slopes = &self.slopes;
+        (0..pos.len())
+            .into_par_iter()
+            .filter(|&i| !self.held[i])
+            .map(|i| DensePath::new(i, pos, &self.end, dt, slopes).length_bound())
+            .reduce(|| 0.0, f64::max)
     }
 
     /// The earliest detach in [0, `limit`] of the trial step, as a fraction of the step, and the
@@ -433,9 +494,10 @@ impl EventDriven {
         )
     }
 
-    /// Advances (t, `pos`), with F(t, pos) in `force` on entry, by one step of at most `max_dt`:
-    /// the largest step within the tolerance, cut at the earliest attach or detach event. On
-    /// return `force` holds F at the new state.
+    /// Advances (t, `pos`), with F(t, pos) in `force` and E(t, pos) = `energy_before` on entry,
+    /// by one step of at most `max_dt`: the largest step within the tolerance, cut at the
+    /// earliest attach or detach event. On return `force` holds F at the new state.
+    #[allow(clippy::too_many_arguments)]
     pub fn advance(
         &mut self,
         energy: &Energy,
@@ -443,14 +505,17 @@ impl EventDriven {
         t: f64,
         pos: &mut Positions,
         force: &mut Forces,
+        energy_before: f64,
         max_dt: f64,
     ) -> EventStep {
-        let mut attached = 0;
         if !self.classified {
+            // Particles that start on the wall and are pushed against it are held from the
+            // start: that is the initial active set, not an attach event.
             self.classified = true;
-            attached += self.settle(energy, domain, t, pos, force).0.attached;
+            self.settle(energy, domain, t, pos, force, None);
         }
         let width_in_time = TIME_RESOLUTION * t.abs().max(1.0);
+        let power_before = energy.power(t, pos);
         let mut rejected = 0;
         loop {
             let dt = self.next_dt.min(max_dt);
@@ -465,41 +530,48 @@ impl EventDriven {
             // The usual controller for a pair of order 5(4), with a safety factor and bounds.
             let factor =
                 (0.9 * (self.tolerance / error.max(f64::MIN_POSITIVE)).powf(0.2)).clamp(0.2, 5.0);
-            if error > self.tolerance && dt > width_in_time {
+            let resolvable = dt > width_in_time;
+            if error > self.tolerance && resolvable {
                 self.next_dt = dt * factor;
                 rejected += 1;
                 continue;
             }
+            let travel = self.free_travel(pos, dt);
+            if travel > self.reach && resolvable {
+                self.next_dt = dt * (0.9 * self.reach / travel).max(0.1);
+                rejected += 1;
+                continue;
+            }
             let width = width_in_time / dt;
-            let attach = match self.earliest_attach(start, dt, width) {
-                Ok(attach) => attach,
-                Err(leaving_from_the_wall) => {
-                    for i in leaving_from_the_wall {
-                        self.held[i] = true;
-                        attached += 1;
-                    }
-                    project_held(domain, pos, &self.held);
-                    energy.evaluate_with(KernelChoice::Best, t, pos, force, false);
-                    continue;
-                }
-            };
+            let attach = self.earliest_attach(start, dt, width);
             let limit = attach.map_or(1.0, |a| a.0);
             let detach = self.earliest_detach(start, dt, limit, width);
-            self.next_dt = dt * factor;
             let Some(cut) = detach.as_ref().map(|d| d.0).or(attach.map(|a| a.0)) else {
-                // No event: the whole trial step is taken.
+                // No event: the whole trial step, unless it raised E. The exact flow never
+                // does beyond the fields' work (Prop. 3.2); near an equilibrium the controller
+                // can settle at the explicit pair's stability limit, where it would by round-off
+                // amounts at every step.
+                let allowance =
+                    energy.work_allowance(dt, power_before, energy.power(t + dt, &self.end));
+                if energy.rose(energy_before, evaluation.energy, allowance) && resolvable {
+                    self.next_dt = 0.5 * dt;
+                    rejected += 1;
+                    continue;
+                }
+                self.next_dt = dt * factor;
                 std::mem::swap(pos, &mut self.end);
                 std::mem::swap(force, &mut self.end_force);
-                let (changes, settled) = self.settle(energy, domain, t + dt, pos, force);
+                let (changes, settled) = self.settle(energy, domain, t + dt, pos, force, None);
                 return EventStep {
                     dt,
                     rejected,
-                    attached: attached + changes.attached,
+                    attached: changes.attached,
                     detached: changes.detached,
                     cut: false,
                     evaluation: settled.unwrap_or(evaluation),
                 };
             };
+            self.next_dt = dt * factor;
             // Cut at the event: the dense state there, the held particles back on ∂Ω, and the
             // active set classified again under F at that state.
             let dt_cut = cut * dt;
@@ -507,6 +579,7 @@ impl EventDriven {
             std::mem::swap(pos, &mut self.probe);
             project_held(domain, pos, &self.held);
             let mut detached = 0;
+            let mut attacher = None;
             match (&detach, attach) {
                 (Some((_, leaving)), _) => {
                     for &i in leaving {
@@ -519,16 +592,17 @@ impl EventDriven {
                     // The root is past the wall by at most the time resolution: on it.
                     let nearest = domain.nearest(pos.get(particle));
                     pos.set(particle, nearest.point);
+                    attacher = Some(particle);
                 }
                 (None, None) => {}
             }
             let evaluation = energy.evaluate_full(KernelChoice::Best, t + dt_cut, pos, force);
-            let (changes, settled) = self.settle(energy, domain, t + dt_cut, pos, force);
+            let (changes, settled) = self.settle(energy, domain, t + dt_cut, pos, force, attacher);
             self.released.fill(false);
             return EventStep {
                 dt: dt_cut,
                 rejected,
-                attached: attached + changes.attached,
+                attached: changes.attached,
                 detached: detached + changes.detached,
                 cut: true,
                 evaluation: settled.unwrap_or(evaluation),

@@ -231,10 +231,10 @@ impl Integrator {
             }
             Method::EventDriven { tolerance } => {
                 let (n, first_dt) = (pos.len(), self.next_dt);
-                let stepper = self
-                    .event_driven
-                    .get_or_insert_with(|| Box::new(EventDriven::new(tolerance, n, first_dt)));
-                let step = stepper.advance(energy, domain, t, pos, &mut self.k1, dt);
+                let stepper = self.event_driven.get_or_insert_with(|| {
+                    Box::new(EventDriven::new(tolerance, n, first_dt, domain))
+                });
+                let step = stepper.advance(energy, domain, t, pos, &mut self.k1, before_energy, dt);
                 self.prepared = Some((t + step.dt, step.evaluation));
                 located = Located {
                     attached: step.attached as u64,
