@@ -17,14 +17,16 @@
 //! Events are located on the pair's continuous extension of order 4:
 //!
 //! - attach: a free particle's signed distance changes sign; its root is found on the dense path
-//!   (no force evaluation needed);
+//!   (no force evaluation needed), checked at several points of it for any particle that can
+//!   reach ∂Ω, in steps short enough that no path crosses an obstacle between the checks;
 //! - detach: F·ν of a particle in A reaches 0 (Prop. 2.5 of the paper: it leaves tangentially);
 //!   F depends on every particle, so each iteration of this root evaluates the forces on the dense
 //!   state.
 //!
 //! The step is cut at the earliest event, and every particle is then classified again: a free
 //! particle within the tolerance of ∂Ω that F pushes outward joins A (events closer than the
-//! tolerance are handled together), a particle of A that F no longer pushes leaves it.
+//! tolerance are handled together), a particle of A that F no longer pushes leaves it. A step
+//! that raises E, which the exact flow never does (Prop. 3.2), is retried shorter.
 
 use super::dopri::{self, DensePath, COUPLING, NODES, STAGES, WEIGHTS};
 use crate::physics::energy::{Energy, Evaluation};
@@ -240,11 +242,6 @@ impl EventDriven {
             probe: Positions::zeros(n),
             probe_force: Forces::zeros(n),
         }
-    }
-
-    /// Whether the wall holds each particle.
-    pub fn held(&self) -> &[bool] {
-        &self.held
     }
 
     /// The active set after an event or at the start: a free particle within the tolerance of
