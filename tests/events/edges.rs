@@ -10,19 +10,63 @@ use confine::physics::simulation;
 use confine::physics::Vec2;
 use confine::scene::{catalog, Overrides, Scene};
 
-/// A particle driven along the channel straight at a hole of radius 0.2.
-const TUNNEL: &str = r#"
-description = "channel with a circular hole in the path of a driven particle"
+/// Two particles whose Gaussian interaction of width `sigma` is negligible at their distance,
+/// in the domain of the `boundary` sections, under the uniform drive `force`, from `positions`,
+/// with a first step `dt` to `t_end`.
+struct TwoParticles {
+    boundary: &'static str,
+    force: [f64; 2],
+    positions: &'static str,
+    dt: f64,
+    t_end: f64,
+    sigma: f64,
+}
+
+impl TwoParticles {
+    fn scene_file(&self) -> String {
+        let TwoParticles {
+            boundary,
+            force: [fx, fy],
+            positions,
+            dt,
+            t_end,
+            sigma,
+        } = self;
+        format!(
+            r#"description = "two particles, one of them at a wall"
 [run]
 n = 2
-dt = 0.5
-t_end = 200.0
+dt = {dt}
+t_end = {t_end}
 seed = 1
 log_every = 1
 [interaction]
 law = "gaussian"
-sigma = 0.01
-[[boundary]]
+sigma = {sigma}
+{boundary}
+[drive]
+force = [{fx}, {fy}]
+normalisation = "per-particle"
+[initial]
+kind = "points"
+positions = {positions}
+[colour]
+rule = "above"
+height = 0.0
+"#
+        )
+    }
+}
+
+/// The unit circle.
+const UNIT_CIRCLE: &str = r#"[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0"#;
+
+/// A particle driven along the channel straight at a hole of radius 0.2.
+const TUNNEL: TwoParticles = TwoParticles {
+    boundary: r#"[[boundary]]
 shape = "path"
 role = "wall"
 interior = "left"
@@ -40,61 +84,31 @@ edges = [{ line_to = [-5.0, 1.2] }]
 shape = "circle"
 center = [5.0, 0.6]
 radius = 0.2
-role = "hole"
-[drive]
-force = [0.1, 0.0]
-normalisation = "per-particle"
-[initial]
-kind = "points"
-positions = [[0.0, 0.65], [0.0, 0.1]]
-[colour]
-rule = "above"
-height = 0.6
-[view]
-x_range = [-2.5, 30.0]
-"#;
+role = "hole""#,
+    force: [0.1, 0.0],
+    positions: "[[0.0, 0.65], [0.0, 0.1]]",
+    dt: 0.5,
+    t_end: 200.0,
+    sigma: 0.01,
+};
 
 /// A particle pushed exactly along a 45° wall of a rounded square, on it.
-const ALONG_A_SLANTED_WALL: &str = r#"
-description = "rotated square, particle on a diagonal wall with force exactly along it"
-[run]
-n = 2
-dt = 0.5
-t_end = 10.0
-seed = 1
-log_every = 1
-[interaction]
-law = "gaussian"
-sigma = 0.001
-[[boundary]]
+const ALONG_A_SLANTED_WALL: TwoParticles = TwoParticles {
+    boundary: r#"[[boundary]]
 shape = "polygon"
 vertices = [[0.0, -3.0], [3.0, 0.0], [0.0, 3.0], [-3.0, 0.0]]
 fillet = 0.1
-role = "outer"
-[drive]
-force = [0.6, -0.6]
-normalisation = "per-particle"
-[initial]
-kind = "points"
-positions = [[-1.3, -1.7], [0.0, 0.0]]
-[colour]
-rule = "above"
-height = 0.0
-"#;
+role = "outer""#,
+    force: [0.6, -0.6],
+    positions: "[[-1.3, -1.7], [0.0, 0.0]]",
+    dt: 0.5,
+    t_end: 10.0,
+    sigma: 0.001,
+};
 
 /// A particle at rest on top of a hole, under no force at all.
-const AT_REST_ON_A_HOLE: &str = r#"
-description = "adv hole_top"
-[run]
-n = 2
-dt = 0.5
-t_end = 5.0
-seed = 1
-log_every = 1
-[interaction]
-law = "gaussian"
-sigma = 0.001
-[[boundary]]
+const AT_REST_ON_A_HOLE: TwoParticles = TwoParticles {
+    boundary: r#"[[boundary]]
 shape = "circle"
 center = [0.0, 0.0]
 radius = 1.0
@@ -102,44 +116,23 @@ radius = 1.0
 shape = "circle"
 center = [0.0, 0.5]
 radius = 0.2
-role = "hole"
-[drive]
-force = [0.0, 0.0]
-normalisation = "per-particle"
-[initial]
-kind = "points"
-positions = [[0.0, 0.7], [0.0, -0.9]]
-[colour]
-rule = "above"
-height = 0.0
-"#;
+role = "hole""#,
+    force: [0.0, 0.0],
+    positions: "[[0.0, 0.7], [0.0, -0.9]]",
+    dt: 0.5,
+    t_end: 5.0,
+    sigma: 0.001,
+};
 
 /// A particle on the unit circle pushed straight inward, with a first trial step of 10.
-const ON_THE_WALL_PUSHED_INWARD: &str = r#"
-description = "adv onwall_in"
-[run]
-n = 2
-dt = 10.0
-t_end = 50.0
-seed = 1
-log_every = 1
-[interaction]
-law = "gaussian"
-sigma = 0.01
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-[drive]
-force = [-1.0, 0.0]
-normalisation = "per-particle"
-[initial]
-kind = "points"
-positions = [[1.0, 0.0], [-0.5, 0.5]]
-[colour]
-rule = "above"
-height = 0.0
-"#;
+const ON_THE_WALL_PUSHED_INWARD: TwoParticles = TwoParticles {
+    boundary: UNIT_CIRCLE,
+    force: [-1.0, 0.0],
+    positions: "[[1.0, 0.0], [-0.5, 0.5]]",
+    dt: 10.0,
+    t_end: 50.0,
+    sigma: 0.01,
+};
 
 /// Steps, located events, energy rises, the end and the worst distance outside Ω̄ of a run.
 struct Record<'a> {
@@ -167,10 +160,10 @@ impl Observer for &mut Record<'_> {
     }
 }
 
-fn scene(text: &str, name: &str, method: Method, dt: Option<f64>) -> Scene {
+fn scene(two: &TwoParticles, name: &str, method: Method, dt: Option<f64>) -> Scene {
     let dir = scratch(&format!("events-edges-{name}"));
     let path = dir.join(format!("{name}.toml"));
-    std::fs::write(&path, text).unwrap();
+    std::fs::write(&path, two.scene_file()).unwrap();
     catalog::load(path.to_str().unwrap())
         .unwrap()
         .into_scene(&Overrides {
@@ -202,7 +195,7 @@ const EVENT: Method = Method::EventDriven { tolerance: 1e-6 };
 
 #[test]
 fn a_path_that_would_cross_a_hole_within_one_step_attaches_to_it_and_slides_round() {
-    let (summary, rises, end, escape) = record(&scene(TUNNEL, "tunnel", EVENT, None));
+    let (summary, rises, end, escape) = record(&scene(&TUNNEL, "tunnel", EVENT, None));
     // Far from everything the steps grow long; the particle must still meet the hole.
     assert!(summary.located.attached >= 1, "{summary:?}");
     assert!(summary.located.detached >= 1, "{summary:?}");
@@ -210,7 +203,7 @@ fn a_path_that_would_cross_a_hole_within_one_step_attaches_to_it_and_slides_roun
     assert!(escape <= 1e-14, "{escape}");
     // Where RK4 at a small step takes it: round the hole and on along the channel.
     let (_, _, reference, _) = record(&scene(
-        TUNNEL,
+        &TUNNEL,
         "tunnel-rk4",
         Method::Rk4Projection,
         Some(0.01),
@@ -225,12 +218,12 @@ fn a_path_that_would_cross_a_hole_within_one_step_attaches_to_it_and_slides_roun
 
 #[test]
 fn particles_on_the_wall_under_no_push_a_tangential_push_or_an_inward_push_finish_in_few_steps() {
-    for (name, text) in [
+    for (name, two) in [
         ("along-a-slanted-wall", ALONG_A_SLANTED_WALL),
         ("at-rest-on-a-hole", AT_REST_ON_A_HOLE),
         ("on-the-wall-pushed-inward", ON_THE_WALL_PUSHED_INWARD),
     ] {
-        let scene = scene(text, name, EVENT, None);
+        let scene = scene(&two, name, EVENT, None);
         let (summary, rises, _, escape) = record(&scene);
         eprintln!("{name}: {} steps, {:?}", summary.steps, summary.located);
         assert!(
