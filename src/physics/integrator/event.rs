@@ -28,7 +28,9 @@
 //! tolerance are handled together), a particle of A that F no longer pushes leaves it. A step
 //! that raises E, which the exact flow never does (Prop. 3.2), is retried shorter.
 
+use super::active_set::{project_held, pushes_into, velocities};
 use super::dopri::{self, DensePath, COUPLING, NODES, STAGES, WEIGHTS};
+use super::roots::bracketed_root;
 use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::pairs::KernelChoice;
@@ -38,10 +40,6 @@ use rayon::prelude::*;
 /// Events are located to this many units of time, relative to max(1, |t|): far below the
 /// tolerances the method is used at, a few hundred round-offs above what f64 times resolve.
 const TIME_RESOLUTION: f64 = 1e-13;
-
-/// A root search stops after this many iterations even if its bracket is wider than
-/// [`TIME_RESOLUTION`] (the Illinois method needs about ten for a simple root).
-const MAX_ROOT_ITERATIONS: usize = 100;
 
 /// A point this close to its nearest wall point, relative to its size, is on the wall.
 const ROUND_OFF: f64 = 4.0 * f64::EPSILON;
@@ -103,99 +101,6 @@ pub struct EventStep {
     pub cut: bool,
     /// E and the closest pair at the step's end.
     pub evaluation: Evaluation,
-}
-
-/// A root of `f` in [lo, hi] with f(lo) < 0 ≤ f(hi), by the Illinois variant of regula falsi
-/// (Dowell & Jarratt 1971); returns the end of the final bracket where f ≥ 0, so that the state
-/// there is past the event.
-fn bracketed_root(
-    mut f: impl FnMut(f64) -> f64,
-    (mut lo, mut f_lo): (f64, f64),
-    (mut hi, mut f_hi): (f64, f64),
-    width: f64,
-) -> f64 {
-    let mut last_side = 0;
-    for _ in 0..MAX_ROOT_ITERATIONS {
-        if hi - lo <= width {
-            break;
-        }
-        let secant = hi - f_hi * (hi - lo) / (f_hi - f_lo);
-        let c = if secant > lo && secant < hi {
-            secant
-        } else {
-            0.5 * (lo + hi)
-        };
-        let f_c = f(c);
-        if f_c >= 0.0 {
-            (hi, f_hi) = (c, f_c);
-            if last_side == 1 {
-                f_lo *= 0.5;
-            }
-            last_side = 1;
-        } else {
-            (lo, f_lo) = (c, f_c);
-            if last_side == -1 {
-                f_hi *= 0.5;
-            }
-            last_side = -1;
-        }
-    }
-    hi
-}
-
-/// The velocity of every particle under the current active set: F, or F without its normal part
-/// for the particles the wall holds.
-fn velocities(domain: &Domain, pos: &Positions, force: &Forces, held: &[bool], out: &mut Forces) {
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (x, y))| {
-            let mut v = force.get(i);
-            if held[i] {
-                let normal = domain.nearest(pos.get(i)).normal;
-                v -= v.dot(&normal) * normal;
-            }
-            *x = v.x;
-            *y = v.y;
-        });
-}
-
-/// Puts every held particle back onto ∂Ω, its nearest point.
-fn project_held(domain: &Domain, pos: &mut Positions, held: &[bool]) {
-    pos.x
-        .par_iter_mut()
-        .zip(pos.y.par_iter_mut())
-        .zip(held.par_iter())
-        .filter(|(_, &h)| h)
-        .for_each(|((x, y), _)| {
-            let p = domain.nearest(Vec2::new(*x, *y)).point;
-            *x = p.x;
-            *y = p.y;
-        });
-}
-
-/// F·ν of every held particle at `pos` into `pushes` (+∞ for the free ones); returns the
-/// smallest (+∞ when none is held).
-fn pushes_into(
-    domain: &Domain,
-    pos: &Positions,
-    force: &Forces,
-    held: &[bool],
-    pushes: &mut [f64],
-) -> f64 {
-    pushes
-        .par_iter_mut()
-        .enumerate()
-        .map(|(i, push)| {
-            *push = if held[i] {
-                force.get(i).dot(&domain.nearest(pos.get(i)).normal)
-            } else {
-                f64::INFINITY
-            };
-            *push
-        })
-        .reduce(|| f64::INFINITY, f64::min)
 }
 
 /// Where a trial step starts, and what it is stepped in.
@@ -605,27 +510,5 @@ impl EventDriven {
                 evaluation: settled.unwrap_or(evaluation),
             };
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_illinois_root_is_bracketed_from_above_to_the_width() {
-        let mut calls = 0;
-        let root = bracketed_root(
-            |x: f64| {
-                calls += 1;
-                x.powi(3) - 0.3
-            },
-            (0.0, -0.3),
-            (1.0, 0.7),
-            1e-14,
-        );
-        let exact = 0.3f64.cbrt();
-        assert!(root >= exact && root - exact < 1e-14, "{root} vs {exact}");
-        assert!(calls < 20, "{calls} evaluations");
     }
 }
