@@ -450,6 +450,7 @@ impl Equilibrium {
                 separation: 0.3 / (n as f64).sqrt(),
                 max_attempts: 1_000_000_000,
             },
+            noise: confine::physics::noise::Noise::off(),
         };
         Equilibrium { setup }
     }

@@ -28,6 +28,8 @@ mod integrators;
 mod laws;
 /// Every integrator, force summation and θ, `--compare`, `bench`, recordings = library runs.
 mod modes;
+/// The dynamics with noise against exact statistics, and its modes through the binary.
+mod noise;
 /// The dynamics: walls are never crossed, the energy decays at the paper's Δt.
 mod physics;
 /// `confine reproduce --quick`: every experiment of Section 4, its recordings and its table.

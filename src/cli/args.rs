@@ -94,9 +94,23 @@ pub struct Args {
     /// penalty (the penalty ODE of the paper's Problem 2), adaptive (Bogacki–Shampine 3(2)
     /// with error control, rejecting steps that raise E), event (the event-driven reference:
     /// Dormand–Prince 5(4) with the sliding law on the wall, steps cut at every attach and
-    /// detach, high order through contacts).
-    #[arg(long, default_value = "rk4", value_parser = PossibleValuesParser::new(Method::NAMES))]
-    pub integrator: String,
+    /// detach, high order through contacts); with noise (--temperature, [noise]) em-projected
+    /// (projected Euler–Maruyama), em-symmetrized (the mirror at the wall, weak order 1) or
+    /// em-half-space (the exact reflected step in the tangent half-space). Default: rk4, or
+    /// em-symmetrized for a run with noise.
+    #[arg(long, value_parser = PossibleValuesParser::new(Method::NAMES))]
+    pub integrator: Option<String>,
+
+    /// Temperature T ≥ 0 of white noise √(2T) dB on every particle (overrides the scene's
+    /// [noise] and its species' temperatures; 0 is the deterministic dynamics).
+    #[arg(long, value_name = "T")]
+    pub temperature: Option<f64>,
+
+    /// Run K independent realisations of the noise (in parallel) and record, on top of the
+    /// first one's particles, their statistics over time: the density profile, the fraction
+    /// of particles on ∂Ω and the mean energy with its 95% confidence band.
+    #[arg(long, value_name = "K")]
+    pub ensemble: Option<usize>,
 
     /// Stiffness k of the penalty method's wall force −k d∇d.
     #[arg(long, value_name = "K", default_value_t = 100.0)]

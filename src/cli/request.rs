@@ -54,7 +54,13 @@ pub struct RunRequest {
     pub quiet: bool,
     /// `--compare PARAM=V1,V2,...`, with what its integrator values need.
     pub compare: Option<CompareRequest>,
+    /// `--ensemble K`: realisations of the noise.
+    pub ensemble: Option<usize>,
 }
+
+/// The most realisations `--ensemble` runs: each one is a whole run, and a thousand already
+/// put the 95 % band of a mean at ±6 % of one realisation's spread.
+pub const MAX_ENSEMBLE: usize = 1000;
 
 /// `--compare`.
 pub struct CompareRequest {
@@ -238,8 +244,18 @@ impl Request {
         if args.compare.is_some() && (args.arrows || !args.track.is_empty()) {
             bail!("--compare records the energy of every run side by side, not particles, so it takes no --track or --arrows; run the variant you want to inspect on its own with them (e.g. --dt 3 --track 17)");
         }
-        let method = Method::from_name(&args.integrator, args.penalty_k, args.tolerance)
-            .expect("clap admits the integrators' names only");
+        let method = args.integrator.as_deref().map(|name| {
+            Method::from_name(name, args.penalty_k, args.tolerance)
+                .expect("clap admits the integrators' names only")
+        });
+        if let Some(k) = args.ensemble {
+            if !(2..=MAX_ENSEMBLE).contains(&k) {
+                bail!("--ensemble {k}: an ensemble has 2 to {MAX_ENSEMBLE} realisations");
+            }
+            if args.compare.is_some() {
+                bail!("--ensemble and --compare both run a scene many times; run the ensemble of each variant on its own");
+            }
+        }
         let forces = args.forces.as_deref().map(|name| {
             ForcesChoice::from_name(name).expect("clap admits the summations' names only")
         });
@@ -276,15 +292,18 @@ impl Request {
                 t_end: args.t_end,
                 seed: args.seed,
                 log_every: args.log_every,
-                method: Some(method),
+                method,
                 forces,
                 theta: args.theta,
                 max_steps: Some(args.max_steps),
                 model: None,
+                temperature: args.temperature,
             },
+            ensemble: args.ensemble,
             recorder: RecorderOptions {
                 arrows: args.arrows,
                 track: args.track,
+                ensemble: args.ensemble.is_some(),
             },
             outputs,
             follow: args.follow,

@@ -13,7 +13,7 @@ use confine::output::{
 };
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Energy9, Num};
-use confine::physics::simulation;
+use confine::physics::simulation::{self, EnsembleStatistics, SimError};
 use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
 use std::time::Instant;
@@ -49,6 +49,9 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
             "--track {id}: the scene has particles 0 to {} only",
             run.n - 1
         );
+    }
+    if let (Some(k), false) = (request.ensemble, scene.setup.noise.is_on()) {
+        bail!("--ensemble {k}: {} has no noise, so every realisation would be the same run; give it a temperature (--temperature T or [noise])", scene.name);
     }
     let options = request.recorder.clone();
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
@@ -88,14 +91,26 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
-    let result = simulation::run_until(
-        &scene.setup,
-        (
-            &mut recorder,
-            (&mut progress, table.as_mut().map(TableRecorder)),
-        ),
-        &STOP,
+    let observers = (
+        &mut recorder,
+        (&mut progress, table.as_mut().map(TableRecorder)),
     );
+    let (result, ensemble) = match request.ensemble {
+        Some(k) => match simulation::run_ensemble(&scene.setup, k, observers, &STOP) {
+            Ok((summary, statistics)) => {
+                let logged =
+                    recorder
+                        .log_ensemble(&statistics)
+                        .map_err(|source| SimError::Observer {
+                            step: summary.steps,
+                            source,
+                        });
+                (logged.map(|()| summary), Some(statistics))
+            }
+            Err(error) => (Err(error), None),
+        },
+        None => (simulation::run_until(&scene.setup, observers, &STOP), None),
+    };
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
     let (mut written, mut problems) = finish_files(&output);
@@ -141,13 +156,36 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         summary.steps as f64 / wall.max(1e-9),
         Energy9(summary.final_energy),
         Energy9(summary.initial_energy),
-        rises_in_words(summary.energy_rises),
+        if scene.setup.noise.is_on() {
+            "no energy alarm with noise (E fluctuates)".to_string()
+        } else {
+            rises_in_words(summary.energy_rises)
+        },
         summary.on_boundary,
         summary.n,
         written_note(&written)
     ))?;
+    if let Some(statistics) = &ensemble {
+        say(&ensemble_in_words(statistics))?;
+    }
     keep_serving(&output, summary.interrupted);
     Ok(summary.interrupted)
+}
+
+/// The ensemble's last logged step in one line.
+fn ensemble_in_words(statistics: &EnsembleStatistics) -> String {
+    match statistics.frames.last() {
+        Some(last) => format!(
+            "ensemble of {} realisations at t = {}: fraction on ∂Ω {:.4} ± {:.4}, mean E {} ± {:.3e} (95 %); the density, wall fraction and mean E over time are in the recording under ensemble/.",
+            last.realisations,
+            Num(last.time),
+            last.wall_fraction.mean,
+            last.wall_fraction.half_width,
+            Energy9(last.energy.mean),
+            last.energy.half_width
+        ),
+        None => "the ensemble logged no step.".to_string(),
+    }
 }
 
 /// ", locating 12 attach events and 3 detach events (10 steps cut at one)" for the event-driven

@@ -5,6 +5,7 @@
 use super::defaults::APP_ID;
 use super::paths;
 use crate::output::RecorderOptions;
+use crate::physics::simulation::Profile;
 use crate::scene::Scene;
 use rerun::blueprint::components::{
     ContainerKind, Corner2D, IncludedContent, PanelState, PlayState, QueryExpression,
@@ -103,6 +104,25 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
                     .collect(),
                 legend: Some(Corner2D::RightTop),
             }));
+        }
+    }
+    if options.ensemble {
+        series.push(view(
+            "BarChart",
+            &format!("Ensemble: {}", Profile::of(&scene.setup.domain).describe()),
+            paths::ENSEMBLE_DENSITY,
+        ));
+        for (name, origin) in [
+            (
+                "Ensemble: fraction of particles on ∂Ω, mean and 95 % band",
+                paths::ENSEMBLE_WALL_FRACTION,
+            ),
+            (
+                "Ensemble: energy E, mean and 95 % band",
+                paths::ENSEMBLE_ENERGY,
+            ),
+        ] {
+            series.push(series_without_legend(name, origin));
         }
     }
     let events = view("TextLog", "Contact events", paths::EVENTS);

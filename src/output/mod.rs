@@ -6,6 +6,7 @@ mod blueprint;
 mod compare_recorder;
 mod connection;
 mod defaults;
+mod ensemble;
 mod error;
 pub mod file;
 pub mod palette;

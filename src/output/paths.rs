@@ -45,3 +45,9 @@ pub const VELOCITY_ARROWS: &str = "world/domain/arrows/velocity";
 pub const TRACKS: &str = "world/domain/tracks";
 /// `--track`: per-step scalars, `tracks/<id>/distance_to_wall` and `tracks/<id>/f_dot_nu`.
 pub const TRACKS_SERIES: &str = "tracks";
+/// `--ensemble`: the density profile over the realisations, a bar chart per logged step.
+pub const ENSEMBLE_DENSITY: &str = "ensemble/density";
+/// `--ensemble`: the fraction of particles on ∂Ω, `mean`, `low` and `high` (the 95 % band).
+pub const ENSEMBLE_WALL_FRACTION: &str = "ensemble/wall_fraction";
+/// `--ensemble`: the mean energy, `mean`, `low` and `high` (the 95 % band).
+pub const ENSEMBLE_ENERGY: &str = "ensemble/energy";

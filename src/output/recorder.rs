@@ -3,6 +3,7 @@
 //! followed particles and the wall forces.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
+use super::ensemble::log_ensemble;
 use super::palette::{
     class_id, rerun_colour, species_class, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB,
     DETACHING_CLASS, DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, FORCE_ARROW_RGB,
@@ -14,6 +15,7 @@ use super::trajectory::Trajectory;
 use crate::physics::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGREES};
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::physics::simulation::EnsembleStatistics;
 use crate::physics::vectors::{Positions, Vec2};
 use crate::scene::{Colouring, Scene};
 use rerun::RecordingStream;
@@ -26,6 +28,8 @@ pub struct RecorderOptions {
     pub arrows: bool,
     /// Particles whose trajectories and own diagnostics are logged.
     pub track: Vec<usize>,
+    /// Whether the run is the first of an ensemble, whose statistics are logged with it.
+    pub ensemble: bool,
 }
 
 /// About how many bytes a run's recording takes (measured on the shipped scenes: about 350 bytes
@@ -55,6 +59,9 @@ pub struct RerunRecorder {
     tracks: Vec<Trajectory>,
     flush_timeout: Duration,
     watcher: Watcher,
+    /// The scene's temperatures when it has noise: wall events are then counted, not listed,
+    /// except for the tracked particles, and E is not expected to fall.
+    noise: Option<Vec<f64>>,
 }
 
 impl RerunRecorder {
@@ -76,6 +83,11 @@ impl RerunRecorder {
             tracks,
             flush_timeout: Duration::from_secs(20),
             watcher: Watcher::none(),
+            noise: scene
+                .setup
+                .noise
+                .is_on()
+                .then(|| scene.setup.noise.temperatures().to_vec()),
         }
     }
 
@@ -84,6 +96,13 @@ impl RerunRecorder {
     pub fn watching(mut self, watch: ConnectionWatch, warn: WarningSink) -> RerunRecorder {
         self.watcher = Watcher { watch, warn };
         self
+    }
+
+    /// Logs an ensemble's statistics after its first realisation's run, and sends them.
+    pub fn log_ensemble(&mut self, statistics: &EnsembleStatistics) -> Result<(), ObserverError> {
+        log_ensemble(&self.rec, statistics)?;
+        self.rec.flush_with_timeout(self.flush_timeout)?;
+        Ok(())
     }
 
     /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
@@ -350,6 +369,25 @@ impl Observer for RerunRecorder {
                 )?;
             }
         }
+        if let (0, Some(temperatures)) = (frame.step, &self.noise) {
+            let listed = temperatures
+                .iter()
+                .map(|t| format!("{t}"))
+                .collect::<Vec<_>>()
+                .join(", ");
+            self.rec.log(
+                paths::EVENTS,
+                &rerun::TextLog::new(format!(
+                    "noise at T = {listed}: particles meet the wall in most steps, so wall events are counted per step (contacts/attached, contacts/detached) and listed here only for --track'ed particles; E fluctuates, so there is no alarm for a rise{}",
+                    if self.options.ensemble {
+                        " (the ensemble's mean E and its 95 % band are under ensemble/energy)"
+                    } else {
+                        " (--ensemble K gives the mean E with its 95 % band)"
+                    }
+                ))
+                .with_level(rerun::TextLogLevel::INFO),
+            )?;
+        }
         if let Some(warning) = frame.warning {
             self.rec.log(
                 paths::EVENTS,
@@ -357,7 +395,9 @@ impl Observer for RerunRecorder {
                     .with_level(rerun::TextLogLevel::WARN),
             )?;
         }
-        for event in contacts.events() {
+        let listed =
+            |particle: &usize| self.noise.is_none() || self.options.track.contains(particle);
+        for event in contacts.events().iter().filter(|e| listed(&e.particle)) {
             let p = event.position;
             let (text, level) = match event.kind {
                 EventKind::Attach => (

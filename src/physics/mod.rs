@@ -9,6 +9,7 @@ pub mod geometry;
 pub mod initial;
 pub mod integrator;
 pub mod interaction;
+pub mod noise;
 pub mod num;
 pub mod observer;
 pub mod pairs;

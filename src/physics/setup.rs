@@ -6,6 +6,7 @@ use super::energy::Energy;
 use super::geometry::Domain;
 use super::initial::{self, PlacementError, Region};
 use super::integrator::Method;
+use super::noise::Noise;
 use super::simulation::Clock;
 use super::vectors::Vec2;
 
@@ -133,6 +134,8 @@ pub struct Setup {
     pub run: RunParams,
     /// How X° is made.
     pub initial: Initial,
+    /// The thermal noise (none for the deterministic dynamics).
+    pub noise: Noise,
 }
 
 impl Setup {

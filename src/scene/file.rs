@@ -27,6 +27,8 @@ pub struct SceneFile {
     pub drive: Option<DriveSpec>,
     /// `[well]`: the quadratic external potential.
     pub well: Option<WellSpec>,
+    /// `[noise]`: the temperature of the thermal noise.
+    pub noise: Option<NoiseSpec>,
     /// `[[species]]`: named groups of particles with their own count, initial data and colour.
     pub species: Option<Vec<SpeciesSpec>>,
     /// `[initial]`: how X° is made (without species).
@@ -365,6 +367,16 @@ pub struct SpeciesSpec {
     /// Its colour as [r, g, b] (default from the palette).
     #[serde(default, deserialize_with = "exactly_if_given")]
     pub colour: Option<[u8; 3]>,
+    /// Its temperature, if not that of `[noise]`.
+    pub temperature: Option<f64>,
+}
+
+/// `[noise]`: white noise √(2T) dB on every particle.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoiseSpec {
+    /// The temperature T ≥ 0 (0: the deterministic dynamics).
+    pub temperature: f64,
 }
 
 /// Where random initial data are drawn.

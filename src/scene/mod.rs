@@ -11,6 +11,7 @@ mod error;
 mod file;
 mod initial;
 mod interaction;
+mod noise;
 mod run;
 mod species;
 mod text;
@@ -22,8 +23,8 @@ pub use colour::{ColourRule, Colouring, Group, SpeciesLook};
 pub use error::SceneError;
 pub use file::{
     BoundarySpec, ColourSpec, DriveSpec, EdgeSpec, EndsSpec, InitialSpec, InteractionSpec, LawName,
-    LawSpec, Normalisation, PairLawSpec, RegionSpec, RoleSpec, RunSpec, SceneFile, SideSpec,
-    SpeciesSpec, ViewSpec, WellSpec, MAX_SCENE_FILE_BYTES,
+    LawSpec, NoiseSpec, Normalisation, PairLawSpec, RegionSpec, RoleSpec, RunSpec, SceneFile,
+    SideSpec, SpeciesSpec, ViewSpec, WellSpec, MAX_SCENE_FILE_BYTES,
 };
 pub use run::{ModelParameter, Overrides, MAX_PARTICLES};
 pub use species::SPECIES_PALETTE;

@@ -5,7 +5,7 @@ use super::error::{invalid, SceneError};
 use super::file::RunSpec;
 use super::values::positive;
 use crate::physics::geometry::Domain;
-use crate::physics::integrator::Method;
+use crate::physics::integrator::{Method, WallRule};
 use crate::physics::num::{Approx, Num};
 use crate::physics::pairs::ForcesChoice;
 use crate::physics::{RunParams, DEFAULT_MAX_STEPS};
@@ -31,6 +31,8 @@ pub struct Overrides {
     pub theta: Option<f64>,
     /// The most steps the run may take.
     pub max_steps: Option<u64>,
+    /// The temperature of every particle.
+    pub temperature: Option<f64>,
     /// A parameter of the model set to a value (what `--compare s=0.5,1` varies).
     pub model: Option<(ModelParameter, f64)>,
 }
@@ -105,10 +107,13 @@ pub const MAX_PARTICLES: usize = 1_000_000;
 /// The run parameters: the file's `[run]` with the overrides, each checked; `species_total` is
 /// the particle count the species add up to (after `--n` rescaled them), if the scene has
 /// species.
+/// `noisy` says whether some particle has a temperature: a run with noise and no integrator
+/// asked for takes [`DEFAULT_STOCHASTIC`].
 pub(super) fn params(
     spec: &RunSpec,
     overrides: &Overrides,
     species_total: Option<usize>,
+    noisy: bool,
 ) -> Result<RunParams, SceneError> {
     let n = match (species_total, spec.n, overrides.n) {
         // `--n` has rescaled the species counts to add up to it.
@@ -135,7 +140,11 @@ pub(super) fn params(
         t_end: overrides.t_end.unwrap_or(spec.t_end),
         seed: overrides.seed.unwrap_or(spec.seed),
         log_every: overrides.log_every.unwrap_or(spec.log_every),
-        method: overrides.method.unwrap_or(Method::Rk4Projection),
+        method: overrides.method.unwrap_or(if noisy {
+            DEFAULT_STOCHASTIC
+        } else {
+            Method::Rk4Projection
+        }),
         max_steps: overrides.max_steps.unwrap_or(DEFAULT_MAX_STEPS),
     };
     match run.method {
@@ -146,6 +155,17 @@ pub(super) fn params(
             positive("tolerance", tolerance)?;
         }
         Method::Rk4Projection | Method::ProjectedEuler => {}
+        Method::Stochastic { .. } => {}
+    }
+    if noisy && !run.method.is_stochastic() {
+        return Err(invalid(
+            "integrator",
+            format!(
+                "{} integrates the deterministic dynamics, but the scene has noise (a temperature above 0); choose a method for the dynamics with noise: {}",
+                run.method.name(),
+                Method::stochastic_names().join(", ")
+            ),
+        ));
     }
     if run.n > MAX_PARTICLES {
         return Err(invalid(
@@ -235,6 +255,12 @@ pub(super) fn check_tolerance(run: &RunParams, domain: &Domain) -> Result<(), Sc
     }
     Ok(())
 }
+
+/// The method of a run with noise that names none: the symmetrised Euler scheme, of weak order 1
+/// at the cost of one force evaluation per step.
+pub const DEFAULT_STOCHASTIC: Method = Method::Stochastic {
+    wall: WallRule::Mirror,
+};
 
 /// The loosest tolerance of the event-driven method: it also groups the events within it, and
 /// puts a free particle that close to the wall and pushed outward onto it. Above this it is no

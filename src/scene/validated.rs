@@ -9,6 +9,7 @@ use super::error::{invalid, SceneError};
 use super::file::SceneFile;
 use super::initial;
 use super::interaction;
+use super::noise;
 use super::run::{self, ModelParameter, Overrides};
 use super::species;
 use super::text::{clipped, is_safe_name, QUOTED_LINE_CHARS};
@@ -53,7 +54,8 @@ impl SceneFile {
             list.iter()
                 .fold(0usize, |total, s| total.saturating_add(s.count))
         });
-        let run = run::params(&self.run, overrides, species_total)?;
+        let noise = noise::noise(self.noise.as_ref(), self.species.as_deref(), overrides)?;
+        let run = run::params(&self.run, overrides, species_total, noise.is_on())?;
         let domain = boundary::domain(&self.boundary)?;
         run::check_tolerance(&run, &domain)?;
         if let Some((parameter, _)) = overrides.model {
@@ -126,6 +128,7 @@ impl SceneFile {
                 energy,
                 run,
                 initial,
+                noise,
             },
             colours,
             view,

@@ -55,6 +55,7 @@ pub fn points_scene(
                 max_steps: confine::physics::DEFAULT_MAX_STEPS,
             },
             initial: Initial::Points(start),
+            noise: confine::physics::noise::Noise::off(),
         },
         colours: Colouring::Rule(ColourRule::Above { height: 0.0 }),
         view: ViewSettings {

@@ -1,5 +1,7 @@
 //! The integrators by name, with their parameters.
 
+use super::stochastic::WallRule;
+
 /// Which integrator advances the particles.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Method {
@@ -23,11 +25,37 @@ pub enum Method {
         /// Largest displacement error per step.
         tolerance: f64,
     },
+    /// Euler–Maruyama for the reflected SDE with noise, with this rule at the wall (see
+    /// `stochastic.rs`).
+    Stochastic {
+        /// What happens to a particle the step puts outside Ω̄.
+        wall: WallRule,
+    },
 }
 
 impl Method {
     /// The names the command line and `--compare` use, the one place they are spelled.
-    pub const NAMES: &'static [&'static str] = &["rk4", "euler", "penalty", "adaptive", "event"];
+    pub const NAMES: &'static [&'static str] = &[
+        "rk4",
+        "euler",
+        "penalty",
+        "adaptive",
+        "event",
+        "em-projected",
+        "em-symmetrized",
+        "em-half-space",
+    ];
+
+    /// The wall rules of the stochastic methods, in the order of their names.
+    const WALL_RULES: [WallRule; 3] = [WallRule::Project, WallRule::Mirror, WallRule::HalfSpace];
+
+    /// The first of [`Method::NAMES`] that is stochastic.
+    const FIRST_STOCHASTIC: usize = 5;
+
+    /// The names of the methods that integrate the dynamics with noise.
+    pub fn stochastic_names() -> &'static [&'static str] {
+        &Method::NAMES[Method::FIRST_STOCHASTIC..]
+    }
 
     /// The method called `name`, with the penalty stiffness and adaptive tolerance to use if it
     /// is one of those (the event-driven method takes the same tolerance).
@@ -37,7 +65,10 @@ impl Method {
             1 => Method::ProjectedEuler,
             2 => Method::Penalty { k: penalty_k },
             3 => Method::Adaptive { tolerance },
-            _ => Method::EventDriven { tolerance },
+            4 => Method::EventDriven { tolerance },
+            k => Method::Stochastic {
+                wall: Method::WALL_RULES[k - Method::FIRST_STOCHASTIC],
+            },
         })
     }
 
@@ -49,6 +80,13 @@ impl Method {
             Method::Penalty { .. } => 2,
             Method::Adaptive { .. } => 3,
             Method::EventDriven { .. } => 4,
+            Method::Stochastic { wall } => {
+                Method::FIRST_STOCHASTIC
+                    + Method::WALL_RULES
+                        .iter()
+                        .position(|w| w == wall)
+                        .expect("every wall rule has a name")
+            }
         }]
     }
 
@@ -61,8 +99,16 @@ impl Method {
     pub fn tolerance(&self) -> Option<f64> {
         match self {
             Method::Adaptive { tolerance } | Method::EventDriven { tolerance } => Some(*tolerance),
-            Method::Rk4Projection | Method::ProjectedEuler | Method::Penalty { .. } => None,
+            Method::Rk4Projection
+            | Method::ProjectedEuler
+            | Method::Penalty { .. }
+            | Method::Stochastic { .. } => None,
         }
+    }
+
+    /// Whether the method integrates the dynamics with noise.
+    pub fn is_stochastic(&self) -> bool {
+        matches!(self, Method::Stochastic { .. })
     }
 }
 
@@ -76,5 +122,12 @@ mod tests {
             assert_eq!(Method::from_name(name, 10.0, 1e-6).unwrap().name(), *name);
         }
         assert_eq!(Method::from_name("rk5", 10.0, 1e-6), None);
+        for name in Method::NAMES {
+            let method = Method::from_name(name, 10.0, 1e-6).unwrap();
+            assert_eq!(
+                method.is_stochastic(),
+                Method::stochastic_names().contains(name)
+            );
+        }
     }
 }

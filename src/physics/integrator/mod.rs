@@ -7,7 +7,9 @@ mod event;
 mod method;
 mod roots;
 mod stepper;
+mod stochastic;
 
 pub use event::{EventDriven, EventStep};
 pub use method::Method;
 pub use stepper::{Integrator, Located, StepReport};
+pub use stochastic::WallRule;

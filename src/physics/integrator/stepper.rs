@@ -10,6 +10,7 @@
 //! | `penalty` the penalty ODE ẋ = F − k d∇d | the paper's Problem 2 | 4 | 2 in Δt for fixed k; → the projected flow as k → ∞ (the paper's approximation theorem) |
 //! | `adaptive` Bogacki–Shampine 3(2) + projection | Bogacki & Shampine 1989 | 3, step size from the error estimate | 1; the step size also bounds the projection's error; steps that raise E are rejected |
 //! | `event` event-driven Dormand–Prince 5(4) on the active set | Dormand & Prince 1980; Acary & Brogliato 2008 | 5, step size from the error estimate | 5 while sliding, steps cut at every attach and detach (see `event.rs`) |
+//! | `em-projected`, `em-symmetrized`, `em-half-space`: Euler–Maruyama with noise | see `stochastic.rs` | weak 1 | weak 1/2, 1 and 1 |
 //!
 //! The penalty term is stiff (rate k), so it is not integrated explicitly: along the normal line
 //! through a point outside Ω̄ the nearest boundary point q stays the same, and the exact flow of
@@ -19,6 +20,7 @@
 
 use super::event::EventDriven;
 use super::method::Method;
+use super::stochastic::{self, StepNoise};
 use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::pairs::KernelChoice;
@@ -41,6 +43,12 @@ pub struct Integrator {
     next_dt: f64,
     /// The event-driven method's active set and stages, made at its first step.
     event_driven: Option<Box<EventDriven>>,
+    /// √(2 T_i) for every particle (zero without noise).
+    sigma: Vec<f64>,
+    /// The seed and realisation the stochastic methods draw their noise from.
+    noise_key: (u64, u64),
+    /// Steps taken so far: the counter of the noise.
+    steps_taken: u64,
 }
 
 /// What one step did.
@@ -165,7 +173,18 @@ impl Integrator {
             prepared: None,
             next_dt: dt,
             event_driven: None,
+            sigma: vec![0.0; n],
+            noise_key: (0, 0),
+            steps_taken: 0,
         }
+    }
+
+    /// The integrator with noise of temperature `temperatures[i]` on particle i, drawn from
+    /// realisation `realisation` of the seed's stream (only the stochastic methods use it).
+    pub fn with_noise(mut self, temperatures: &[f64], seed: u64, realisation: u64) -> Integrator {
+        self.sigma = temperatures.iter().map(|t| (2.0 * t).sqrt()).collect();
+        self.noise_key = (seed, realisation);
+        self
     }
 
     /// The method it steps with.
@@ -243,7 +262,26 @@ impl Integrator {
                 };
                 (step.attached, step.dt, step.rejected)
             }
+            Method::Stochastic { wall } => {
+                let noise = StepNoise {
+                    sigma: &self.sigma,
+                    seed: self.noise_key.0,
+                    realisation: self.noise_key.1,
+                    step: self.steps_taken,
+                };
+                let sent_back = stochastic::step_into(
+                    wall,
+                    domain,
+                    (pos, &self.k1),
+                    dt,
+                    noise,
+                    &mut self.stage,
+                );
+                std::mem::swap(pos, &mut self.stage);
+                (sent_back, dt, 0)
+            }
         };
+        self.steps_taken += 1;
         StepReport {
             projected,
             max_displacement: max_distance(&start, pos),
@@ -377,8 +415,13 @@ mod tests {
             Vec2::new(1.0, 0.5),
             1.0,
         ))]);
-        // A stiff penalty: its relaxation is then the projection to round-off.
-        for name in Method::NAMES {
+        // A stiff penalty: its relaxation is then the projection to round-off. The stochastic
+        // methods have their own tests (tests/noise.rs): without noise the mirror bounces a
+        // pushed particle off the wall rather than letting it slide.
+        let deterministic = Method::NAMES
+            .iter()
+            .filter(|n| !Method::stochastic_names().contains(n));
+        for name in deterministic {
             let method = Method::from_name(name, 1e9, 1e-6).unwrap();
             let mut pos = Positions::new(&[Vec2::new(-0.5, -0.5)]);
             let mut stepper = Integrator::new(method, 1, 0.05);

@@ -10,6 +10,14 @@ pub enum SimError {
     /// The initial data could not be placed.
     #[error(transparent)]
     Placement(#[from] PlacementError),
+    /// One realisation of an ensemble stopped early.
+    #[error("realisation {realisation} of the ensemble: {source}")]
+    InRealisation {
+        /// Which one.
+        realisation: usize,
+        /// Why.
+        source: Box<SimError>,
+    },
     /// An observer (the recording) failed.
     #[error("the recording failed at step {step}")]
     Observer {

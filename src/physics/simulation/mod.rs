@@ -2,11 +2,15 @@
 
 mod clock;
 mod closest;
+mod ensemble;
 mod error;
 mod run;
 mod start;
 
 pub use clock::{Clock, Stalled};
+pub use ensemble::{
+    run_ensemble, EnsembleFrame, EnsembleStatistics, Estimate, Profile, PROFILE_BINS,
+};
 pub use error::{Advice, SimError};
 pub use run::{run, run_until, COLLAPSE_FRACTION};
 pub use start::{check_start, START_MOTION_LIMIT};

@@ -121,7 +121,21 @@ pub fn run_until(
         })
         .map_err(|source| SimError::Observer { step: 0, source })?;
 
-    let mut stepper = Integrator::new(setup.run.method, pos.len(), setup.run.dt);
+    let temperatures: Vec<f64> = (0..pos.len())
+        .map(|i| {
+            setup
+                .noise
+                .temperature(setup.energy.interaction.species_of(i))
+        })
+        .collect();
+    let mut stepper = Integrator::new(setup.run.method, pos.len(), setup.run.dt).with_noise(
+        &temperatures,
+        setup.run.seed,
+        setup.noise.realisation,
+    );
+    // With noise E rises and falls all the time: the alarm for a rise, which flags a step too
+    // long for the deterministic flow (Prop. 3.2), does not apply.
+    let energy_alarm = !setup.noise.is_on();
     let mut contacts = ContactTracker::measuring(match setup.run.method {
         Method::EventDriven { .. } => LeaveAngle::OfTheVelocity,
         _ => LeaveAngle::OfTheStep,
@@ -172,15 +186,16 @@ pub fn run_until(
         let on_boundary = contacts.on_boundary();
         let interrupted = stop.load(Ordering::Relaxed);
         let last = clock.at_end() || interrupted;
-        let energy_rose = previous_energy.is_some_and(|(before, before_power)| {
-            setup.energy.rose(
-                before,
-                energy,
-                setup
-                    .energy
-                    .work_allowance(clock.last_step(), before_power, power),
-            )
-        });
+        let energy_rose = energy_alarm
+            && previous_energy.is_some_and(|(before, before_power)| {
+                setup.energy.rose(
+                    before,
+                    energy,
+                    setup
+                        .energy
+                        .work_allowance(clock.last_step(), before_power, power),
+                )
+            });
         energy_rises += u64::from(energy_rose);
         let frame = Frame {
             step,

@@ -1,0 +1,69 @@
+//! An ensemble's statistics in the recording of its first realisation: the density profile as a
+//! bar chart, and the fraction on ∂Ω and the mean energy with their 95 % bands as time series,
+//! all on the realisation's own timelines.
+
+use super::palette::{rerun_colour, BLUE_RGB, ENERGY_RGB, SLIDING_RGB, WALL_RGB};
+use super::paths;
+use crate::physics::simulation::{EnsembleStatistics, Estimate};
+use rerun::{RecordingStream, RecordingStreamResult};
+
+/// Logs `statistics` into `rec`, one entry per logged step.
+pub fn log_ensemble(
+    rec: &RecordingStream,
+    statistics: &EnsembleStatistics,
+) -> RecordingStreamResult<()> {
+    let k = statistics.realisations;
+    for (path, what, rgb) in [
+        (paths::ENSEMBLE_WALL_FRACTION, "fraction on ∂Ω", SLIDING_RGB),
+        (paths::ENSEMBLE_ENERGY, "mean E", ENERGY_RGB),
+    ] {
+        rec.log_static(
+            format!("{path}/mean"),
+            &rerun::SeriesLines::new()
+                .with_names([format!("{what}, mean of {k} realisations")])
+                .with_colors([rerun_colour(rgb)])
+                .with_widths([2.0]),
+        )?;
+        for bound in ["low", "high"] {
+            rec.log_static(
+                format!("{path}/{bound}"),
+                &rerun::SeriesLines::new()
+                    .with_names([format!("{what}, 95 % band ({bound})")])
+                    .with_colors([rerun_colour(WALL_RGB)])
+                    .with_widths([1.0]),
+            )?;
+        }
+    }
+    let edges = statistics.profile.edges();
+    let centres: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let width = (edges[1] - edges[0]) as f32;
+    for frame in &statistics.frames {
+        rec.set_time_sequence("step", frame.step as i64);
+        rec.set_duration_secs("sim_time", frame.time);
+        rec.log(
+            paths::ENSEMBLE_DENSITY,
+            &rerun::BarChart::new(frame.density.as_slice())
+                .with_abscissa(centres.as_slice())
+                .with_widths([width])
+                .with_color(rerun_colour(BLUE_RGB)),
+        )?;
+        for (path, estimate) in [
+            (paths::ENSEMBLE_WALL_FRACTION, frame.wall_fraction),
+            (paths::ENSEMBLE_ENERGY, frame.energy),
+        ] {
+            log_band(rec, path, estimate)?;
+        }
+    }
+    Ok(())
+}
+
+fn log_band(rec: &RecordingStream, path: &str, estimate: Estimate) -> RecordingStreamResult<()> {
+    for (series, value) in [
+        ("mean", estimate.mean),
+        ("low", estimate.mean - estimate.half_width),
+        ("high", estimate.mean + estimate.half_width),
+    ] {
+        rec.log(format!("{path}/{series}"), &rerun::Scalars::single(value))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,275 @@
+//! Ensembles: K independent realisations of the noise on one setup (the same X°), run in
+//! parallel, and their statistics over time at every logged step: the density profile, the
+//! fraction of particles on ∂Ω and the mean energy, each with its 95 % confidence band.
+
+use super::error::SimError;
+use super::run::run_until;
+use crate::physics::geometry::Domain;
+use crate::physics::observer::{Frame, Observer, ObserverError, Summary};
+use crate::physics::setup::Setup;
+use crate::physics::vectors::Vec2;
+use rayon::prelude::*;
+use std::sync::atomic::AtomicBool;
+
+/// Bins of the density profile.
+pub const PROFILE_BINS: usize = 40;
+
+/// The normal quantile of a two-sided 95 % confidence interval.
+const Z95: f64 = 1.959_964;
+
+/// The density an ensemble measures: radial about the centre of a bounded Ω (per unit area of
+/// each ring, so a uniform density is flat), or across the height of an unbounded one (per unit
+/// height, for channels).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Profile {
+    /// |x − centre| in [0, radius).
+    Radial {
+        /// The centre of Ω's bounding box.
+        centre: Vec2,
+        /// The largest distance from it to ∂Ω.
+        radius: f64,
+    },
+    /// x₂ in [low, high).
+    Height {
+        /// The lowest wall point.
+        low: f64,
+        /// The highest.
+        high: f64,
+    },
+}
+
+impl Profile {
+    /// The profile that suits Ω.
+    pub fn of(domain: &Domain) -> Profile {
+        let (lo, hi) = domain.finite_bounding_box();
+        if domain.is_bounded() {
+            let centre = 0.5 * (lo + hi);
+            let radius = domain
+                .polylines(1e-4, (lo.x, hi.x))
+                .iter()
+                .flatten()
+                .map(|p| (p - centre).norm())
+                .fold(0.0, f64::max);
+            Profile::Radial { centre, radius }
+        } else {
+            Profile::Height {
+                low: lo.y,
+                high: hi.y,
+            }
+        }
+    }
+
+    /// The bin of point `p` (`None` outside the profile's range).
+    pub fn bin(&self, p: Vec2) -> Option<usize> {
+        let (value, low, high) = match *self {
+            Profile::Radial { centre, radius } => ((p - centre).norm(), 0.0, radius),
+            Profile::Height { low, high } => (p.y, low, high),
+        };
+        let k = ((value - low) / (high - low) * PROFILE_BINS as f64).floor();
+        (k >= 0.0 && k < PROFILE_BINS as f64).then_some(k as usize)
+    }
+
+    /// The bins' edges, `PROFILE_BINS + 1` of them.
+    pub fn edges(&self) -> Vec<f64> {
+        let (low, high) = match *self {
+            Profile::Radial { radius, .. } => (0.0, radius),
+            Profile::Height { low, high } => (low, high),
+        };
+        (0..=PROFILE_BINS)
+            .map(|k| low + (high - low) * k as f64 / PROFILE_BINS as f64)
+            .collect()
+    }
+
+    /// The area of ring k (radial) or the width of band k (height).
+    pub fn bin_measure(&self, k: usize) -> f64 {
+        let edges = self.edges();
+        match self {
+            Profile::Radial { .. } => {
+                std::f64::consts::PI * (edges[k + 1].powi(2) - edges[k].powi(2))
+            }
+            Profile::Height { .. } => edges[k + 1] - edges[k],
+        }
+    }
+
+    /// What the profile measures, for labels.
+    pub fn describe(&self) -> String {
+        match *self {
+            Profile::Radial { centre, .. } => format!(
+                "density per unit area against the distance r from ({:.3}, {:.3})",
+                centre.x, centre.y
+            ),
+            Profile::Height { .. } => "density per unit height against x₂".to_string(),
+        }
+    }
+}
+
+/// What one realisation shows at one logged step.
+#[derive(Debug, Clone, PartialEq)]
+struct Snapshot {
+    step: u64,
+    time: f64,
+    counts: Vec<u32>,
+    on_boundary: usize,
+    energy: f64,
+}
+
+/// An observer that keeps a realisation's snapshots at its logged steps.
+struct Collector {
+    profile: Profile,
+    snapshots: Vec<Snapshot>,
+}
+
+impl Observer for Collector {
+    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        let Some(pos) = frame.positions else {
+            return Ok(());
+        };
+        let mut counts = vec![0; PROFILE_BINS];
+        for p in pos.iter() {
+            if let Some(k) = self.profile.bin(p) {
+                counts[k] += 1;
+            }
+        }
+        self.snapshots.push(Snapshot {
+            step: frame.step,
+            time: frame.time,
+            counts,
+            on_boundary: frame.on_boundary,
+            energy: frame.energy,
+        });
+        Ok(())
+    }
+}
+
+/// A mean over the realisations and the half-width of its 95 % confidence interval (normal
+/// approximation, from the sample variance).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Estimate {
+    /// The sample mean.
+    pub mean: f64,
+    /// 1.96 × its standard error.
+    pub half_width: f64,
+}
+
+impl Estimate {
+    fn of(values: impl Iterator<Item = f64> + Clone) -> Estimate {
+        let count = values.clone().count() as f64;
+        let mean = values.clone().sum::<f64>() / count;
+        let variance = if count > 1.0 {
+            values.map(|v| (v - mean).powi(2)).sum::<f64>() / (count - 1.0)
+        } else {
+            0.0
+        };
+        Estimate {
+            mean,
+            half_width: Z95 * (variance / count).sqrt(),
+        }
+    }
+}
+
+/// The ensemble at one logged step.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleFrame {
+    /// The step.
+    pub step: u64,
+    /// Its time.
+    pub time: f64,
+    /// The density of each bin of the profile, averaged over the realisations and normalised
+    /// so that it integrates to the fraction of particles inside the profile's range.
+    pub density: Vec<f64>,
+    /// The fraction of particles on ∂Ω.
+    pub wall_fraction: Estimate,
+    /// E.
+    pub energy: Estimate,
+    /// Realisations that reached this step (fewer than all only after an interruption).
+    pub realisations: usize,
+}
+
+/// The statistics of an ensemble over time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleStatistics {
+    /// How the density is binned.
+    pub profile: Profile,
+    /// One entry per logged step.
+    pub frames: Vec<EnsembleFrame>,
+    /// Realisations run.
+    pub realisations: usize,
+}
+
+/// Runs `realisations` realisations of the noise of `setup`: the first reported to `observer`
+/// on this thread, the others in parallel. Returns the first one's summary and the statistics
+/// of all of them. A realisation that fails stops the ensemble with its error.
+pub fn run_ensemble(
+    setup: &Setup,
+    realisations: usize,
+    observer: impl Observer,
+    stop: &AtomicBool,
+) -> Result<(Summary, EnsembleStatistics), SimError> {
+    let profile = Profile::of(&setup.domain);
+    let collector = || Collector {
+        profile,
+        snapshots: Vec::new(),
+    };
+    let realisation = |r: usize| {
+        let mut setup = setup.clone();
+        setup.noise = setup.noise.realisation(r as u64);
+        setup
+    };
+    // The observer (a recording, a progress bar) stays on this thread; the other realisations
+    // run on rayon's pool meanwhile.
+    let (first, others) = std::thread::scope(|scope| {
+        let others = scope.spawn(|| {
+            (1..realisations)
+                .into_par_iter()
+                .map(|r| {
+                    let mut kept = collector();
+                    run_until(&realisation(r), &mut kept, stop)
+                        .map(|_| kept.snapshots)
+                        .map_err(|error| SimError::InRealisation {
+                            realisation: r,
+                            source: Box::new(error),
+                        })
+                })
+                .collect::<Result<Vec<_>, SimError>>()
+        });
+        let mut kept = collector();
+        let first = run_until(&realisation(0), (observer, &mut kept), stop)
+            .map(|summary| (summary, kept.snapshots));
+        (
+            first,
+            others.join().expect("a realisation's run does not panic"),
+        )
+    });
+    let (summary, first) = first?;
+    let mut all = others?;
+    all.insert(0, first);
+    let n = setup.run.n as f64;
+    let longest = all.iter().map(Vec::len).max().unwrap_or(0);
+    let frames = (0..longest)
+        .map(|j| {
+            let at: Vec<&Snapshot> = all.iter().filter_map(|s| s.get(j)).collect();
+            let count = at.len() as f64;
+            EnsembleFrame {
+                step: at[0].step,
+                time: at[0].time,
+                density: (0..PROFILE_BINS)
+                    .map(|k| {
+                        at.iter().map(|s| f64::from(s.counts[k])).sum::<f64>()
+                            / (count * n * profile.bin_measure(k))
+                    })
+                    .collect(),
+                wall_fraction: Estimate::of(at.iter().map(|s| s.on_boundary as f64 / n)),
+                energy: Estimate::of(at.iter().map(|s| s.energy)),
+                realisations: at.len(),
+            }
+        })
+        .collect();
+    Ok((
+        summary,
+        EnsembleStatistics {
+            profile,
+            frames,
+            realisations,
+        },
+    ))
+}
