@@ -6,6 +6,8 @@
 mod cli;
 /// Closed forms of reflected Brownian motion and the weak orders of the schemes on them.
 mod half_plane;
+/// Seeds, threads, the count of particles and T → 0.
+mod reproducible;
 /// Stationary laws: barometric, uniform in the disk and the dumbbell, Gibbs for two particles.
 mod stationary;
 

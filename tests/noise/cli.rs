@@ -1,1 +1,252 @@
-//! placeholder
+//! The noise through the binary: `[noise]`, species temperatures, `--temperature`, the
+//! stochastic integrators, `--ensemble` and what the recording shows of them; the errors.
+
+use crate::common::*;
+use std::path::Path;
+
+/// The unit disk with `species` (TOML) whose `strength` matrix is given, and `extra` sections.
+fn disk_of(strength: &str, species: &str, extra: &str) -> String {
+    format!(
+        r#"
+name = "free-disk"
+description = "free particles in the unit disk"
+[run]
+dt = 0.01
+t_end = 3.0
+seed = 1
+log_every = 50
+[interaction]
+law = "riesz"
+s = 1.0
+strength = {strength}
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+{species}
+{extra}
+"#
+    )
+}
+
+/// The unit disk of `n` free particles (one species of strength 0) from a grid in the middle,
+/// with `extra` TOML sections.
+fn free_disk(n: usize, extra: &str) -> String {
+    let species = format!(
+        r#"
+[[species]]
+name = "free"
+count = {n}
+initial = {{ kind = "grid", min = [-0.3, -0.3], max = [0.3, 0.3] }}
+"#
+    );
+    disk_of("[[0.0]]", &species, extra)
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.to_str().unwrap().to_string()
+}
+
+fn saved(dir: &Path, args: &[&str]) -> (String, serde_json::Value) {
+    let path = dir.join("run.rrd");
+    let mut all = args.to_vec();
+    all.extend(["--quiet", "--force", "--save", path.to_str().unwrap()]);
+    let out = confine_ok(&all, dir);
+    assert_verifies(&path);
+    (out, read_recording(&path))
+}
+
+/// `--ensemble 8` of free diffusion from a small square: the density profile integrates to 1
+/// at every logged step and ends flat at 1/π, every realisation starts from X° (so the band of
+/// E is zero at step 0), the mirror leaves nobody on ∂Ω and projection does.
+#[test]
+fn an_ensemble_records_the_density_the_wall_fraction_and_the_mean_energy() {
+    let dir = scratch("noise-ensemble");
+    let scene = write(
+        &dir,
+        "free.toml",
+        &free_disk(100, "[noise]\ntemperature = 0.5"),
+    );
+    let (out, recording) = saved(&dir, &["--scene", &scene, "--ensemble", "8"]);
+    assert!(out.contains("ensemble of 8 realisations at t = 3"), "{out}");
+    let bars = recording["bars"]["/ensemble/density"].as_array().unwrap();
+    assert_eq!(bars.len(), 300 / 50 + 1);
+    // Rings of width 1/40 about the centre: Σ density × ring area = the fraction inside (to the
+    // 1e-4 chords of the drawn wall, from which the profile takes its radius).
+    let ring = |k: usize| {
+        std::f64::consts::PI * (((k + 1) as f64 / 40.0).powi(2) - (k as f64 / 40.0).powi(2))
+    };
+    for bar in bars {
+        let density: Vec<f64> = bar[1]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let mass: f64 = density.iter().enumerate().map(|(k, d)| d * ring(k)).sum();
+        assert!((mass - 1.0).abs() < 1e-3, "mass {mass}");
+    }
+    // At t = 3 (5 relaxation times) the density is 1/π: within 30 % in the outer half, whose
+    // rings hold 20 to 40 particles each of the 800.
+    let last: Vec<f64> = bars.last().unwrap()[1]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let outer: f64 =
+        (20..40).map(|k| last[k] * ring(k)).sum::<f64>() / (20..40).map(ring).sum::<f64>();
+    assert!(
+        (outer * std::f64::consts::PI - 1.0).abs() < 0.3,
+        "outer density {outer}"
+    );
+    let mean = series(&recording, "/ensemble/energy/mean");
+    let (low, high) = (
+        series(&recording, "/ensemble/energy/low"),
+        series(&recording, "/ensemble/energy/high"),
+    );
+    assert_eq!(mean.len(), bars.len());
+    assert_eq!(low[0].1, high[0].1);
+    assert!(mean
+        .iter()
+        .zip(&low)
+        .zip(&high)
+        .all(|((m, l), h)| l.1 <= m.1 && m.1 <= h.1));
+    assert_eq!(
+        series(&recording, "/ensemble/wall_fraction/high")
+            .iter()
+            .map(|s| s.1)
+            .fold(0.0, f64::max),
+        0.0
+    );
+    let (_, projected) = saved(
+        &dir,
+        &[
+            "--scene",
+            &scene,
+            "--ensemble",
+            "4",
+            "--integrator",
+            "em-projected",
+        ],
+    );
+    let on_wall = series(&projected, "/ensemble/wall_fraction/mean");
+    assert!(on_wall.iter().skip(1).all(|s| s.1 > 0.0), "{on_wall:?}");
+}
+
+/// `--temperature` on a scene with a drive into the wall: events are counted per step, listed
+/// only for the tracked particle, and the log says why; the summary names the method and says
+/// the energy alarm is off.
+#[test]
+fn with_noise_the_event_log_lists_only_the_tracked_particles() {
+    let dir = scratch("noise-events");
+    let scene = write(
+        &dir,
+        "driven.toml",
+        &free_disk(
+            100,
+            "[drive]\nforce = [1.0, 0.0]\nnormalisation = \"per-particle\"",
+        ),
+    );
+    let (out, recording) = saved(
+        &dir,
+        &[
+            "--scene",
+            &scene,
+            "--temperature",
+            "0.01",
+            "--integrator",
+            "em-projected",
+            "--track",
+            "7",
+        ],
+    );
+    assert!(
+        out.contains("em-projected steps") && out.contains("no energy alarm with noise"),
+        "{out}"
+    );
+    let lines: Vec<String> = recording["texts"]["/events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.to_string())
+        .collect();
+    assert!(lines[0].contains("noise at T = 0.01"), "{}", lines[0]);
+    let listed: Vec<&String> = lines
+        .iter()
+        .filter(|l| l.contains("attached to ∂Ω"))
+        .collect();
+    assert!(
+        !listed.is_empty() && listed.iter().all(|l| l.contains("particle 7 ")),
+        "{listed:?}"
+    );
+    let attached: f64 = series(&recording, "/contacts/attached")
+        .iter()
+        .map(|s| s.1)
+        .sum();
+    assert!(attached > 10.0 * listed.len() as f64, "{attached} counted");
+}
+
+/// `[[species]]` temperatures: the cold species, which feels no force, does not move; the hot
+/// one does; `--temperature` overrides both.
+#[test]
+fn each_species_has_its_own_temperature() {
+    let dir = scratch("noise-species");
+    let text = disk_of(
+        "[[0.0, 0.0], [0.0, 0.0]]",
+        r#"
+[[species]]
+name = "hot"
+count = 20
+initial = { kind = "grid", min = [-0.3, -0.3], max = [0.3, 0.0] }
+[[species]]
+name = "cold"
+count = 20
+temperature = 0.0
+initial = { kind = "grid", min = [-0.3, 0.1], max = [0.3, 0.4] }
+"#,
+        "[noise]\ntemperature = 0.2",
+    );
+    let scene = write(&dir, "species.toml", &text);
+    for (args, cold_moves) in [(vec![], false), (vec!["--temperature", "0.2"], true)] {
+        let mut all = vec!["--scene", scene.as_str()];
+        all.extend(args);
+        let (_, recording) = saved(&dir, &all);
+        let frames = frames(&recording);
+        let (first, last) = (&frames[0].1, &frames.last().unwrap().1);
+        let moved = |range: std::ops::Range<usize>| range.filter(|&i| first[i] != last[i]).count();
+        assert_eq!(moved(0..20), 20);
+        assert_eq!(moved(20..40), if cold_moves { 20 } else { 0 });
+    }
+}
+
+#[test]
+fn noise_with_a_deterministic_method_or_a_bad_ensemble_is_refused_with_one_message() {
+    let dir = scratch("noise-errors");
+    let scene = write(&dir, "free.toml", &free_disk(20, ""));
+    for (args, expected) in [
+        (vec!["--temperature", "0.1", "--integrator", "rk4"], "choose a method for the dynamics with noise: em-projected, em-symmetrized, em-half-space"),
+        (vec!["--temperature=-1"], "a temperature is a finite number ≥ 0"),
+        (vec!["--ensemble", "4"], "has no noise, so every realisation would be the same run"),
+        (vec!["--temperature", "0.1", "--ensemble", "1"], "an ensemble has 2 to 1000 realisations"),
+        (vec!["--temperature", "0.1", "--ensemble", "4", "--compare", "dt=0.01,0.02"], "--ensemble and --compare"),
+    ] {
+        let mut all = vec!["--scene", scene.as_str(), "--save", "x.rrd"];
+        all.extend(args.iter().copied());
+        let output = confine(&all, &dir);
+        assert!(!output.status.success(), "{args:?} ran");
+        let said = text(&output);
+        assert!(said.contains(expected), "{args:?}: {said}");
+        assert_eq!(said.lines().filter(|l| l.starts_with("error")).count(), 1, "{said}");
+        assert!(!dir.join("x.rrd").exists());
+    }
+    let bad = write(
+        &dir,
+        "bad.toml",
+        &free_disk(20, "[noise]\ntemperature = nan"),
+    );
+    let said = text(&confine(&["--scene", &bad], &dir));
+    assert!(said.contains("noise.temperature: is NaN"), "{said}");
+}

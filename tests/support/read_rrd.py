@@ -2,12 +2,13 @@
 
 Usage: python read_rrd.py FILE.rrd
 Output: for every entity, its static and temporal row counts; every scalar series as
-(step, value), or (time, value) where there is no step; the logged particle frames (step and
+(step, value), or (time, value) where there is no step; every bar chart as (step, values); the logged particle frames (step and
 positions); the static components (class ids, radii, boundary strips, the y-up transform); the
 text log lines.
 """
 
 import json
+import math
 import sys
 
 from rerun.experimental import RrdReader
@@ -37,6 +38,7 @@ def main(path):
     static = {}
     timelines = set()
     texts = {}
+    bars = {}
     for chunk in RrdReader(path).stream().to_chunks():
         entity = chunk.entity_path
         timelines.update(chunk.timeline_names)
@@ -62,7 +64,14 @@ def main(path):
             # Keyed by step; comparisons, whose runs have different steps, by time.
             keys = steps if "step" in names else times
             for key, value in zip(keys, values):
-                entry.append([key, value[0] if isinstance(value, list) else value])
+                value = value[0] if isinstance(value, list) else value
+                # JSON has no infinities: the closest distance of particles that do not
+                # interact is one, and reads back as null.
+                entry.append([key, value if value is None or math.isfinite(value) else None])
+        if "BarChart:values" in names:
+            entry = bars.setdefault(entity, [])
+            for step, value in zip(steps, column(batch, "BarChart:values")):
+                entry.append([step, value[0]["buffer"]])
         if "TextLog:text" in names:
             texts.setdefault(entity, []).extend(column(batch, "TextLog:text"))
         if "Points2D:positions" in names and entity == "/world/domain/particles":
@@ -75,6 +84,7 @@ def main(path):
         {
             "entities": entities,
             "series": series,
+            "bars": bars,
             "frames": frames,
             "static": static,
             "timelines": sorted(timelines),
