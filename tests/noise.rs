@@ -4,6 +4,8 @@
 
 /// The noise through the binary: `--temperature`, `--ensemble`, the stochastic integrators.
 mod cli;
+/// `run_ensemble`: its realisations, its statistics, its failures.
+mod ensemble;
 /// Closed forms of reflected Brownian motion and the weak orders of the schemes on them.
 mod half_plane;
 /// Seeds, threads, the count of particles and T → 0.

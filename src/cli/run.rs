@@ -5,7 +5,7 @@ use super::files::{failure_message, finish_files, written_note, FileProblem};
 use super::outputs::{self, keep_serving};
 use super::request::RunRequest;
 use super::signals::STOP;
-use super::terminal::{say, Progress};
+use super::terminal::{say, tell, Progress};
 use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
 use confine::output::{
@@ -96,19 +96,24 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         (&mut progress, table.as_mut().map(TableRecorder)),
     );
     let (result, ensemble) = match request.ensemble {
-        Some(k) => match simulation::run_ensemble(&scene.setup, k, observers, &STOP) {
-            Ok((summary, statistics)) => {
-                let logged =
-                    recorder
-                        .log_ensemble(&statistics)
-                        .map_err(|source| SimError::Observer {
-                            step: summary.steps,
-                            source,
-                        });
-                (logged.map(|()| summary), Some(statistics))
+        Some(k) => {
+            if !request.quiet {
+                tell(&format!("{}: realisation 0 is recorded, then the other {} run in parallel for the ensemble's statistics", scene.name, k - 1));
             }
-            Err(error) => (Err(error), None),
-        },
+            match simulation::run_ensemble(&scene.setup, k, observers, &STOP) {
+                Ok((summary, statistics)) => {
+                    let logged =
+                        recorder
+                            .log_ensemble(&statistics)
+                            .map_err(|source| SimError::Observer {
+                                step: summary.steps,
+                                source,
+                            });
+                    (logged.map(|()| summary), Some(statistics))
+                }
+                Err(error) => (Err(error), None),
+            }
+        }
         None => (simulation::run_until(&scene.setup, observers, &STOP), None),
     };
     let wall = started.elapsed().as_secs_f64();

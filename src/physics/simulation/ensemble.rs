@@ -9,7 +9,7 @@ use crate::physics::observer::{Frame, Observer, ObserverError, Summary};
 use crate::physics::setup::Setup;
 use crate::physics::vectors::Vec2;
 use rayon::prelude::*;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Bins of the density profile.
 pub const PROFILE_BINS: usize = 40;
@@ -141,6 +141,40 @@ impl Observer for Collector {
     }
 }
 
+/// An observer that stops its run once another realisation has failed.
+struct Halt<'a>(&'a AtomicBool);
+
+/// What [`Halt`] stops a run with.
+#[derive(Debug, thiserror::Error)]
+#[error("halted because another realisation of the ensemble stopped")]
+struct Halted;
+
+impl Observer for Halt<'_> {
+    fn frame(&mut self, _frame: &Frame<'_>) -> Result<(), ObserverError> {
+        if self.0.load(Ordering::Relaxed) {
+            Err(Box::new(Halted))
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The error to report of the realisations that failed: the first that failed on its own, not
+/// one that [`Halt`] stopped after it.
+fn cause(mut errors: Vec<SimError>) -> Option<SimError> {
+    let first_own = errors.iter().position(|e| !is_halted(e)).unwrap_or(0);
+    (!errors.is_empty()).then(|| errors.swap_remove(first_own))
+}
+
+/// Whether `error` is a run that [`Halt`] stopped.
+fn is_halted(error: &SimError) -> bool {
+    match error {
+        SimError::InRealisation { source, .. } => is_halted(source),
+        SimError::Observer { source, .. } => source.is::<Halted>(),
+        _ => false,
+    }
+}
+
 /// A mean over the realisations and the half-width of its 95 % confidence interval (normal
 /// approximation, from the sample variance).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -152,16 +186,19 @@ pub struct Estimate {
 }
 
 impl Estimate {
+    /// From the deviations from the first value: equal values give a half-width of exactly 0,
+    /// and values close together lose no digits to a large mean.
     fn of(values: impl Iterator<Item = f64> + Clone) -> Estimate {
+        let origin = values.clone().next().unwrap_or(0.0);
         let count = values.clone().count() as f64;
-        let mean = values.clone().sum::<f64>() / count;
+        let shift = values.clone().map(|v| v - origin).sum::<f64>() / count;
         let variance = if count > 1.0 {
-            values.map(|v| (v - mean).powi(2)).sum::<f64>() / (count - 1.0)
+            values.map(|v| (v - origin - shift).powi(2)).sum::<f64>() / (count - 1.0)
         } else {
             0.0
         };
         Estimate {
-            mean,
+            mean: origin + shift,
             half_width: Z95 * (variance / count).sqrt(),
         }
     }
@@ -196,8 +233,8 @@ pub struct EnsembleStatistics {
     pub realisations: usize,
 }
 
-/// Runs `realisations` realisations of the noise of `setup`: the first reported to `observer`
-/// on this thread, the others in parallel. Returns the first one's summary and the statistics
+/// Runs `realisations` realisations of the noise of `setup`: the first reported to `observer`,
+/// then the others in parallel. Returns the first one's summary and the statistics
 /// of all of them. A realisation that fails stops the ensemble with its error.
 pub fn run_ensemble(
     setup: &Setup,
@@ -215,34 +252,43 @@ pub fn run_ensemble(
         setup.noise = setup.noise.realisation(r as u64);
         setup
     };
-    // The observer (a recording, a progress bar) stays on this thread; the other realisations
-    // run on rayon's pool meanwhile.
-    let (first, others) = std::thread::scope(|scope| {
-        let others = scope.spawn(|| {
-            (1..realisations)
-                .into_par_iter()
-                .map(|r| {
-                    let mut kept = collector();
-                    run_until(&realisation(r), &mut kept, stop)
-                        .map(|_| kept.snapshots)
-                        .map_err(|error| SimError::InRealisation {
-                            realisation: r,
-                            source: Box::new(error),
-                        })
+    // The first realisation runs alone, on this thread with the observer (a recording, a
+    // progress bar, which need not be Send) and every core for its pair sums, so that a live
+    // viewer watches it at the speed of a single run; then the others run in parallel. A
+    // realisation that fails halts the others at their next step.
+    let mut kept = collector();
+    let summary = run_until(&realisation(0), (observer, &mut kept), stop)?;
+    let first = kept.snapshots;
+    let halt = AtomicBool::new(false);
+    let others: Vec<Result<Vec<Snapshot>, SimError>> = (1..realisations)
+        .into_par_iter()
+        .map(|r| {
+            let mut kept = collector();
+            let result = run_until(&realisation(r), (&mut kept, Halt(&halt)), stop);
+            if result.is_err() {
+                halt.store(true, Ordering::Relaxed);
+            }
+            result
+                .map(|_| kept.snapshots)
+                .map_err(|error| SimError::InRealisation {
+                    realisation: r,
+                    source: Box::new(error),
                 })
-                .collect::<Result<Vec<_>, SimError>>()
-        });
-        let mut kept = collector();
-        let first = run_until(&realisation(0), (observer, &mut kept), stop)
-            .map(|summary| (summary, kept.snapshots));
-        (
-            first,
-            others.join().expect("a realisation's run does not panic"),
-        )
-    });
-    let (summary, first) = first?;
-    let mut all = others?;
-    all.insert(0, first);
+        })
+        .collect();
+    // A realisation that failed on its own is the one to report, not the ones it halted.
+    let mut all = Vec::with_capacity(realisations);
+    all.push(first);
+    let mut errors = Vec::new();
+    for result in others {
+        match result {
+            Ok(snapshots) => all.push(snapshots),
+            Err(error) => errors.push(error),
+        }
+    }
+    if let Some(error) = cause(errors) {
+        return Err(error);
+    }
     let n = setup.run.n as f64;
     let longest = all.iter().map(Vec::len).max().unwrap_or(0);
     let frames = (0..longest)
@@ -272,4 +318,68 @@ pub fn run_ensemble(
             realisations,
         },
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn halted(realisation: usize) -> SimError {
+        SimError::InRealisation {
+            realisation,
+            source: Box::new(SimError::Observer {
+                step: 7,
+                source: Box::new(Halted),
+            }),
+        }
+    }
+
+    #[test]
+    fn the_error_reported_is_the_realisation_that_failed_not_those_it_halted() {
+        let own = SimError::InRealisation {
+            realisation: 5,
+            source: Box::new(SimError::TooManySteps {
+                steps: 9,
+                time: 1.0,
+                t_end: 2.0,
+            }),
+        };
+        let reported = cause(vec![halted(2), own, halted(7)]).unwrap();
+        assert!(matches!(
+            reported,
+            SimError::InRealisation { realisation: 5, .. }
+        ));
+        assert!(is_halted(&cause(vec![halted(3)]).unwrap()));
+        assert!(cause(Vec::new()).is_none());
+    }
+
+    #[test]
+    fn a_run_is_halted_at_its_next_step_once_the_flag_is_up() {
+        let flag = AtomicBool::new(false);
+        let mut halt = Halt(&flag);
+        let pos = crate::physics::vectors::Positions::zeros(1);
+        let contacts = crate::physics::contact::ContactTracker::default();
+        let frame = Frame {
+            step: 1,
+            time: 0.0,
+            energy: 0.0,
+            energy_change: None,
+            energy_rose: false,
+            on_boundary: 0,
+            projected: 0,
+            positions: None,
+            current: &pos,
+            forces: &pos,
+            contacts: &contacts,
+            closest_distance: 1.0,
+            max_displacement: 0.0,
+            step_taken: 0.0,
+            rejected: 0,
+            located: Default::default(),
+            warning: None,
+        };
+        assert!(halt.frame(&frame).is_ok());
+        flag.store(true, Ordering::Relaxed);
+        assert!(halt.frame(&frame).unwrap_err().is::<Halted>());
+    }
 }
