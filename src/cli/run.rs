@@ -147,7 +147,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         ))?;
     }
     say(&format!(
-        "{}: {} of dt = {} to t = {}{} in {:.1} s wall ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
+        "{}: {} of dt = {} to t = {}{} in {:.1} s wall{} ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
         scene.name,
         counted(summary.steps, &format!("{} step", run.method.name())),
         if run.method.chooses_its_steps() {
@@ -158,7 +158,11 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         Num(summary.time),
         located_in_words(run.method, summary.located),
         wall,
-        summary.steps as f64 / wall.max(1e-9),
+        match request.ensemble {
+            Some(k) => format!(" for {k} realisations"),
+            None => String::new(),
+        },
+        (summary.steps * request.ensemble.unwrap_or(1) as u64) as f64 / wall.max(1e-9),
         Energy9(summary.final_energy),
         Energy9(summary.initial_energy),
         if scene.setup.noise.is_on() {

@@ -71,6 +71,7 @@ fn an_ensemble_records_the_density_the_wall_fraction_and_the_mean_energy() {
     );
     let (out, recording) = saved(&dir, &["--scene", &scene, "--ensemble", "8"]);
     assert!(out.contains("ensemble of 8 realisations at t = 3"), "{out}");
+    assert!(out.contains("s wall for 8 realisations"), "{out}");
     let bars = recording["bars"]["/ensemble/density"].as_array().unwrap();
     assert_eq!(bars.len(), 300 / 50 + 1);
     // Rings of width 1/40 about the centre: Σ density × ring area = the fraction inside (to the
@@ -249,4 +250,38 @@ fn noise_with_a_deterministic_method_or_a_bad_ensemble_is_refused_with_one_messa
     );
     let said = text(&confine(&["--scene", &bad], &dir));
     assert!(said.contains("noise.temperature: is NaN"), "{said}");
+}
+
+/// The README's ensemble command prints what the README says it does.
+#[test]
+fn the_readme_ensemble_prints_what_the_readme_quotes() {
+    let readme = std::fs::read_to_string(repo().join("README.md")).unwrap();
+    let section = readme
+        .split("## Noise: what the walls do to the statistics")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("the README has the section");
+    let command = section
+        .split("```sh\n")
+        .nth(1)
+        .and_then(|b| b.lines().next())
+        .expect("a sh block");
+    let dir = scratch("noise-readme");
+    let args: Vec<&str> = command
+        .strip_prefix("cargo run --release -- ")
+        .expect("a cargo run command")
+        .split_whitespace()
+        .chain(["--quiet"])
+        .collect();
+    let out = confine_ok(&args, &dir);
+    let quoted = section
+        .split("ends with `")
+        .nth(1)
+        .and_then(|q| q.split('`').next())
+        .expect("the quoted summary")
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(out.contains(&quoted), "{quoted:?} not in {out}");
+    assert_verifies(&dir.join("ensemble.rrd"));
 }
