@@ -364,6 +364,67 @@ height = 0.0
     ),
 ];
 
+/// Scenes with noise, so that mutations reach `[noise]` and the species' temperatures: a disk at
+/// one temperature, and two species of which one is cold. Both are real scenes unmutated.
+const NOISY: [&str; 2] = [
+    r#"description = "free diffusion in the unit disk"
+[run]
+n = 20
+dt = 0.01
+t_end = 1.0
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[noise]
+temperature = 0.5
+[initial]
+kind = "grid"
+min = [-0.3, -0.3]
+max = [0.3, 0.3]
+[colour]
+rule = "above"
+height = 0.0
+"#,
+    r#"description = "a hot and a cold species"
+[run]
+dt = 0.01
+t_end = 1.0
+[interaction]
+law = "riesz"
+s = 1.0
+strength = [[1.0, 0.5], [0.5, 1.0]]
+[[boundary]]
+shape = "circle"
+center = [0.0, 0.0]
+radius = 1.0
+[noise]
+temperature = 0.1
+[[species]]
+name = "hot"
+count = 10
+initial = { kind = "grid", min = [-0.5, -0.5], max = [0.5, 0.0] }
+[[species]]
+name = "cold"
+count = 10
+temperature = 0.0
+initial = { kind = "grid", min = [-0.5, 0.1], max = [0.5, 0.5] }
+"#,
+];
+
+#[test]
+fn the_noisy_scenes_of_the_corpus_are_scenes_with_noise() {
+    for text in NOISY {
+        let scene = SceneFile::parse(text, "noisy")
+            .unwrap()
+            .into_scene(&Overrides::default())
+            .unwrap();
+        assert!(scene.setup.noise.is_on());
+        assert!(scene.setup.run.method.is_stochastic());
+        check(text).unwrap();
+    }
+}
+
 #[test]
 fn the_wrong_walls_of_the_corpus_are_errors_that_name_the_problem() {
     for (name, text, expected) in WRONG_WALLS {
@@ -390,6 +451,7 @@ fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
         .iter()
         .map(|(_, text)| *text)
         .chain(WRONG_WALLS.iter().map(|(_, text, _)| *text))
+        .chain(NOISY)
         .collect();
     let strategy = (
         prop::sample::select(scenes),

@@ -87,7 +87,7 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
                     started.elapsed().as_secs_f64(),
                     Energy9(summary.final_energy),
                     Energy9(summary.initial_energy),
-                    rises_in_words(summary.energy_rises)
+                    rises_in_words(&summary)
                 ));
                 if summary.interrupted {
                     emit(format!(

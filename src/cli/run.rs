@@ -165,11 +165,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         (summary.steps * request.ensemble.unwrap_or(1) as u64) as f64 / wall.max(1e-9),
         Energy9(summary.final_energy),
         Energy9(summary.initial_energy),
-        if scene.setup.noise.is_on() {
-            "no energy alarm with noise (E fluctuates)".to_string()
-        } else {
-            rises_in_words(summary.energy_rises)
-        },
+        rises_in_words(&summary),
         summary.on_boundary,
         summary.n,
         written_note(&written)

@@ -83,7 +83,7 @@ impl Observer for CompareRecorder {
                 Num(summary.time),
                 Energy9(summary.initial_energy),
                 Energy9(summary.final_energy),
-                rises_in_words(summary.energy_rises)
+                rises_in_words(summary)
             ))
             .with_level(if summary.energy_rises > 0 {
                 rerun::TextLogLevel::WARN
@@ -95,9 +95,13 @@ impl Observer for CompareRecorder {
     }
 }
 
-/// "E rose in no step", "E rose in 1 step": how often the energy alarm went off in a run.
-pub fn rises_in_words(rises: u64) -> String {
-    if rises == 0 {
+/// "E rose in no step", "E rose in 1 step": how often the energy alarm went off in a run, or
+/// that it was off.
+pub fn rises_in_words(summary: &Summary) -> String {
+    let rises = summary.energy_rises;
+    if !summary.energy_alarm {
+        "no energy alarm with noise (E fluctuates)".to_string()
+    } else if rises == 0 {
         "E rose in no step".to_string()
     } else {
         format!("E rose in {}", counted(rises, "step"))

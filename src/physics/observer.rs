@@ -82,6 +82,8 @@ pub struct Summary {
     pub energy_rises: u64,
     /// Wall events the event-driven integrator located, over the whole run.
     pub located: Located,
+    /// Whether E was watched for rises: not with noise, under which E fluctuates.
+    pub energy_alarm: bool,
 }
 
 /// Whoever wants to hear about a run: one report before the first step, one per step, one at

@@ -285,3 +285,52 @@ fn the_readme_ensemble_prints_what_the_readme_quotes() {
     assert!(out.contains(&quoted), "{quoted:?} not in {out}");
     assert_verifies(&dir.join("ensemble.rrd"));
 }
+
+/// `--compare` over the stochastic integrators at one temperature: a run each, every one saying
+/// that the energy alarm is off, and a deterministic variant refused.
+#[test]
+fn compare_runs_the_stochastic_integrators_side_by_side() {
+    let dir = scratch("noise-compare");
+    let scene = write(
+        &dir,
+        "free.toml",
+        &free_disk(40, "[noise]\ntemperature = 0.1"),
+    );
+    let (out, recording) = saved(
+        &dir,
+        &[
+            "--scene",
+            &scene,
+            "--compare",
+            "integrator=em-projected,em-symmetrized,em-half-space",
+        ],
+    );
+    for name in ["em-projected", "em-symmetrized", "em-half-space"] {
+        let line = out
+            .lines()
+            .find(|l| l.contains(&format!("integrator={name}:")))
+            .unwrap_or_else(|| panic!("no run of {name} in {out}"));
+        assert!(line.contains("no energy alarm with noise"), "{line}");
+        assert_eq!(
+            timed_series(&recording, &format!("/compare/integrator_{name}")).len(),
+            301
+        );
+    }
+    let refused = confine(
+        &[
+            "--scene",
+            &scene,
+            "--compare",
+            "integrator=em-projected,rk4",
+            "--save",
+            "y.rrd",
+        ],
+        &dir,
+    );
+    assert!(!refused.status.success());
+    assert!(
+        text(&refused).contains("choose a method for the dynamics with noise"),
+        "{}",
+        text(&refused)
+    );
+}

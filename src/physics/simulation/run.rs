@@ -236,6 +236,7 @@ pub fn run_until(
                 n: pos.len(),
                 energy_rises,
                 located: located_in_run,
+                energy_alarm,
             };
             observer
                 .finish(&summary)
