@@ -7,7 +7,7 @@ use confine::bench::uniform_disk;
 use confine::physics::energy::Energy;
 use confine::physics::geometry::{Contour, Domain, Role};
 use confine::physics::integrator::{Integrator, Method};
-use confine::physics::interaction::{Interaction, Law, PairTerm};
+use confine::physics::interaction::Interaction;
 use confine::physics::Vec2;
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::time::Duration;
@@ -18,20 +18,13 @@ fn steps(c: &mut Criterion) {
     group
         .sample_size(10)
         .measurement_time(Duration::from_secs(3));
-    let free = |n: usize| Energy {
-        interaction: Interaction::species(
-            vec![n],
-            vec![vec![PairTerm {
-                law: Law::Riesz { s: 1.0 },
-                strength: 0.0,
-            }]],
-        )
-        .unwrap(),
+    let free = Energy {
+        interaction: Interaction::without_pairs(),
         ..Default::default()
     };
     for (what, n, energy) in [
         ("paper's interaction", 3000, Energy::default()),
-        ("no interaction", 100_000, free(100_000)),
+        ("no interaction", 100_000, free),
     ] {
         group.throughput(Throughput::Elements(n as u64));
         for name in ["euler", "em-projected", "em-symmetrized", "em-half-space"] {

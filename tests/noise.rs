@@ -14,11 +14,11 @@ mod reproducible;
 mod stationary;
 
 use confine::physics::energy::Energy;
-use confine::physics::geometry::{BoundaryQuery, Domain};
+use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
 use confine::physics::integrator::{Integrator, Method};
-use confine::physics::interaction::{Field, Interaction, Law, PairTerm};
+use confine::physics::interaction::{Field, Interaction};
 use confine::physics::{Positions, Vec2};
-use confine::scene::{Overrides, SceneFile};
+use confine::scene::{catalog, Overrides, SceneFile};
 
 /// The three stochastic methods by name.
 fn stochastic(name: &str) -> Method {
@@ -27,16 +27,9 @@ fn stochastic(name: &str) -> Method {
 
 /// E with no interaction (strength 0, so that the pair sums are skipped) and these fields: the
 /// n particles of a run are n independent realisations of one particle.
-fn independent(n: usize, fields: Vec<Field>) -> Energy {
+fn independent(fields: Vec<Field>) -> Energy {
     Energy {
-        interaction: Interaction::species(
-            vec![n],
-            vec![vec![PairTerm {
-                law: Law::Riesz { s: 1.0 },
-                strength: 0.0,
-            }]],
-        )
-        .unwrap(),
+        interaction: Interaction::without_pairs(),
         fields,
         ..Default::default()
     }
@@ -61,6 +54,21 @@ height = 0.0
 "#
     );
     SceneFile::parse(&text, "test")
+        .unwrap()
+        .into_scene(&Overrides::default())
+        .unwrap()
+        .setup
+        .domain
+}
+
+/// The unit disk.
+fn unit_disk() -> Domain {
+    Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap()
+}
+
+/// The domain of a scene of the catalogue.
+fn catalogue_domain(name: &str) -> Domain {
+    catalog::load(name)
         .unwrap()
         .into_scene(&Overrides::default())
         .unwrap()

@@ -55,10 +55,7 @@ fn experiments() -> [(&'static str, Vec2, f64); 2] {
 /// The bias of E[x₂(1)] and its standard error at each Δt.
 fn biases(name: &str, force: Vec2, exact: f64, dts: &[f64]) -> Vec<(f64, f64)> {
     let domain = half_plane();
-    let energy = independent(
-        REALISATIONS,
-        vec![Field::Drive(Drive::constant(force, 1.0))],
-    );
+    let energy = independent(vec![Field::Drive(Drive::constant(force, 1.0))]);
     let start = copies(Vec2::new(0.0, Y0), REALISATIONS);
     dts.iter()
         .map(|&dt| {

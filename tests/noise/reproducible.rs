@@ -1,23 +1,12 @@
 //! The same seed gives the same run on 1 or 2 threads, a particle's noise does not depend on n,
 //! and T → 0 gives the deterministic scheme back.
 
-use super::{after, domain_of, independent, stochastic};
+use super::{after, independent, stochastic, unit_disk};
 use confine::physics::integrator::Method;
 use confine::physics::observer::{Frame, Observer, ObserverError};
 use confine::physics::simulation;
 use confine::physics::{Positions, Vec2};
 use confine::scene::{catalog, Overrides};
-
-fn unit_disk() -> confine::physics::geometry::Domain {
-    domain_of(
-        r#"
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-"#,
-    )
-}
 
 /// The positions at the end of a run of the catalogue's circle case 1 at n = 200.
 fn case1_end(overrides: Overrides) -> Positions {
@@ -78,7 +67,7 @@ fn a_particles_noise_does_not_depend_on_how_many_there_are() {
         let end = after(
             stochastic("em-symmetrized"),
             &domain,
-            &independent(n, Vec::new()),
+            &independent(Vec::new()),
             &start,
             (0.3, 8),
             0.01,

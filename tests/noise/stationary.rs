@@ -2,12 +2,11 @@
 //! run without interaction, or independent chains): the barometric law in the channel, uniform
 //! densities in the disk and the dumbbell, and the Gibbs law of two interacting particles.
 
-use super::{after, copies, domain_of, independent, stochastic};
+use super::{after, catalogue_domain, copies, independent, stochastic, unit_disk};
 use confine::physics::energy::Energy;
 use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::interaction::{Drive, Field};
 use confine::physics::{Positions, Vec2};
-use confine::scene::catalog;
 use rayon::prelude::*;
 
 /// The Kolmogorov–Smirnov statistic of `samples` against the distribution function `cdf`.
@@ -45,12 +44,7 @@ fn chi_square(counts: &[f64], expected: &[f64]) -> (f64, f64) {
 
 /// The channel 0 < x₂ < 1.2 of the paper's Section 4.3.
 fn channel() -> Domain {
-    catalog::load("channel")
-        .unwrap()
-        .into_scene(&Default::default())
-        .unwrap()
-        .setup
-        .domain
+    catalogue_domain("channel")
 }
 
 const G: f64 = 1.0;
@@ -59,10 +53,7 @@ const BAROMETRIC_T: f64 = 0.25;
 /// Heights after t = 5 under the force (0, −g) from x₂ = 0.6: 5 relaxation times of the
 /// drift across the channel, and 80 of diffusion over the scale T/g.
 fn barometric_heights(name: &str, dt: f64, n: usize) -> Vec<f64> {
-    let energy = independent(
-        n,
-        vec![Field::Drive(Drive::constant(Vec2::new(0.0, -G), 1.0))],
-    );
+    let energy = independent(vec![Field::Drive(Drive::constant(Vec2::new(0.0, -G), 1.0))]);
     let end = after(
         stochastic(name),
         &channel(),
@@ -181,20 +172,8 @@ fn uniformity(domain: &Domain, particles: &Positions, columns: usize, rows: usiz
 
 #[test]
 fn free_diffusion_fills_the_disk_and_the_dumbbell_uniformly() {
-    let disk = domain_of(
-        r#"
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-"#,
-    );
-    let dumbbell = catalog::load("dumbbell")
-        .unwrap()
-        .into_scene(&Default::default())
-        .unwrap()
-        .setup
-        .domain;
+    let disk = unit_disk();
+    let dumbbell = catalogue_domain("dumbbell");
     let n = 10_000;
     // From one point: in the disk 8 relaxation times 1/(T j'²₁₁); in the dumbbell the right
     // lobe's mass crosses the neck and fills the left one. The steps keep σ√Δt below the
@@ -206,7 +185,7 @@ radius = 1.0
         let end = after(
             stochastic(name),
             domain,
-            &independent(n, Vec::new()),
+            &independent(Vec::new()),
             &copies(Vec2::new(0.5, 0.0), n),
             (0.5, 9),
             dt,
@@ -225,14 +204,7 @@ fn pair_energy(energy: &Energy, r: f64) -> f64 {
 
 #[test]
 fn two_particles_in_the_disk_follow_the_gibbs_law_of_their_distance() {
-    let disk = domain_of(
-        r#"
-[[boundary]]
-shape = "circle"
-center = [0.0, 0.0]
-radius = 1.0
-"#,
-    );
+    let disk = unit_disk();
     let energy = Energy::default();
     let temperature = 0.25;
     // Under exp(−E/T) on the disk², the distance r has density ∝ 2πr A(r) exp(−E(r)/T), A(r)

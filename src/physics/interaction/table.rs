@@ -97,6 +97,18 @@ impl Interaction {
         }
     }
 
+    /// Particles that do not interact (every pair at strength 0, whose sums are skipped): with
+    /// noise, each particle is an independent realisation of one.
+    pub fn without_pairs() -> Interaction {
+        Interaction {
+            counts: None,
+            terms: vec![PairTerm {
+                law: Law::Riesz { s: 1.0 },
+                strength: 0.0,
+            }],
+        }
+    }
+
     /// Species of `counts` particles (in this order), with `terms[α][β]` between species α and
     /// β: a square, symmetric table of valid laws with finite strengths, non-negative where the
     /// law's force is unbounded (an unbounded attraction would pull particles onto each other).
