@@ -106,9 +106,10 @@ pub struct Args {
     #[arg(long, value_name = "T")]
     pub temperature: Option<f64>,
 
-    /// Run K independent realisations of the noise (in parallel) and record, on top of the
-    /// first one's particles, their statistics over time: the density profile, the fraction
-    /// of particles on ∂Ω and the mean energy with its 95% confidence band.
+    /// Run K independent realisations of the noise (the first with the recording, then the
+    /// others in parallel) and record, on top of the first one's particles, their statistics
+    /// over time: the density profile, the fractions of particles on ∂Ω and in a thin layer
+    /// along it, and the mean energy, with 95% confidence bands.
     #[arg(long, value_name = "K")]
     pub ensemble: Option<usize>,
 

@@ -12,7 +12,7 @@ use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
 use confine::physics::integrator::{Located, Method};
-use confine::physics::num::{counted, Energy9, Num};
+use confine::physics::num::{counted, Approx, Energy9, Num};
 use confine::physics::simulation::{self, EnsembleStatistics, SimError};
 use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
@@ -101,7 +101,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
                 tell(&format!("{}: realisation 0 is recorded, then the other {} run in parallel for the ensemble's statistics", scene.name, k - 1));
             }
             match simulation::run_ensemble(&scene.setup, k, observers, &STOP) {
-                Ok((summary, statistics)) => {
+                Ok((summary, Some(statistics))) => {
                     let logged =
                         recorder
                             .log_ensemble(&statistics)
@@ -111,6 +111,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
                             });
                     (logged.map(|()| summary), Some(statistics))
                 }
+                Ok((summary, None)) => (Ok(summary), None),
                 Err(error) => (Err(error), None),
             }
         }
@@ -170,8 +171,10 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         summary.n,
         written_note(&written)
     ))?;
-    if let Some(statistics) = &ensemble {
-        say(&ensemble_in_words(statistics))?;
+    match (&ensemble, request.ensemble) {
+        (Some(statistics), _) => say(&ensemble_in_words(statistics))?,
+        (None, Some(k)) => say(&format!("interrupted before all {k} realisations reached t_end = {}: the ensemble's statistics are not recorded (those of a part would pass for all of them)", Num(run.t_end)))?,
+        (None, None) => {}
     }
     keep_serving(&output, summary.interrupted);
     Ok(summary.interrupted)
@@ -181,11 +184,14 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
 fn ensemble_in_words(statistics: &EnsembleStatistics) -> String {
     match statistics.frames.last() {
         Some(last) => format!(
-            "ensemble of {} realisations at t = {}: fraction on ∂Ω {:.4} ± {:.4}, mean E {} ± {:.3e} (95 %); the density, wall fraction and mean E over time are in the recording under ensemble/.",
+            "ensemble of {} realisations at t = {}: fraction on ∂Ω {:.4} ± {:.4}, within {} of it {:.4} ± {:.4}, mean E {} ± {:.3e} (95 %); the density, wall fractions and mean E over time are in the recording under ensemble/.",
             last.realisations,
             Num(last.time),
             last.wall_fraction.mean,
             last.wall_fraction.half_width,
+            Approx(statistics.layer),
+            last.layer_fraction.mean,
+            last.layer_fraction.half_width,
             Energy9(last.energy.mean),
             last.energy.half_width
         ),

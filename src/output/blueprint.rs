@@ -112,18 +112,25 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
             &format!("Ensemble: {}", Profile::of(&scene.setup.domain).describe()),
             paths::ENSEMBLE_DENSITY,
         ));
-        for (name, origin) in [
-            (
-                "Ensemble: fraction of particles on ∂Ω, mean and 95 % band",
+        series.push(Pane::View(View {
+            class: "TimeSeries",
+            name:
+                "Ensemble: fraction in the wall layer (blue) and on ∂Ω (yellow), mean and 95 % band"
+                    .to_string(),
+            origin: paths::ENSEMBLE.to_string(),
+            contents: [
+                paths::ENSEMBLE_LAYER_FRACTION,
                 paths::ENSEMBLE_WALL_FRACTION,
-            ),
-            (
-                "Ensemble: energy E, mean and 95 % band",
-                paths::ENSEMBLE_ENERGY,
-            ),
-        ] {
-            series.push(series_without_legend(name, origin));
-        }
+            ]
+            .iter()
+            .map(|path| format!("/{path}/**"))
+            .collect(),
+            legend: None,
+        }));
+        series.push(series_without_legend(
+            "Ensemble: energy E, mean and 95 % band",
+            paths::ENSEMBLE_ENERGY,
+        ));
     }
     let events = view("TextLog", "Contact events", paths::EVENTS);
     let (lo, hi) = scene.setup.domain.finite_bounding_box();

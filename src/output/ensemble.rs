@@ -1,5 +1,6 @@
 //! An ensemble's statistics in the recording of its first realisation: the density profile as a
-//! bar chart, and the fraction on ∂Ω and the mean energy with their 95 % bands as time series,
+//! bar chart, and the fractions on ∂Ω and in the wall layer and the mean energy with their 95 %
+//! bands as time series,
 //! all on the realisation's own timelines.
 
 use super::palette::{rerun_colour, BLUE_RGB, ENERGY_RGB, SLIDING_RGB, WALL_RGB};
@@ -13,8 +14,10 @@ pub fn log_ensemble(
     statistics: &EnsembleStatistics,
 ) -> RecordingStreamResult<()> {
     let k = statistics.realisations;
+    let layer = format!("fraction within {:.3} of ∂Ω", statistics.layer);
     for (path, what, rgb) in [
         (paths::ENSEMBLE_WALL_FRACTION, "fraction on ∂Ω", SLIDING_RGB),
+        (paths::ENSEMBLE_LAYER_FRACTION, layer.as_str(), BLUE_RGB),
         (paths::ENSEMBLE_ENERGY, "mean E", ENERGY_RGB),
     ] {
         rec.log_static(
@@ -49,6 +52,7 @@ pub fn log_ensemble(
         )?;
         for (path, estimate) in [
             (paths::ENSEMBLE_WALL_FRACTION, frame.wall_fraction),
+            (paths::ENSEMBLE_LAYER_FRACTION, frame.layer_fraction),
             (paths::ENSEMBLE_ENERGY, frame.energy),
         ] {
             log_band(rec, path, estimate)?;

@@ -49,5 +49,10 @@ pub const TRACKS_SERIES: &str = "tracks";
 pub const ENSEMBLE_DENSITY: &str = "ensemble/density";
 /// `--ensemble`: the fraction of particles on ∂Ω, `mean`, `low` and `high` (the 95 % band).
 pub const ENSEMBLE_WALL_FRACTION: &str = "ensemble/wall_fraction";
+/// `--ensemble`: the fraction of particles within the wall layer (one bin of the profile) of ∂Ω,
+/// `mean`, `low` and `high`.
+pub const ENSEMBLE_LAYER_FRACTION: &str = "ensemble/layer_fraction";
+/// `--ensemble`: the parent of the two fractions, which share a view.
+pub const ENSEMBLE: &str = "ensemble";
 /// `--ensemble`: the mean energy, `mean`, `low` and `high` (the 95 % band).
 pub const ENSEMBLE_ENERGY: &str = "ensemble/energy";

@@ -411,7 +411,11 @@ impl Observer for RerunRecorder {
                     angle_degrees,
                     blames_the_step,
                 } => {
-                    let warn = blames_the_step && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
+                    // With noise a particle leaves the wall at any angle: Prop. 2.5 is about
+                    // the deterministic flow.
+                    let warn = self.noise.is_none()
+                        && blames_the_step
+                        && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
                     (
                         format!(
                             "step {}: particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",

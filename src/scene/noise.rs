@@ -5,8 +5,10 @@ use super::error::{invalid, SceneError};
 use super::file::{NoiseSpec, SpeciesSpec};
 use super::run::Overrides;
 use super::text::clipped;
+use crate::physics::geometry::Domain;
 use crate::physics::noise::Noise;
-use crate::physics::num::Num;
+use crate::physics::num::{Approx, Num};
+use crate::physics::RunParams;
 
 /// The temperatures T ≥ 0 of the scene: `--temperature` for every particle if given, else a
 /// species' own `temperature`, else `[noise]`'s, else 0.
@@ -59,4 +61,33 @@ fn check(temperature: f64, key: &str) -> Result<(), SceneError> {
             ),
         ))
     }
+}
+
+/// One step's noise must not carry a particle farther than Ω is wide: the rms displacement
+/// √(2TΔt) beyond the size of Ω's walls (the diagonal of their bounding box) leaves no wall to
+/// resolve, and at large enough steps the coordinates lose the digits that say which side of a
+/// wall a particle is on.
+pub(super) fn check_resolution(
+    noise: &Noise,
+    run: &RunParams,
+    domain: &Domain,
+) -> Result<(), SceneError> {
+    let temperature = noise.max_temperature();
+    let spread = (2.0 * temperature * run.dt).sqrt();
+    let (lo, hi) = domain.finite_bounding_box();
+    let size = (hi - lo).norm();
+    if spread > size {
+        return Err(invalid(
+            "temperature",
+            format!(
+                "T = {} with Δt = {} moves a particle √(2TΔt) = {} in one step, farther than the walls are wide ({}); the steps cannot resolve the walls: take Δt ≤ {} (a tenth of that width per step) or a lower T",
+                Num(temperature),
+                Num(run.dt),
+                Approx(spread),
+                Approx(size),
+                Approx((0.1 * size).powi(2) / (2.0 * temperature))
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -58,6 +58,7 @@ impl SceneFile {
         let run = run::params(&self.run, overrides, species_total, noise.is_on())?;
         let domain = boundary::domain(&self.boundary)?;
         run::check_tolerance(&run, &domain)?;
+        noise::check_resolution(&noise, &run, &domain)?;
         if let Some((parameter, _)) = overrides.model {
             let in_fields = matches!(
                 parameter,

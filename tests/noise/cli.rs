@@ -122,6 +122,17 @@ fn an_ensemble_records_the_density_the_wall_fraction_and_the_mean_energy() {
             .fold(0.0, f64::max),
         0.0
     );
+    // The wall layer (one ring, 1/40 wide) holds its area's share 1 − (39/40)² = 0.0494 of a
+    // uniform density, within the 8 realisations' band and some of the mixing left.
+    let layer = series(&recording, "/ensemble/layer_fraction/mean");
+    let spread = series(&recording, "/ensemble/layer_fraction/high");
+    let end = layer.last().unwrap().1;
+    let band = spread.last().unwrap().1 - end;
+    assert!(
+        (end - 0.0494).abs() < band + 0.01,
+        "layer fraction {end} ± {band}"
+    );
+    assert!(out.contains("within 0.025 of it"), "{out}");
     let (_, projected) = saved(
         &dir,
         &[
@@ -168,13 +179,13 @@ fn with_noise_the_event_log_lists_only_the_tracked_particles() {
         out.contains("em-projected steps") && out.contains("no energy alarm with noise"),
         "{out}"
     );
-    let lines: Vec<String> = recording["texts"]["/events"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|l| l.to_string())
-        .collect();
+    let lines = recording_lines(&recording);
     assert!(lines[0].contains("noise at T = 0.01"), "{}", lines[0]);
+    // With noise a particle leaves the wall at any angle: no warning about it.
+    assert!(
+        !lines.iter().any(|l| l.contains("not tangential")),
+        "{lines:?}"
+    );
     let listed: Vec<&String> = lines
         .iter()
         .filter(|l| l.contains("attached to ∂Ω"))
@@ -233,6 +244,7 @@ fn noise_with_a_deterministic_method_or_a_bad_ensemble_is_refused_with_one_messa
         (vec!["--ensemble", "4"], "has no noise, so every realisation would be the same run"),
         (vec!["--temperature", "0.1", "--ensemble", "1"], "an ensemble has 2 to 1000 realisations"),
         (vec!["--temperature", "0.1", "--ensemble", "4", "--compare", "dt=0.01,0.02"], "--ensemble and --compare"),
+        (vec!["--temperature", "1e32", "--dt", "1"], "farther than the walls are wide (2.828); the steps cannot resolve the walls"),
     ] {
         let mut all = vec!["--scene", scene.as_str(), "--save", "x.rrd"];
         all.extend(args.iter().copied());
@@ -333,4 +345,103 @@ fn compare_runs_the_stochastic_integrators_side_by_side() {
         "{}",
         text(&refused)
     );
+}
+
+/// A Ctrl-C during an ensemble keeps the first realisation's recording complete up to there and
+/// records no statistics, which would pass for those of all K.
+#[test]
+fn an_interrupted_ensemble_records_no_statistics() {
+    let dir = scratch("noise-interrupted");
+    let scene = write(
+        &dir,
+        "free.toml",
+        &free_disk(100, "[noise]\ntemperature = 0.5"),
+    );
+    let save = dir.join("int.rrd");
+    let args: Vec<String> = [
+        "--scene",
+        &scene,
+        "--ensemble",
+        "8",
+        "--t-end",
+        "1000",
+        "--dt",
+        "0.001",
+        "--max-steps",
+        "1000000000",
+        "--log-every",
+        "10",
+        "--quiet",
+        "--save",
+        save.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|a| a.to_string())
+    .collect();
+    let (run, _lines) = spawn_confine(&args, &dir);
+    wait_for_growth(&dir.join("int.rrd.partial"), 50_000);
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &run.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let output = run.wait_with_output().unwrap();
+    assert_eq!(output.status.code(), Some(130), "{}", text(&output));
+    assert!(
+        text(&output).contains("interrupted before all 8 realisations reached t_end = 1000: the ensemble's statistics are not recorded"),
+        "{}",
+        text(&output)
+    );
+    assert_verifies(&save);
+    let recording = read_recording(&save);
+    assert!(recording["bars"].get("/ensemble/density").is_none());
+    assert!(!frames(&recording).is_empty());
+}
+
+/// With noise a close pair can throw a particle across the channel in one step; the run says
+/// so in the event log and on the terminal (the channel at T = 0.05 and Δt = 0.5: step 6 throws
+/// a particle 93 units).
+#[test]
+fn a_particle_thrown_by_a_close_pair_is_reported() {
+    let dir = scratch("noise-thrown");
+    let path = dir.join("c.rrd");
+    let out = confine_ok(
+        &[
+            "--scene",
+            "channel",
+            "--n",
+            "60",
+            "--t-end",
+            "5",
+            "--dt",
+            "0.5",
+            "--temperature",
+            "0.05",
+            "--integrator",
+            "em-projected",
+            "--quiet",
+            "--save",
+            path.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    let warned = "in the last step, more than 10 noise lengths √(2TΔt) = 2.236e-1";
+    assert!(
+        out.contains(&format!(
+            "warning: step 6: a particle moved 9.267e1 {warned}"
+        )),
+        "{out}"
+    );
+    let lines = recording_lines(&read_recording(&path));
+    assert!(lines.iter().any(|l| l.contains(warned)), "{lines:?}");
+}
+
+/// The event log's lines as text.
+fn recording_lines(recording: &serde_json::Value) -> Vec<String> {
+    recording["texts"]["/events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.to_string())
+        .collect()
 }

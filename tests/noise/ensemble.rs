@@ -43,6 +43,7 @@ fn the_first_realisation_is_the_single_run_and_the_statistics_are_its_realisatio
     let mut first = Logged::default();
     let (summary, statistics) =
         run_ensemble(&noisy_case1(0), 6, &mut first, &AtomicBool::new(false)).unwrap();
+    let statistics = statistics.expect("a run to its end has statistics");
     assert!(
         alone.0 == first.0,
         "the first realisation differs from the run"
@@ -96,4 +97,12 @@ fn a_failing_realisation_stops_the_ensemble_with_its_own_error() {
         Err(SimError::Observer { step: 3, source }) => assert!(source.is::<DiskFull>()),
         other => panic!("{other:?}"),
     }
+}
+
+#[test]
+fn a_stopped_ensemble_has_no_statistics() {
+    let stop = AtomicBool::new(true);
+    let (summary, statistics) = run_ensemble(&noisy_case1(0), 4, (), &stop).unwrap();
+    assert!(summary.interrupted);
+    assert!(statistics.is_none());
 }

@@ -1,10 +1,13 @@
 //! Ensembles: K independent realisations of the noise on one setup (the same X°), run in
 //! parallel, and their statistics over time at every logged step: the density profile, the
-//! fraction of particles on ∂Ω and the mean energy, each with its 95 % confidence band.
+//! fraction of particles on ∂Ω and within a thin layer along it, and the mean energy, each with
+//! its 95 % confidence band. A reflected diffusion spends no time on ∂Ω, so the fraction on it
+//! tells a reflecting scheme from a sticky one (projection), and the layer's fraction is what
+//! converges as Δt → 0.
 
 use super::error::SimError;
 use super::run::run_until;
-use crate::physics::geometry::Domain;
+use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, Summary};
 use crate::physics::setup::Setup;
 use crate::physics::vectors::Vec2;
@@ -14,8 +17,25 @@ use std::sync::atomic::{AtomicBool, Ordering};
 /// Bins of the density profile.
 pub const PROFILE_BINS: usize = 40;
 
-/// The normal quantile of a two-sided 95 % confidence interval.
-const Z95: f64 = 1.959_964;
+/// Student's t quantile t(0.975, ν) for ν = 1 … 30 degrees of freedom.
+const T95: [f64; 30] = [
+    12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
+    2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
+    2.052, 2.048, 2.045, 2.042,
+];
+
+/// The factor on the standard error of a mean of `count` values for its two-sided 95 %
+/// confidence interval: Student's t with count − 1 degrees of freedom (a tabulated value up to
+/// 30, beyond it the Cornish–Fisher expansion about the normal quantile, within 1e-4).
+fn t95(count: usize) -> f64 {
+    let dof = count.saturating_sub(1).max(1);
+    if dof <= T95.len() {
+        return T95[dof - 1];
+    }
+    let (z, nu): (f64, f64) = (1.959_964, dof as f64);
+    z + (z.powi(3) + z) / (4.0 * nu)
+        + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * nu * nu)
+}
 
 /// The density an ensemble measures: radial about the centre of a bounded Ω (per unit area of
 /// each ring, so a uniform density is flat), or across the height of an unbounded one (per unit
@@ -91,6 +111,12 @@ impl Profile {
         }
     }
 
+    /// The width of a bin: also the width of the wall layer whose fraction an ensemble reports.
+    pub fn bin_width(&self) -> f64 {
+        let edges = self.edges();
+        edges[1] - edges[0]
+    }
+
     /// What the profile measures, for labels.
     pub fn describe(&self) -> String {
         match *self {
@@ -110,16 +136,18 @@ struct Snapshot {
     time: f64,
     counts: Vec<u32>,
     on_boundary: usize,
+    in_layer: usize,
     energy: f64,
 }
 
 /// An observer that keeps a realisation's snapshots at its logged steps.
-struct Collector {
+struct Collector<'a> {
     profile: Profile,
+    domain: &'a Domain,
     snapshots: Vec<Snapshot>,
 }
 
-impl Observer for Collector {
+impl Observer for Collector<'_> {
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
         let Some(pos) = frame.positions else {
             return Ok(());
@@ -130,11 +158,17 @@ impl Observer for Collector {
                 counts[k] += 1;
             }
         }
+        let layer = self.profile.bin_width();
+        let in_layer = pos
+            .iter()
+            .filter(|&p| self.domain.signed_distance(p) >= -layer)
+            .count();
         self.snapshots.push(Snapshot {
             step: frame.step,
             time: frame.time,
             counts,
             on_boundary: frame.on_boundary,
+            in_layer,
             energy: frame.energy,
         });
         Ok(())
@@ -175,13 +209,13 @@ fn is_halted(error: &SimError) -> bool {
     }
 }
 
-/// A mean over the realisations and the half-width of its 95 % confidence interval (normal
-/// approximation, from the sample variance).
+/// A mean over the realisations and the half-width of its 95 % confidence interval (Student's
+/// t, from the sample variance).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Estimate {
     /// The sample mean.
     pub mean: f64,
-    /// 1.96 × its standard error.
+    /// t(0.975, K − 1) × its standard error.
     pub half_width: f64,
 }
 
@@ -199,7 +233,7 @@ impl Estimate {
         };
         Estimate {
             mean: origin + shift,
-            half_width: Z95 * (variance / count).sqrt(),
+            half_width: t95(count as usize) * (variance / count).sqrt(),
         }
     }
 }
@@ -216,6 +250,8 @@ pub struct EnsembleFrame {
     pub density: Vec<f64>,
     /// The fraction of particles on ∂Ω.
     pub wall_fraction: Estimate,
+    /// The fraction of particles within [`EnsembleStatistics::layer`] of ∂Ω.
+    pub layer_fraction: Estimate,
     /// E.
     pub energy: Estimate,
     /// Realisations that reached this step (fewer than all only after an interruption).
@@ -231,20 +267,25 @@ pub struct EnsembleStatistics {
     pub frames: Vec<EnsembleFrame>,
     /// Realisations run.
     pub realisations: usize,
+    /// The width of the wall layer: one bin of the profile.
+    pub layer: f64,
 }
 
 /// Runs `realisations` realisations of the noise of `setup`: the first reported to `observer`,
-/// then the others in parallel. Returns the first one's summary and the statistics
-/// of all of them. A realisation that fails stops the ensemble with its error.
+/// then the others in parallel. Returns the first one's summary and the statistics of all of
+/// them, none if the run was stopped before every realisation reached its end (the statistics
+/// of a part would pass for those of all). A realisation that fails stops the ensemble with its
+/// error.
 pub fn run_ensemble(
     setup: &Setup,
     realisations: usize,
     observer: impl Observer,
     stop: &AtomicBool,
-) -> Result<(Summary, EnsembleStatistics), SimError> {
+) -> Result<(Summary, Option<EnsembleStatistics>), SimError> {
     let profile = Profile::of(&setup.domain);
     let collector = || Collector {
         profile,
+        domain: &setup.domain,
         snapshots: Vec::new(),
     };
     let realisation = |r: usize| {
@@ -258,6 +299,9 @@ pub fn run_ensemble(
     // realisation that fails halts the others at their next step.
     let mut kept = collector();
     let summary = run_until(&realisation(0), (observer, &mut kept), stop)?;
+    if summary.interrupted {
+        return Ok((summary, None));
+    }
     let first = kept.snapshots;
     let halt = AtomicBool::new(false);
     let others: Vec<Result<Vec<Snapshot>, SimError>> = (1..realisations)
@@ -289,6 +333,9 @@ pub fn run_ensemble(
     if let Some(error) = cause(errors) {
         return Err(error);
     }
+    if stop.load(Ordering::Relaxed) {
+        return Ok((summary, None));
+    }
     let n = setup.run.n as f64;
     let longest = all.iter().map(Vec::len).max().unwrap_or(0);
     let frames = (0..longest)
@@ -305,6 +352,7 @@ pub fn run_ensemble(
                     })
                     .collect(),
                 wall_fraction: Estimate::of(at.iter().map(|s| s.on_boundary as f64 / n)),
+                layer_fraction: Estimate::of(at.iter().map(|s| s.in_layer as f64 / n)),
                 energy: Estimate::of(at.iter().map(|s| s.energy)),
                 realisations: at.len(),
             }
@@ -312,11 +360,12 @@ pub fn run_ensemble(
         .collect();
     Ok((
         summary,
-        EnsembleStatistics {
+        Some(EnsembleStatistics {
             profile,
             frames,
             realisations,
-        },
+            layer: profile.bin_width(),
+        }),
     ))
 }
 
@@ -351,6 +400,20 @@ mod tests {
         ));
         assert!(is_halted(&cause(vec![halted(3)]).unwrap()));
         assert!(cause(Vec::new()).is_none());
+    }
+
+    #[test]
+    fn the_band_takes_students_t_for_few_realisations() {
+        assert_eq!(t95(2), 12.706);
+        assert_eq!(t95(31), 2.042);
+        // t(0.975, ν) for ν = 31, 60, 999.
+        for (count, exact) in [(32, 2.039_513), (61, 2.000_298), (1000, 1.962_341)] {
+            assert!((t95(count) - exact).abs() < 1e-4, "{count}: {}", t95(count));
+        }
+        let two = Estimate::of([1.0, 3.0].into_iter());
+        assert_eq!(two.mean, 2.0);
+        // s = √2, so the standard error is 1.
+        assert!((two.half_width - 12.706).abs() < 1e-12);
     }
 
     #[test]

@@ -98,6 +98,47 @@ fn collapse(
     })
 }
 
+/// Steps of a run with noise in which the force of a close pair threw a particle: with noise,
+/// particles come closer than the deterministic flow lets them, and an explicit step then
+/// overshoots. The noise alone moves a particle more than 10 noise lengths √(2TΔt) with
+/// probability e^{−50}, so a larger step that also exceeds the closest distance before it is
+/// the force's doing.
+struct Thrown {
+    noise_length: f64,
+    seen: u64,
+}
+
+/// Steps of [`Thrown`] that are reported; the last one says that the rest are not.
+const THROWN_REPORTED: u64 = 5;
+
+impl Thrown {
+    fn new(setup: &Setup) -> Thrown {
+        Thrown {
+            noise_length: (2.0 * setup.noise.max_temperature() * setup.run.dt).sqrt(),
+            seen: 0,
+        }
+    }
+
+    /// A warning for the step that moved a particle `moved` at most, if it threw one.
+    fn judge(&mut self, moved: f64, closest_before: f64) -> Option<String> {
+        if moved <= 10.0 * self.noise_length || moved <= closest_before {
+            return None;
+        }
+        self.seen += 1;
+        (self.seen <= THROWN_REPORTED).then(|| {
+            format!(
+                "a particle moved {moved:.3e} in the last step, more than 10 noise lengths √(2TΔt) = {:.3e} and more than the closest pair's distance {closest_before:.3e} before it: the force of a close pair threw it, which a shorter Δt resolves{}",
+                self.noise_length,
+                if self.seen == THROWN_REPORTED {
+                    " (further such steps are not listed)"
+                } else {
+                    ""
+                }
+            )
+        })
+    }
+}
+
 /// Runs the setup to its end, reporting every step to `observer`.
 pub fn run(setup: &Setup, observer: impl Observer) -> Result<Summary, SimError> {
     run_until(setup, observer, &AtomicBool::new(false))
@@ -136,6 +177,7 @@ pub fn run_until(
     // With noise E rises and falls all the time: the alarm for a rise, which flags a step too
     // long for the deterministic flow (Prop. 3.2), does not apply.
     let energy_alarm = !setup.noise.is_on();
+    let mut thrown = Thrown::new(setup);
     let mut contacts = ContactTracker::measuring(match setup.run.method {
         Method::EventDriven { .. } => LeaveAngle::OfTheVelocity,
         _ => LeaveAngle::OfTheStep,
@@ -179,8 +221,10 @@ pub fn run_until(
                 evaluation.closest_particle,
                 closest,
             )?
-        } else {
+        } else if energy_alarm {
             None
+        } else {
+            thrown.judge(max_displacement, previous_closest)
         };
         contacts.update(&setup.domain, &pos, stepper.current_force());
         let on_boundary = contacts.on_boundary();
