@@ -108,6 +108,10 @@ fn mirror(domain: &Domain, p: Vec2) -> (Vec2, bool) {
     (project(domain, 2.0 * nearest.point - p).0, true)
 }
 
+/// Half of −ln of the probability below which the Brownian bridge is taken not to reach the wall:
+/// z₀ z₁ > 20 spread² means a chance below e^{−40} ≈ 4e-18.
+const FAR_FROM_THE_WALL: f64 = 20.0;
+
 /// The reflected Euler step in the half-space H = {z > 0} tangent to ∂Ω at the nearest wall
 /// point of `start`, z the distance along the inward normal. Over the step the normal
 /// coordinate is a Brownian motion with drift, z₀ → z₁, of variance `spread`² per component; the
@@ -119,7 +123,11 @@ fn half_space(domain: &Domain, start: Vec2, trial: Vec2, spread: f64, at: &DrawA
     let inward = -wall.normal;
     let z0 = (start - wall.point).dot(&inward);
     let z1 = (trial - wall.point).dot(&inward);
-    let minimum = if spread > 0.0 {
+    let minimum = if spread > 0.0 && z0 * z1 > FAR_FROM_THE_WALL * spread * spread {
+        // The bridge dips below 0 with probability exp(−2 z₀ z₁ / spread²) < e^{−40}: never, in
+        // double precision, so its draw is not made.
+        z0.min(z1)
+    } else if spread > 0.0 {
         let jump = z1 - z0;
         0.5 * (z0 + z1 - (jump * jump - 2.0 * spread * spread * at.uniform(2).ln()).sqrt())
     } else {

@@ -27,6 +27,11 @@ pub fn pair_sums(
     pos: &Positions,
     stats: bool,
 ) -> PairSums {
+    if plan.has_no_pairs() {
+        // Every sum is zero, and the nearest neighbour does not matter to particles that do not
+        // interact: a pass over the pairs (or a tree) would find nothing else.
+        return PairSums::zeros(pos.len());
+    }
     let kernel = choice.kernel();
     match summation {
         Summation::Tree(params) if plan.is_paper() => tree::sums(pos, params, kernel, stats),

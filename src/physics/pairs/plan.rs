@@ -69,6 +69,11 @@ impl PairPlan {
         self.ranges.len() == 1 && self.terms[0].is_paper()
     }
 
+    /// Whether no pair interacts (every strength 0): particles that feel only the fields.
+    pub fn has_no_pairs(&self) -> bool {
+        self.terms.iter().all(|t| t.strength == 0.0)
+    }
+
     /// The species of particle i.
     pub fn species_of(&self, i: usize) -> usize {
         self.ranges
