@@ -5,7 +5,7 @@ use super::files::{failure_message, finish_files, written_note, FileProblem};
 use super::outputs::{self, keep_serving};
 use super::request::RunRequest;
 use super::signals::STOP;
-use super::terminal::{say, tell, Progress};
+use super::terminal::{say, tell, Progress, Realisations};
 use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
 use confine::output::{
@@ -100,7 +100,11 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
             if !request.quiet {
                 tell(&format!("{}: realisation 0 is recorded, then the other {} run in parallel for the ensemble's statistics", scene.name, k - 1));
             }
-            match simulation::run_ensemble(&scene.setup, k, observers, &STOP) {
+            let counter = Realisations::new(visible, k as u64);
+            let ended = |count: usize| counter.ended(count);
+            let outcome = simulation::run_ensemble(&scene.setup, k, observers, &STOP, &ended);
+            counter.clear();
+            match outcome {
                 Ok((summary, Some(statistics))) => {
                     let logged =
                         recorder
@@ -159,11 +163,12 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         Num(summary.time),
         located_in_words(run.method, summary.located),
         wall,
-        match request.ensemble {
-            Some(k) => format!(" for {k} realisations"),
+        match &ensemble {
+            Some(statistics) => format!(" for {} realisations", statistics.realisations),
             None => String::new(),
         },
-        (summary.steps * request.ensemble.unwrap_or(1) as u64) as f64 / wall.max(1e-9),
+        (summary.steps * ensemble.as_ref().map_or(1, |s| s.realisations) as u64) as f64
+            / wall.max(1e-9),
         Energy9(summary.final_energy),
         Energy9(summary.initial_energy),
         rises_in_words(&summary),
@@ -171,13 +176,20 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         summary.n,
         written_note(&written)
     ))?;
+    // An ensemble stopped after its first realisation is as interrupted as one stopped during it.
+    let interrupted = summary.interrupted || (request.ensemble.is_some() && ensemble.is_none());
     match (&ensemble, request.ensemble) {
-        (Some(statistics), _) => say(&ensemble_in_words(statistics))?,
+        (Some(statistics), _) => {
+            if let Some(warning) = statistics.warning() {
+                tell(&format!("warning: {warning}"));
+            }
+            say(&ensemble_in_words(statistics))?
+        }
         (None, Some(k)) => say(&format!("interrupted before all {k} realisations reached t_end = {}: the ensemble's statistics are not recorded (those of a part would pass for all of them)", Num(run.t_end)))?,
         (None, None) => {}
     }
-    keep_serving(&output, summary.interrupted);
-    Ok(summary.interrupted)
+    keep_serving(&output, interrupted);
+    Ok(interrupted)
 }
 
 /// The ensemble's last logged step in one line.

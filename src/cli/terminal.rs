@@ -53,6 +53,43 @@ impl Progress {
     }
 }
 
+/// Counts the realisations of an ensemble that have ended, on a terminal; draws nothing until
+/// the first count, nor when not visible.
+pub struct Realisations {
+    bar: ProgressBar,
+}
+
+impl Realisations {
+    /// A counter of `count` realisations.
+    pub fn new(visible: bool, count: u64) -> Realisations {
+        let bar = ProgressBar::with_draw_target(
+            Some(count),
+            if visible {
+                ProgressDrawTarget::stderr()
+            } else {
+                ProgressDrawTarget::hidden()
+            },
+        );
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} realisations ended  eta {eta}",
+            )
+            .expect("valid progress template"),
+        );
+        Realisations { bar }
+    }
+
+    /// `ended` realisations have ended.
+    pub fn ended(&self, ended: usize) {
+        self.bar.set_position(ended as u64);
+    }
+
+    /// Removes the counter.
+    pub fn clear(&self) {
+        self.bar.finish_and_clear();
+    }
+}
+
 impl Observer for Progress {
     fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
         self.bar.set_length(run.steps);

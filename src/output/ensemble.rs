@@ -37,6 +37,15 @@ pub fn log_ensemble(
             )?;
         }
     }
+    if let (Some(warning), Some(last)) = (statistics.warning(), statistics.frames.last()) {
+        rec.set_time_sequence("step", last.step as i64);
+        rec.set_duration_secs("sim_time", last.time);
+        rec.log(
+            paths::EVENTS,
+            &rerun::TextLog::new(format!("ensemble: {warning}"))
+                .with_level(rerun::TextLogLevel::WARN),
+        )?;
+    }
     let edges = statistics.profile.edges();
     let centres: Vec<f64> = edges.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
     let width = (edges[1] - edges[0]) as f32;
@@ -50,22 +59,40 @@ pub fn log_ensemble(
                 .with_widths([width])
                 .with_color(rerun_colour(BLUE_RGB)),
         )?;
-        for (path, estimate) in [
-            (paths::ENSEMBLE_WALL_FRACTION, frame.wall_fraction),
-            (paths::ENSEMBLE_LAYER_FRACTION, frame.layer_fraction),
-            (paths::ENSEMBLE_ENERGY, frame.energy),
+        // Fractions lie in [0, 1], whatever the normal approximation's band says.
+        for (path, estimate, range) in [
+            (
+                paths::ENSEMBLE_WALL_FRACTION,
+                frame.wall_fraction,
+                (0.0, 1.0),
+            ),
+            (
+                paths::ENSEMBLE_LAYER_FRACTION,
+                frame.layer_fraction,
+                (0.0, 1.0),
+            ),
+            (
+                paths::ENSEMBLE_ENERGY,
+                frame.energy,
+                (f64::NEG_INFINITY, f64::INFINITY),
+            ),
         ] {
-            log_band(rec, path, estimate)?;
+            log_band(rec, path, estimate, range)?;
         }
     }
     Ok(())
 }
 
-fn log_band(rec: &RecordingStream, path: &str, estimate: Estimate) -> RecordingStreamResult<()> {
+fn log_band(
+    rec: &RecordingStream,
+    path: &str,
+    estimate: Estimate,
+    (lowest, highest): (f64, f64),
+) -> RecordingStreamResult<()> {
     for (series, value) in [
         ("mean", estimate.mean),
-        ("low", estimate.mean - estimate.half_width),
-        ("high", estimate.mean + estimate.half_width),
+        ("low", (estimate.mean - estimate.half_width).max(lowest)),
+        ("high", (estimate.mean + estimate.half_width).min(highest)),
     ] {
         rec.log(format!("{path}/{series}"), &rerun::Scalars::single(value))?;
     }

@@ -63,31 +63,49 @@ fn check(temperature: f64, key: &str) -> Result<(), SceneError> {
     }
 }
 
-/// One step's noise must not carry a particle farther than Ω is wide: the rms displacement
-/// √(2TΔt) beyond the size of Ω's walls (the diagonal of their bounding box) leaves no wall to
-/// resolve, and at large enough steps the coordinates lose the digits that say which side of a
-/// wall a particle is on.
+/// One step's noise must not carry a particle farther than Ω is wide: an rms displacement
+/// √(2TΔt) beyond the widest gap between the walls leaves no wall to resolve. Where Ω has no
+/// width (a half-plane), steps a hundred million times the walls' coordinates are refused
+/// instead: the coordinates then lose the digits that say which side of a wall a particle is on.
 pub(super) fn check_resolution(
     noise: &Noise,
     run: &RunParams,
     domain: &Domain,
 ) -> Result<(), SceneError> {
+    if !noise.is_on() {
+        return Ok(());
+    }
     let temperature = noise.max_temperature();
     let spread = (2.0 * temperature * run.dt).sqrt();
     let (lo, hi) = domain.finite_bounding_box();
-    let size = (hi - lo).norm();
-    if spread > size {
+    let (limit, what) = match domain.width() {
+        Some(width) => (width, format!("farther than Ω is wide ({})", Approx(width))),
+        None => {
+            let scale = lo.abs().max().max(hi.abs().max()).max(1.0);
+            (
+                COORDINATE_DIGITS * scale,
+                format!(
+                    "a hundred million times the walls' coordinates ({}), where positions lose the digits that place them against a wall",
+                    Approx(scale)
+                ),
+            )
+        }
+    };
+    if spread > limit {
         return Err(invalid(
             "temperature",
             format!(
-                "T = {} with Δt = {} moves a particle √(2TΔt) = {} in one step, farther than the walls are wide ({}); the steps cannot resolve the walls: take Δt ≤ {} (a tenth of that width per step) or a lower T",
+                "T = {} with Δt = {} moves a particle √(2TΔt) = {} in one step, {what}; the steps cannot resolve the walls: take Δt ≤ {} (a tenth of that per step) or a lower T",
                 Num(temperature),
                 Num(run.dt),
                 Approx(spread),
-                Approx(size),
-                Approx((0.1 * size).powi(2) / (2.0 * temperature))
+                Approx((0.1 * limit).powi(2) / (2.0 * temperature))
             ),
         ));
     }
     Ok(())
 }
+
+/// How many times the walls' coordinates a step may be where Ω has no width: a step of 10⁸ keeps
+/// 8 of the 16 digits of the positions for the wall.
+const COORDINATE_DIGITS: f64 = 1e8;

@@ -244,7 +244,7 @@ fn noise_with_a_deterministic_method_or_a_bad_ensemble_is_refused_with_one_messa
         (vec!["--ensemble", "4"], "has no noise, so every realisation would be the same run"),
         (vec!["--temperature", "0.1", "--ensemble", "1"], "an ensemble has 2 to 1000 realisations"),
         (vec!["--temperature", "0.1", "--ensemble", "4", "--compare", "dt=0.01,0.02"], "--ensemble and --compare"),
-        (vec!["--temperature", "1e32", "--dt", "1"], "farther than the walls are wide (2.828); the steps cannot resolve the walls"),
+        (vec!["--temperature", "1e32", "--dt", "1"], "farther than Ω is wide (2); the steps cannot resolve the walls"),
     ] {
         let mut all = vec!["--scene", scene.as_str(), "--save", "x.rrd"];
         all.extend(args.iter().copied());
@@ -444,4 +444,54 @@ fn recording_lines(recording: &serde_json::Value) -> Vec<String> {
         .iter()
         .map(|l| l.to_string())
         .collect()
+}
+
+/// Close pairs that throw particles in the other realisations of an ensemble are reported too:
+/// with seed 1 the first realisation of this channel is clean, and others are not.
+#[test]
+fn particles_thrown_in_the_other_realisations_are_reported() {
+    let dir = scratch("noise-thrown-ensemble");
+    let path = dir.join("w.rrd");
+    let out = confine_ok(
+        &[
+            "--scene",
+            "channel",
+            "--n",
+            "900",
+            "--t-end",
+            "20",
+            "--dt",
+            "0.1",
+            "--temperature",
+            "5e-5",
+            "--seed",
+            "1",
+            "--ensemble",
+            "16",
+            "--quiet",
+            "--save",
+            path.to_str().unwrap(),
+        ],
+        &dir,
+    );
+    assert!(
+        !out.contains("a particle moved"),
+        "the first realisation warned: {out}"
+    );
+    let said = out
+        .split("warning: in ")
+        .nth(1)
+        .unwrap_or_else(|| panic!("no ensemble warning in {out}"));
+    let warned: usize = said.split(' ').next().unwrap().parse().unwrap();
+    assert!((1..16).contains(&warned), "{said}");
+    assert!(said.starts_with(&format!(
+        "{warned} of the 16 realisations a close pair threw a particle"
+    )));
+    let lines = recording_lines(&read_recording(&path));
+    assert!(
+        lines
+            .iter()
+            .any(|l| l.contains(&format!("ensemble: in {warned} of the 16"))),
+        "{lines:?}"
+    );
 }

@@ -41,8 +41,14 @@ fn the_first_realisation_is_the_single_run_and_the_statistics_are_its_realisatio
     let mut alone = Logged::default();
     simulation::run(&noisy_case1(0), &mut alone).unwrap();
     let mut first = Logged::default();
-    let (summary, statistics) =
-        run_ensemble(&noisy_case1(0), 6, &mut first, &AtomicBool::new(false)).unwrap();
+    let (summary, statistics) = run_ensemble(
+        &noisy_case1(0),
+        6,
+        &mut first,
+        &AtomicBool::new(false),
+        &|_| {},
+    )
+    .unwrap();
     let statistics = statistics.expect("a run to its end has statistics");
     assert!(
         alone.0 == first.0,
@@ -93,7 +99,7 @@ fn a_failing_realisation_stops_the_ensemble_with_its_own_error() {
     let mut setup = noisy_case1(0);
     setup.run.t_end = 1e5;
     setup.run.max_steps = u64::MAX;
-    match run_ensemble(&setup, 8, FailsAtStep3, &AtomicBool::new(false)) {
+    match run_ensemble(&setup, 8, FailsAtStep3, &AtomicBool::new(false), &|_| {}) {
         Err(SimError::Observer { step: 3, source }) => assert!(source.is::<DiskFull>()),
         other => panic!("{other:?}"),
     }
@@ -102,7 +108,73 @@ fn a_failing_realisation_stops_the_ensemble_with_its_own_error() {
 #[test]
 fn a_stopped_ensemble_has_no_statistics() {
     let stop = AtomicBool::new(true);
-    let (summary, statistics) = run_ensemble(&noisy_case1(0), 4, (), &stop).unwrap();
+    let (summary, statistics) = run_ensemble(&noisy_case1(0), 4, (), &stop, &|_| {}).unwrap();
     assert!(summary.interrupted);
     assert!(statistics.is_none());
+}
+
+#[test]
+fn a_stop_after_the_first_realisation_leaves_no_statistics_and_says_how_many_ended() {
+    let stop = AtomicBool::new(false);
+    let counts = std::sync::Mutex::new(Vec::new());
+    let ended = |count: usize| {
+        counts.lock().unwrap().push(count);
+        // As a Ctrl-C right after the first realisation would.
+        stop.store(true, std::sync::atomic::Ordering::Relaxed);
+    };
+    let (summary, statistics) = run_ensemble(&noisy_case1(0), 5, (), &stop, &ended).unwrap();
+    assert!(!summary.interrupted, "the first realisation ran to its end");
+    assert!(statistics.is_none());
+    let mut counts = counts.into_inner().unwrap();
+    counts.sort();
+    assert_eq!(counts, [1, 2, 3, 4, 5]);
+}
+
+/// How wide Ω is, for the refusal of steps the walls cannot resolve: the disk 2, the channel
+/// its height 1.2 (to the 0.16 of the sampling grid), a half-plane no width at all.
+#[test]
+fn the_width_of_a_domain_is_its_widest_gap() {
+    use crate::noise::{catalogue_domain, half_plane, unit_disk};
+    assert!((unit_disk().width().unwrap() - 2.0).abs() < 0.05);
+    let channel = catalogue_domain("channel").width().unwrap();
+    assert!((1.0..=1.2 + 1e-12).contains(&channel), "{channel}");
+    assert_eq!(half_plane().width(), None);
+}
+
+/// A channel's profile runs across its walls, whichever way they run: tilted by 0.1, its
+/// range is the perpendicular gap 1.2/√1.01, and a point of the floor is in the first bin.
+#[test]
+fn a_tilted_channel_is_profiled_across_its_walls() {
+    use confine::physics::simulation::Profile;
+    use confine::physics::Vec2;
+    let tilted = crate::noise::domain_of(
+        r#"
+[[boundary]]
+shape = "path"
+role = "wall"
+interior = "left"
+ends = "infinite"
+start = [-5.0, -0.5]
+edges = [{ line_to = [10.0, 1.0] }]
+[[boundary]]
+shape = "path"
+role = "wall"
+interior = "left"
+ends = "infinite"
+start = [10.0, 2.2]
+edges = [{ line_to = [-5.0, 0.7] }]
+"#,
+    );
+    let Profile::Across { normal, low, high } = Profile::of(&tilted) else {
+        panic!("an unbounded domain is profiled across");
+    };
+    let expected = Vec2::new(-0.1, 1.0).normalize();
+    assert!((normal - expected).norm() < 1e-12, "{normal}");
+    assert!(
+        (high - low - 1.2 / 1.01f64.sqrt()).abs() < 1e-9,
+        "{low} {high}"
+    );
+    let profile = Profile::of(&tilted);
+    assert_eq!(profile.bin(Vec2::new(20.0, 2.0 + 1e-6)), Some(0));
+    assert_eq!(profile.bin(Vec2::new(20.0, 3.2 - 1e-6)), Some(39));
 }

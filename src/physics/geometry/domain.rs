@@ -231,6 +231,41 @@ impl Domain {
         range
     }
 
+    /// The direction in which an unbounded Ω runs off to infinity: that of its first wall's ray
+    /// (`None` for a bounded Ω).
+    pub fn far_direction(&self) -> Option<Vec2> {
+        self.contours
+            .iter()
+            .flat_map(|c| c.pieces.iter())
+            .find_map(|piece| match piece {
+                Piece::Ray { direction, .. } => Some(*direction),
+                _ => None,
+            })
+    }
+
+    /// How wide Ω is: twice the largest distance from a point of Ω to ∂Ω, to within 1/200 of the
+    /// walls' bounding box, found on a grid over that box widened by its diagonal on every side.
+    /// `None` where Ω holds disks as large as the widened box (a half-plane): no width to speak
+    /// of.
+    pub fn width(&self) -> Option<f64> {
+        let (lo, hi) = self.finite_bounding_box();
+        let margin = (hi - lo).norm().max(1.0);
+        let (lo, hi) = (lo - Vec2::repeat(margin), hi + Vec2::repeat(margin));
+        let cells = 200;
+        let mut deepest: f64 = 0.0;
+        for i in 0..=cells {
+            for j in 0..=cells {
+                let p = Vec2::new(
+                    lo.x + (hi.x - lo.x) * i as f64 / cells as f64,
+                    lo.y + (hi.y - lo.y) * j as f64 / cells as f64,
+                );
+                deepest = deepest.max(-self.signed_distance(p));
+            }
+        }
+        // A bounded Ω's inscribed disk fits in its box, of half-width at most half the diagonal.
+        (deepest < 0.5 * margin).then_some(2.0 * deepest)
+    }
+
     /// Area of Ω for bounded domains (outer areas minus holes).
     pub fn area(&self) -> Option<f64> {
         self.bounded

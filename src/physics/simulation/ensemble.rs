@@ -12,7 +12,7 @@ use crate::physics::observer::{Frame, Observer, ObserverError, Summary};
 use crate::physics::setup::Setup;
 use crate::physics::vectors::Vec2;
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// Bins of the density profile.
 pub const PROFILE_BINS: usize = 40;
@@ -38,8 +38,8 @@ fn t95(count: usize) -> f64 {
 }
 
 /// The density an ensemble measures: radial about the centre of a bounded Ω (per unit area of
-/// each ring, so a uniform density is flat), or across the height of an unbounded one (per unit
-/// height, for channels).
+/// each ring, so a uniform density is flat), or across an unbounded one (per unit length across
+/// the direction its walls run off in: the height x₂ of a horizontal channel).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Profile {
     /// |x − centre| in [0, radius).
@@ -49,9 +49,11 @@ pub enum Profile {
         /// The largest distance from it to ∂Ω.
         radius: f64,
     },
-    /// x₂ in [low, high).
-    Height {
-        /// The lowest wall point.
+    /// x·normal in [low, high).
+    Across {
+        /// The unit normal of the walls' direction at infinity, pointing up (or right).
+        normal: Vec2,
+        /// The lowest wall point along it.
         low: f64,
         /// The highest.
         high: f64,
@@ -72,10 +74,23 @@ impl Profile {
                 .fold(0.0, f64::max);
             Profile::Radial { centre, radius }
         } else {
-            Profile::Height {
-                low: lo.y,
-                high: hi.y,
+            let along = domain.far_direction().unwrap_or(Vec2::new(1.0, 0.0));
+            let mut normal = Vec2::new(-along.y, along.x);
+            if normal.y < 0.0 || (normal.y == 0.0 && normal.x < 0.0) {
+                normal = -normal;
             }
+            // The walls drawn a diagonal of their box beyond it: parallel walls give the same
+            // range at any length.
+            let reach = (hi - lo).norm().max(1.0);
+            let (low, high) = domain
+                .polylines(1e-4, (lo.x - reach, hi.x + reach))
+                .iter()
+                .flatten()
+                .map(|p| p.dot(&normal))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            Profile::Across { normal, low, high }
         }
     }
 
@@ -83,7 +98,7 @@ impl Profile {
     pub fn bin(&self, p: Vec2) -> Option<usize> {
         let (value, low, high) = match *self {
             Profile::Radial { centre, radius } => ((p - centre).norm(), 0.0, radius),
-            Profile::Height { low, high } => (p.y, low, high),
+            Profile::Across { normal, low, high } => (p.dot(&normal), low, high),
         };
         let k = ((value - low) / (high - low) * PROFILE_BINS as f64).floor();
         (k >= 0.0 && k < PROFILE_BINS as f64).then_some(k as usize)
@@ -93,21 +108,21 @@ impl Profile {
     pub fn edges(&self) -> Vec<f64> {
         let (low, high) = match *self {
             Profile::Radial { radius, .. } => (0.0, radius),
-            Profile::Height { low, high } => (low, high),
+            Profile::Across { low, high, .. } => (low, high),
         };
         (0..=PROFILE_BINS)
             .map(|k| low + (high - low) * k as f64 / PROFILE_BINS as f64)
             .collect()
     }
 
-    /// The area of ring k (radial) or the width of band k (height).
+    /// The area of ring k (radial) or the width of band k (across).
     pub fn bin_measure(&self, k: usize) -> f64 {
         let edges = self.edges();
         match self {
             Profile::Radial { .. } => {
                 std::f64::consts::PI * (edges[k + 1].powi(2) - edges[k].powi(2))
             }
-            Profile::Height { .. } => edges[k + 1] - edges[k],
+            Profile::Across { .. } => edges[k + 1] - edges[k],
         }
     }
 
@@ -124,7 +139,13 @@ impl Profile {
                 "density per unit area against the distance r from ({:.3}, {:.3})",
                 centre.x, centre.y
             ),
-            Profile::Height { .. } => "density per unit height against x₂".to_string(),
+            Profile::Across { normal, .. } if normal == Vec2::new(0.0, 1.0) => {
+                "density per unit height against x₂".to_string()
+            }
+            Profile::Across { normal, .. } => format!(
+                "density per unit length against x·({:.3}, {:.3}), across the walls",
+                normal.x, normal.y
+            ),
         }
     }
 }
@@ -140,15 +161,24 @@ struct Snapshot {
     energy: f64,
 }
 
-/// An observer that keeps a realisation's snapshots at its logged steps.
+/// An observer that keeps a realisation's snapshots at its logged steps, and whether the run
+/// warned after its start (with noise: a particle thrown by a close pair).
 struct Collector<'a> {
     profile: Profile,
     domain: &'a Domain,
     snapshots: Vec<Snapshot>,
+    warned: bool,
+}
+
+/// What one realisation leaves for the statistics.
+struct Kept {
+    snapshots: Vec<Snapshot>,
+    warned: bool,
 }
 
 impl Observer for Collector<'_> {
     fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+        self.warned |= frame.step > 0 && frame.warning.is_some();
         let Some(pos) = frame.positions else {
             return Ok(());
         };
@@ -172,6 +202,20 @@ impl Observer for Collector<'_> {
             energy: frame.energy,
         });
         Ok(())
+    }
+}
+
+impl EnsembleStatistics {
+    /// What the realisations that warned after their start have in common, if any did: with
+    /// noise, a close pair threw a particle (the first realisation's own steps are in its event
+    /// log).
+    pub fn warning(&self) -> Option<String> {
+        (self.warned > 0).then(|| {
+            format!(
+                "in {} of the {} realisations a close pair threw a particle farther than 10 noise lengths in some step (the first realisation's are listed step by step); a shorter Δt resolves it",
+                self.warned, self.realisations
+            )
+        })
     }
 }
 
@@ -269,10 +313,13 @@ pub struct EnsembleStatistics {
     pub realisations: usize,
     /// The width of the wall layer: one bin of the profile.
     pub layer: f64,
+    /// Realisations whose run warned after its start (with noise: a close pair threw a
+    /// particle, see the run loop).
+    pub warned: usize,
 }
 
 /// Runs `realisations` realisations of the noise of `setup`: the first reported to `observer`,
-/// then the others in parallel. Returns the first one's summary and the statistics of all of
+/// then the others in parallel, telling `ended` how many have ended each time one does. Returns the first one's summary and the statistics of all of
 /// them, none if the run was stopped before every realisation reached its end (the statistics
 /// of a part would pass for those of all). A realisation that fails stops the ensemble with its
 /// error.
@@ -281,12 +328,18 @@ pub fn run_ensemble(
     realisations: usize,
     observer: impl Observer,
     stop: &AtomicBool,
+    ended: &(dyn Fn(usize) + Sync),
 ) -> Result<(Summary, Option<EnsembleStatistics>), SimError> {
     let profile = Profile::of(&setup.domain);
     let collector = || Collector {
         profile,
         domain: &setup.domain,
         snapshots: Vec::new(),
+        warned: false,
+    };
+    let kept = |collector: Collector| Kept {
+        snapshots: collector.snapshots,
+        warned: collector.warned,
     };
     let realisation = |r: usize| {
         let mut setup = setup.clone();
@@ -297,23 +350,26 @@ pub fn run_ensemble(
     // progress bar, which need not be Send) and every core for its pair sums, so that a live
     // viewer watches it at the speed of a single run; then the others run in parallel. A
     // realisation that fails halts the others at their next step.
-    let mut kept = collector();
-    let summary = run_until(&realisation(0), (observer, &mut kept), stop)?;
+    let mut first = collector();
+    let summary = run_until(&realisation(0), (observer, &mut first), stop)?;
     if summary.interrupted {
         return Ok((summary, None));
     }
-    let first = kept.snapshots;
+    let first = kept(first);
+    let done = AtomicUsize::new(1);
+    ended(1);
     let halt = AtomicBool::new(false);
-    let others: Vec<Result<Vec<Snapshot>, SimError>> = (1..realisations)
+    let others: Vec<Result<Kept, SimError>> = (1..realisations)
         .into_par_iter()
         .map(|r| {
-            let mut kept = collector();
-            let result = run_until(&realisation(r), (&mut kept, Halt(&halt)), stop);
+            let mut collecting = collector();
+            let result = run_until(&realisation(r), (&mut collecting, Halt(&halt)), stop);
             if result.is_err() {
                 halt.store(true, Ordering::Relaxed);
             }
+            ended(done.fetch_add(1, Ordering::Relaxed) + 1);
             result
-                .map(|_| kept.snapshots)
+                .map(|_| kept(collecting))
                 .map_err(|error| SimError::InRealisation {
                     realisation: r,
                     source: Box::new(error),
@@ -336,6 +392,8 @@ pub fn run_ensemble(
     if stop.load(Ordering::Relaxed) {
         return Ok((summary, None));
     }
+    let warned = all.iter().filter(|k| k.warned).count();
+    let all: Vec<Vec<Snapshot>> = all.into_iter().map(|k| k.snapshots).collect();
     let n = setup.run.n as f64;
     let longest = all.iter().map(Vec::len).max().unwrap_or(0);
     let frames = (0..longest)
@@ -365,6 +423,7 @@ pub fn run_ensemble(
             frames,
             realisations,
             layer: profile.bin_width(),
+            warned,
         }),
     ))
 }
