@@ -35,22 +35,28 @@ impl Progress {
 
     /// A bar on standard error when `visible`, nothing otherwise.
     pub fn new(visible: bool) -> Progress {
-        let bar = ProgressBar::with_draw_target(
-            None,
-            if visible {
-                ProgressDrawTarget::stderr()
-            } else {
-                ProgressDrawTarget::hidden()
-            },
-        );
-        bar.set_style(
-            ProgressStyle::with_template(
+        Progress {
+            bar: bar(
+                visible,
+                None,
                 "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} steps  {msg}  eta {eta}",
-            )
-            .expect("valid progress template"),
-        );
-        Progress { bar }
+            ),
+        }
     }
+}
+
+/// A bar of `length` drawn by `template` on standard error when `visible`, hidden otherwise.
+fn bar(visible: bool, length: Option<u64>, template: &str) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(
+        length,
+        if visible {
+            ProgressDrawTarget::stderr()
+        } else {
+            ProgressDrawTarget::hidden()
+        },
+    );
+    bar.set_style(ProgressStyle::with_template(template).expect("valid progress template"));
+    bar
 }
 
 /// Counts the realisations of an ensemble that have ended, on a terminal; draws nothing until
@@ -62,21 +68,13 @@ pub struct Realisations {
 impl Realisations {
     /// A counter of `count` realisations.
     pub fn new(visible: bool, count: u64) -> Realisations {
-        let bar = ProgressBar::with_draw_target(
-            Some(count),
-            if visible {
-                ProgressDrawTarget::stderr()
-            } else {
-                ProgressDrawTarget::hidden()
-            },
-        );
-        bar.set_style(
-            ProgressStyle::with_template(
+        Realisations {
+            bar: bar(
+                visible,
+                Some(count),
                 "{spinner} [{elapsed_precise}] {wide_bar} {pos}/{len} realisations ended  eta {eta}",
-            )
-            .expect("valid progress template"),
-        );
-        Realisations { bar }
+            ),
+        }
     }
 
     /// `ended` realisations have ended.

@@ -221,10 +221,10 @@ pub fn run_until(
                 evaluation.closest_particle,
                 closest,
             )?
-        } else if energy_alarm {
-            None
-        } else {
+        } else if setup.noise.is_on() {
             thrown.judge(max_displacement, previous_closest)
+        } else {
+            None
         };
         contacts.update(&setup.domain, &pos, stepper.current_force());
         let on_boundary = contacts.on_boundary();
