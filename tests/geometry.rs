@@ -1,3 +1,7 @@
+//! Geometry of every scene's domain, and of the walls of space (`space`).
+
+mod space;
+
 use crate::common::persisted_failures;
 use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::Vec2;

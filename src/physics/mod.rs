@@ -18,4 +18,4 @@ pub mod simulation;
 pub mod vectors;
 
 pub use setup::{Initial, RunParams, Setup, DEFAULT_MAX_STEPS};
-pub use vectors::{Forces, ParticleVectors, Positions, Vec2};
+pub use vectors::{Forces, ParticleVectors, Positions, Vec2, Vec3, Vector};

@@ -1,7 +1,13 @@
-//! Vectors of the plane: one point, and one vector per particle.
+//! Vectors of the plane and of space: one point, and one vector per particle.
+
+/// Points and vectors of R^D, for code written once for the plane and for space.
+pub type Vector<const D: usize> = nalgebra::SVector<f64, D>;
 
 /// Points and vectors of the plane.
-pub type Vec2 = nalgebra::Vector2<f64>;
+pub type Vec2 = Vector<2>;
+
+/// Points and vectors of space.
+pub type Vec3 = Vector<3>;
 
 /// One vector of the plane per particle, structure of arrays: the positions of a state, the
 /// forces on it, a Runge–Kutta stage. The pair kernels stream `x` and `y` as separate arrays.

@@ -114,6 +114,50 @@ pub enum GeometryError {
         /// Where.
         at: [f64; 2],
     },
+    /// A revolution about something that is not a direction.
+    #[error("surface #{surface}: the axis of revolution ({}, {}, {}) is not a unit vector", Num(axis[0]), Num(axis[1]), Num(axis[2]))]
+    BadAxis {
+        /// The surface, counted from 1.
+        surface: usize,
+        /// The axis given.
+        axis: [f64; 3],
+    },
+    /// A section that reaches the axis of revolution without being its own mirror image there.
+    #[error("surface #{surface}: the section reaches the axis of revolution but is not symmetric about it: its mirror image misses the point ({:.6}, {:.6}) of the wall; turned about the axis, the two halves would be different walls", at[0], at[1])]
+    SectionNotSymmetric {
+        /// The surface, counted from 1.
+        surface: usize,
+        /// A wall point of the section (u along the axis, v from it) whose mirror is not one.
+        at: [f64; 2],
+    },
+    /// A section that meets the axis of revolution at an angle.
+    #[error("surface #{surface}: the section meets the axis of revolution at ({:.6}, {:.6}) at {angle_degrees:.3}° to it; it must cross it at right angles, or its surface of revolution has a cone point there (a wall along the axis, at 0°, has no thickness at all)", at[0], at[1])]
+    AxisNotCrossedSquarely {
+        /// The surface, counted from 1.
+        surface: usize,
+        /// Where, in section coordinates.
+        at: [f64; 2],
+        /// The angle between the wall and the axis there.
+        angle_degrees: f64,
+    },
+    /// An obstacle that runs off to infinity.
+    #[error("surface #{surface} is an obstacle but is not bounded: obstacles are surfaces of revolution of closed sections (a wall along the whole duct belongs in its section)")]
+    ObstacleUnbounded {
+        /// The surface, counted from 1.
+        surface: usize,
+    },
+    /// An obstacle that crosses, touches or comes too near another wall, or lies outside Ω.
+    #[error("surface #{surface} comes within {} of surface #{other} at ({:.6}, {:.6}, {:.6}) (or crosses it, or lies outside it); an obstacle must lie inside the outer wall and outside the other obstacles, at least that far from each", Num(*clearance), at[0], at[1], at[2])]
+    SurfacesMeet {
+        /// The obstacle, counted from 1 (the outer surface is 1).
+        surface: usize,
+        /// The other surface.
+        other: usize,
+        /// A point of the obstacle's surface where it happens.
+        at: [f64; 3],
+        /// The clearance required there.
+        clearance: f64,
+    },
     /// No curves at all.
     #[error("the domain has no boundary")]
     NoBoundary,

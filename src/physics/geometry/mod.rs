@@ -8,6 +8,8 @@ mod piece;
 mod polyline;
 mod query;
 mod separation;
+mod solid;
+mod space;
 mod tolerances;
 
 pub use contour::{build_path, Closure, Contour, Edge, PathSpec};
@@ -15,4 +17,6 @@ pub use domain::{Domain, Role};
 pub use error::GeometryError;
 pub use piece::{Closest, Piece, RayEnd};
 pub use query::{BoundaryPoint, BoundaryQuery};
+pub use solid::{Solid, Sweep};
+pub use space::Domain3;
 pub use tolerances::{MIN_WALL_GAP, ON_WALL_TOLERANCE};
