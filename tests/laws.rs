@@ -1,6 +1,8 @@
 //! The class of models: every interaction law, field and species table against the direct sum,
 //! its derivatives and the closed forms of potential theory; the new scenes, `--compare` over a
-//! law's parameter and the scene keys' errors through the binary.
+//! law's parameter and the scene keys' errors through the binary; the laws in space (`space`).
+
+mod space;
 
 use crate::common::{assert_verifies, confine, confine_ok, read_recording, scratch, text, DISK};
 use confine::bench::{energy_error, rms_pair_force_error, sample_targets, uniform_disk};

@@ -8,4 +8,4 @@ mod reference;
 
 pub use alarm::{energy_rose, energy_rose_beyond, ENERGY_RISE_TOLERANCE};
 pub use functional::{Energy, Evaluation};
-pub use reference::{naive_energy_and_forces, reference_energy_and_forces};
+pub use reference::{naive_energy_and_forces, reference_energy_and_forces, reference_sums};

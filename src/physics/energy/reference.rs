@@ -1,15 +1,29 @@
 //! The energy and forces by the plainest double loop over i < j, with the laws' scalar formulas:
-//! the reference every kernel, tree and cell list is checked against.
+//! the reference every kernel, tree and cell list is checked against. The laws depend on
+//! |x_i − x_j| alone and the fields are written for any dimension, so the one loop serves the
+//! plane and space.
 
 use super::functional::Energy;
-use crate::physics::vectors::{Positions, Vec2};
+use crate::physics::interaction::{Field, Interaction};
+use crate::physics::vectors::{Positions, Vec2, Vector};
 
 /// E(t, X) and F = −∇E by a straightforward double loop over i < j.
 pub fn reference_energy_and_forces(energy: &Energy, t: f64, pos: &Positions) -> (f64, Vec<Vec2>) {
-    let n = pos.len();
+    let points: Vec<Vec2> = pos.iter().collect();
+    reference_sums(&energy.interaction, &energy.fields, t, &points)
+}
+
+/// The pair terms of `interaction` and the terms of `fields` at the points of R^D, with the
+/// pair prefactor 1/(n(n − 1)): E(t, X) and F = −∇E by the double loop over i < j.
+pub fn reference_sums<const D: usize>(
+    interaction: &Interaction,
+    fields: &[Field<D>],
+    t: f64,
+    points: &[Vector<D>],
+) -> (f64, Vec<Vector<D>>) {
+    let n = points.len();
     let scale = Energy::pair_prefactor(n);
-    let interaction = &energy.interaction;
-    let mut forces = vec![Vec2::zeros(); n];
+    let mut forces = vec![Vector::<D>::zeros(); n];
     // Millions of terms: summed with Neumaier's compensation, so that the reference is exact
     // to round-off of the total rather than of the running sum.
     let mut e = 0.0;
@@ -26,7 +40,7 @@ pub fn reference_energy_and_forces(energy: &Energy, t: f64, pos: &Positions) -> 
     for i in 0..n {
         for j in 0..i {
             let term = interaction.term(interaction.species_of(i), interaction.species_of(j));
-            let d = pos.get(i) - pos.get(j);
+            let d = points[i] - points[j];
             let r = d.norm();
             add(scale * term.strength * term.law.potential(r));
             if r > 0.0 {
@@ -36,8 +50,8 @@ pub fn reference_energy_and_forces(energy: &Energy, t: f64, pos: &Positions) -> 
             }
         }
     }
-    for field in &energy.fields {
-        for (i, p) in pos.iter().enumerate() {
+    for field in fields {
+        for (i, &p) in points.iter().enumerate() {
             add(field.weight() * field.potential(p, t));
             forces[i] += field.force(p, t);
         }

@@ -1,0 +1,178 @@
+//! The laws in space: forces are −∇E in R³ for every law, field and a species table, and the
+//! paper's law V = 1/|x| is there the Coulomb law, whose uniform shell pulls nothing inside it
+//! (Newton's shell theorem), which it does not do in the plane.
+
+use confine::physics::energy::reference_sums;
+use confine::physics::interaction::{
+    Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,
+};
+use confine::physics::{Vec2, Vec3, Vector};
+
+/// `n` points spread through the unit ball (a Fibonacci sphere per shell radius).
+fn cloud(n: usize) -> Vec<Vec3> {
+    (0..n)
+        .map(|k| {
+            let r = ((k as f64 + 0.5) / n as f64).cbrt();
+            fibonacci_sphere(k, n) * r
+        })
+        .collect()
+}
+
+/// Point `k` of `n` on the unit sphere, spread evenly by the golden angle.
+fn fibonacci_sphere(k: usize, n: usize) -> Vec3 {
+    let z = 1.0 - (2.0 * k as f64 + 1.0) / n as f64;
+    let a = k as f64 * 2.399_963_229_728_653;
+    let s = (1.0 - z * z).sqrt();
+    Vec3::new(s * a.cos(), s * a.sin(), z)
+}
+
+fn interactions(n: usize) -> Vec<(String, Interaction)> {
+    let laws = [
+        COULOMB,
+        Law::Riesz { s: 0.5 },
+        Law::Riesz { s: 2.5 },
+        Law::Log,
+        Law::Yukawa { length: 0.2 },
+        Law::Gaussian {
+            strength: 2.0,
+            width: 0.15,
+        },
+        Law::AttractRepel { a: 2.0, b: 0.0 },
+        Law::AttractRepel { a: 1.5, b: -0.5 },
+    ];
+    let mut all: Vec<(String, Interaction)> = laws
+        .iter()
+        .map(|&law| (law.formula(), Interaction::single(law)))
+        .collect();
+    let term = |law, strength| PairTerm { law, strength };
+    let (a, b) = (n / 3, n / 4);
+    let table = Interaction::species(
+        vec![a, b, n - a - b],
+        vec![
+            vec![term(COULOMB, 1.0), term(COULOMB, 3.0), term(Law::Log, 0.5)],
+            vec![
+                term(COULOMB, 3.0),
+                term(Law::Riesz { s: 0.5 }, 2.0),
+                term(COULOMB, 0.0),
+            ],
+            vec![
+                term(Law::Log, 0.5),
+                term(COULOMB, 0.0),
+                term(Law::Yukawa { length: 0.3 }, 1.5),
+            ],
+        ],
+    )
+    .unwrap();
+    all.push(("three species".to_string(), table));
+    all
+}
+
+fn fields() -> Vec<Field<3>> {
+    vec![
+        Field::Drive(Drive {
+            force: Vec3::new(0.002, -0.001, 0.004),
+            oscillation: Some(Oscillation {
+                amplitude: Vec3::new(0.001, 0.003, -0.002),
+                angular_frequency: 1.7,
+                phase: 0.3,
+            }),
+            weight: 1.0,
+        }),
+        Field::Well(Well {
+            stiffness: 2.0,
+            centre: Vec3::new(0.1, -0.2, 0.3),
+            weight: 0.01,
+        }),
+    ]
+}
+
+#[test]
+fn forces_in_space_are_minus_the_gradient_of_the_energy_for_every_law_field_and_species_table() {
+    let n = 40;
+    let mut points = cloud(n);
+    // A close pair: particle 1 moved to 1e-3 from particle 0, off every coordinate axis.
+    points[1] = points[0] + Vec3::new(6e-4, 0.0, 8e-4);
+    let (t, h) = (0.8, 1e-7);
+    let fields = fields();
+    for (name, interaction) in interactions(n) {
+        let energy = |points: &[Vec3]| reference_sums(&interaction, &fields, t, points).0;
+        let (_, forces) = reference_sums(&interaction, &fields, t, &points);
+        for i in [0, 1, 7, 39] {
+            for axis in 0..3 {
+                let (mut plus, mut minus) = (points.clone(), points.clone());
+                plus[i][axis] += h;
+                minus[i][axis] -= h;
+                let derivative = (energy(&plus) - energy(&minus)) / (2.0 * h);
+                let fi = forces[i][axis];
+                // Truncation O(h²) relative to F, and the round-off of E's difference quotient
+                // (E reaches 2e4 with s = 2.5 at the close pair).
+                let round_off = 4.0 * f64::EPSILON * energy(&points).abs() / h;
+                assert!(
+                    (fi + derivative).abs() < 1e-5 * fi.abs().max(1e-3) + round_off,
+                    "{name}: particle {i} axis {axis}: F = {fi}, -dE = {}",
+                    -derivative
+                );
+            }
+        }
+    }
+}
+
+/// The force and potential energy of a test particle at `a` e₁ from a unit sphere (a circle in
+/// the plane) of `n` equal charges, per charge: the sums with the test particle less those
+/// without it, rescaled from the pair prefactor 1/(n(n − 1)).
+fn pull_of_a_shell<const D: usize>(shell: &[Vector<D>], a: f64) -> (Vector<D>, f64) {
+    let interaction = Interaction::single(COULOMB);
+    let mut with = shell.to_vec();
+    let mut test = Vector::<D>::zeros();
+    test[0] = a;
+    with.push(test);
+    let m = with.len() as f64;
+    let (e_with, forces) = reference_sums::<D>(&interaction, &[], 0.0, &with);
+    let (e_without, _) = reference_sums::<D>(&interaction, &[], 0.0, shell);
+    let without = shell.len() as f64;
+    let per_charge = m * (m - 1.0) / without;
+    let potential = (e_with * m * (m - 1.0) - e_without * without * (without - 1.0)) / without;
+    (forces[shell.len()] * per_charge, potential)
+}
+
+#[test]
+fn the_paper_law_is_the_coulomb_law_in_space_a_shell_pulls_nothing_inside_it() {
+    let n = 4000;
+    let sphere: Vec<Vec3> = (0..n).map(|k| fibonacci_sphere(k, n)).collect();
+    // Inside: no force and the potential 1/R = 1 everywhere; outside: the whole charge at the
+    // centre, force 1/a² outward and potential 1/a. The shell is a quadrature of the sphere by
+    // n golden-angle points; at n = 4000 it misses the force by at most 3.0e-6 and the potential
+    // by 4.2e-8 (relative) at these distances, so 3e-5 leaves a margin of 10.
+    for a in [0.0, 0.3, 0.6] {
+        let (force, potential) = pull_of_a_shell(&sphere, a);
+        assert!(force.norm() < 3e-5, "inside at {a}: force {force:?}");
+        assert!(
+            (potential - 1.0).abs() < 3e-5,
+            "inside at {a}: potential {potential}"
+        );
+    }
+    for a in [1.5, 3.0] {
+        let (force, potential) = pull_of_a_shell(&sphere, a);
+        assert!(
+            (force - Vec3::x() / (a * a)).norm() < 3e-5 / (a * a),
+            "outside at {a}: {force:?}"
+        );
+        assert!(
+            (potential - 1.0 / a).abs() < 3e-5 / a,
+            "outside at {a}: {potential}"
+        );
+    }
+    // In the plane the same law is not harmonic: a ring of charges pushes a charge inside it
+    // towards the centre: at a = 0.6 with 0.49, against 0.70 outward at a = 1.5.
+    let ring: Vec<Vec2> = (0..n)
+        .map(|k| {
+            let angle = std::f64::consts::TAU * k as f64 / n as f64;
+            Vec2::new(angle.cos(), angle.sin())
+        })
+        .collect();
+    let (inside, _) = pull_of_a_shell(&ring, 0.6);
+    assert!(
+        inside.x < -0.1,
+        "a ring pulls a charge inside it: {inside:?}"
+    );
+}
