@@ -80,7 +80,7 @@ fn single(law: Law) -> Energy {
 /// below 1e-5 and the energy error below the bound the energy alarm allows for.
 #[test]
 fn interpolation_treecode_matches_the_direct_sum_for_every_long_range_law() {
-    let bound = Energy {
+    let bound = Energy::<2> {
         summation: Summation::Tree(TreeParams::interpolation()),
         interaction: Interaction::single(Law::Log),
         ..Default::default()

@@ -2,11 +2,11 @@
 //! paper's law V = 1/|x| is there the Coulomb law, whose uniform shell pulls nothing inside it
 //! (Newton's shell theorem), which it does not do in the plane.
 
-use confine::physics::energy::reference_sums;
+use confine::physics::energy::{reference_energy_and_forces, reference_sums, Energy};
 use confine::physics::interaction::{
     Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,
 };
-use confine::physics::{Vec2, Vec3, Vector};
+use confine::physics::{Positions, Vec2, Vec3, Vector};
 
 /// `n` points spread through the unit ball (a Fibonacci sphere per shell radius).
 fn cloud(n: usize) -> Vec<Vec3> {
@@ -175,4 +175,43 @@ fn the_paper_law_is_the_coulomb_law_in_space_a_shell_pulls_nothing_inside_it() {
         inside.x < -0.1,
         "a ring pulls a charge inside it: {inside:?}"
     );
+}
+
+#[test]
+fn the_direct_sum_in_space_is_the_reference_for_every_law_field_and_species_table() {
+    let n = 300;
+    let mut points = cloud(n);
+    points[1] = points[0] + Vec3::new(6e-4, 0.0, 8e-4);
+    let pos = Positions::new(&points);
+    let t = 0.8;
+    for (name, interaction) in interactions(n) {
+        let energy = Energy::<3> {
+            interaction,
+            fields: fields(),
+            ..Default::default()
+        };
+        let mut forces = Positions::<3>::zeros(n);
+        let e = energy.evaluate(t, &pos, &mut forces, true).unwrap();
+        let (e_ref, f_ref) = reference_energy_and_forces(&energy, t, &pos);
+        assert!(
+            (e - e_ref).abs() < 1e-12 * e_ref.abs(),
+            "{name}: E {e} vs {e_ref}"
+        );
+        let largest = f_ref.iter().map(|f| f.norm()).fold(0.0, f64::max);
+        for (i, fr) in f_ref.iter().enumerate() {
+            assert!(
+                (forces.get(i) - fr).norm() < 1e-12 * largest,
+                "{name}: particle {i}: {} vs {fr}",
+                forces.get(i)
+            );
+        }
+        // The closest pair is the one placed 1e-3 apart.
+        let full = energy.evaluate_full(Default::default(), t, &pos, &mut forces);
+        assert!(
+            (full.closest_distance - 1e-3).abs() < 1e-15,
+            "{name}: {}",
+            full.closest_distance
+        );
+        assert!(full.closest_particle < 2);
+    }
 }

@@ -9,19 +9,18 @@
 use crate::physics::interaction::{Field, Interaction};
 use crate::physics::pairs::kernel::KernelChoice;
 use crate::physics::pairs::{pair_sums, tree, PairPlan, Summation};
-use crate::physics::vectors::{Forces, Positions, Vec2};
-use rayon::prelude::*;
+use crate::physics::vectors::{Forces, Positions, Vector};
 
 use super::alarm::{energy_rose_beyond, ENERGY_RISE_TOLERANCE};
 
 /// The energy functional: the interaction, the external fields, and how the pair sums are
 /// evaluated.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct Energy {
+pub struct Energy<const D: usize = 2> {
     /// The species, their laws and strengths.
     pub interaction: Interaction,
     /// The external potentials, summed.
-    pub fields: Vec<Field>,
+    pub fields: Vec<Field<D>>,
     /// How the pair sums are computed.
     pub summation: Summation,
 }
@@ -44,20 +43,22 @@ pub struct Evaluation {
 pub const INTERPOLATION_ENERGY_ERROR: f64 = 3e-7;
 
 impl Energy {
-    /// The paper's energy with the given fields.
-    pub fn with_fields(fields: Vec<Field>) -> Energy {
-        Energy {
-            fields,
-            ..Default::default()
-        }
-    }
-
     /// 1/(n(n−1)), the pair prefactor of eq. (E); zero for a lone particle, which has no pairs.
     pub fn pair_prefactor(n: usize) -> f64 {
         if n < 2 {
             0.0
         } else {
             1.0 / (n as f64 * (n as f64 - 1.0))
+        }
+    }
+}
+
+impl<const D: usize> Energy<D> {
+    /// The paper's energy with the given fields.
+    pub fn with_fields(fields: Vec<Field<D>>) -> Energy<D> {
+        Energy {
+            fields,
+            ..Default::default()
         }
     }
 
@@ -111,11 +112,11 @@ impl Energy {
     }
 
     /// ∂E/∂t at (t, X): the power the fields put in.
-    pub fn power(&self, t: f64, pos: &Positions) -> f64 {
+    pub fn power(&self, t: f64, pos: &Positions<D>) -> f64 {
         if !self.is_time_dependent() {
             return 0.0;
         }
-        let sum = Vec2::new(pos.x.iter().sum(), pos.y.iter().sum());
+        let sum = Vector::<D>::from_fn(|k, _| pos.component(k).iter().sum());
         self.fields.iter().map(|f| f.power(sum, t)).sum()
     }
 
@@ -142,8 +143,8 @@ impl Energy {
     pub fn evaluate(
         &self,
         t: f64,
-        pos: &Positions,
-        force: &mut Forces,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
         with_energy: bool,
     ) -> Option<f64> {
         self.evaluate_with(KernelChoice::Best, t, pos, force, with_energy)
@@ -154,8 +155,8 @@ impl Energy {
         &self,
         choice: KernelChoice,
         t: f64,
-        pos: &Positions,
-        force: &mut Forces,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
         with_energy: bool,
     ) -> Option<f64> {
         if with_energy {
@@ -171,8 +172,8 @@ impl Energy {
         &self,
         choice: KernelChoice,
         t: f64,
-        pos: &Positions,
-        force: &mut Forces,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
     ) -> Evaluation {
         let n = pos.len();
         let mut potential = vec![0.0; n];
@@ -185,7 +186,7 @@ impl Energy {
             Some((&mut potential, &mut nearest_inverse)),
         );
         // Σ_i Σ_{j≠i} counts each pair twice.
-        let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * Self::pair_prefactor(n);
+        let pairs: f64 = potential.iter().sum::<f64>() * 0.5 * Energy::pair_prefactor(n);
         let (particle, inverse) =
             nearest_inverse
                 .iter()
@@ -203,7 +204,7 @@ impl Energy {
     }
 
     /// Σ_fields w Σ_i W(t, x_i).
-    pub fn external(&self, t: f64, pos: &Positions) -> f64 {
+    pub fn external(&self, t: f64, pos: &Positions<D>) -> f64 {
         self.fields
             .iter()
             .map(|f| f.weight() * pos.iter().map(|p| f.potential(p, t)).sum::<f64>())
@@ -215,12 +216,12 @@ impl Energy {
         &self,
         choice: KernelChoice,
         t: f64,
-        pos: &Positions,
-        force: &mut Forces,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
         per_target: Option<(&mut [f64], &mut [f64])>,
     ) {
         let n = pos.len();
-        let scale = Self::pair_prefactor(n);
+        let scale = Energy::pair_prefactor(n);
         let plan = PairPlan::new(&self.interaction, n);
         let sums = pair_sums(&plan, self.summation, choice, pos, per_target.is_some());
         // Uniform fields (drives) are one vector for every particle.
@@ -228,29 +229,22 @@ impl Energy {
             .fields
             .iter()
             .filter(|f| f.is_uniform())
-            .map(|f| f.force(Vec2::zeros(), t))
-            .fold(None, |total: Option<Vec2>, f| {
+            .map(|f| f.force(Vector::<D>::zeros(), t))
+            .fold(None, |total: Option<Vector<D>>, f| {
                 Some(total.map_or(f, |s| s + f))
             })
-            .unwrap_or_else(Vec2::zeros);
-        let local: Vec<&Field> = self.fields.iter().filter(|f| !f.is_uniform()).collect();
-        force
-            .x
-            .par_iter_mut()
-            .zip(force.y.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (fx, fy))| {
-                *fx = scale * sums.x[i] + uniform.x;
-                *fy = scale * sums.y[i] + uniform.y;
-                if !local.is_empty() {
-                    let p = pos.get(i);
-                    for field in &local {
-                        let f = field.force(p, t);
-                        *fx += f.x;
-                        *fy += f.y;
-                    }
+            .unwrap_or_else(Vector::<D>::zeros);
+        let local: Vec<&Field<D>> = self.fields.iter().filter(|f| !f.is_uniform()).collect();
+        force.par_set(|i| {
+            let mut f = scale * sums.force(i) + uniform;
+            if !local.is_empty() {
+                let p = pos.get(i);
+                for field in &local {
+                    f += field.force(p, t);
                 }
-            });
+            }
+            f
+        });
         if let Some((potential, nearest)) = per_target {
             potential.copy_from_slice(&sums.potential);
             nearest.copy_from_slice(&sums.nearest_inverse);
@@ -258,7 +252,7 @@ impl Energy {
     }
 
     /// E(t, X) alone.
-    pub fn energy(&self, t: f64, pos: &Positions) -> f64 {
+    pub fn energy(&self, t: f64, pos: &Positions<D>) -> f64 {
         let mut scratch = Positions::zeros(pos.len());
         self.evaluate(t, pos, &mut scratch, true)
             .expect("energy requested")

@@ -8,8 +8,12 @@ use crate::physics::interaction::{Field, Interaction};
 use crate::physics::vectors::{Positions, Vec2, Vector};
 
 /// E(t, X) and F = −∇E by a straightforward double loop over i < j.
-pub fn reference_energy_and_forces(energy: &Energy, t: f64, pos: &Positions) -> (f64, Vec<Vec2>) {
-    let points: Vec<Vec2> = pos.iter().collect();
+pub fn reference_energy_and_forces<const D: usize>(
+    energy: &Energy<D>,
+    t: f64,
+    pos: &Positions<D>,
+) -> (f64, Vec<Vector<D>>) {
+    let points: Vec<Vector<D>> = pos.iter().collect();
     reference_sums(&energy.interaction, &energy.fields, t, &points)
 }
 

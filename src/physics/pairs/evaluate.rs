@@ -6,32 +6,50 @@
 //! kernels, the interpolation treecode or the cell list.
 
 use super::cells;
+use super::direct::direct_sums;
 use super::interpolation;
 use super::kernel::{all_pairs_of, Kernel, KernelChoice};
 use super::plan::PairPlan;
 use super::summation::Summation;
 use super::sums::{PairSums, TargetSums};
 use super::tree;
-use crate::physics::vectors::Positions;
+use crate::physics::vectors::{same_type, Positions};
 use rayon::prelude::*;
 
 /// Targets per parallel work item: large enough to amortise scheduling, small enough to balance.
 const BLOCK: usize = 64;
 
 /// The per-target sums of `plan` over the particles at `pos`, strengths included; `stats` adds
-/// the potential and the nearest neighbour.
-pub fn pair_sums(
+/// the potential and the nearest neighbour. The plane has its specialised kernels, trees and
+/// cell list; space has the direct sum written for any dimension ([`direct_sums`]) whatever the
+/// summation, which the scene therefore sets to the direct sum there.
+pub fn pair_sums<const D: usize>(
+    plan: &PairPlan,
+    summation: Summation,
+    choice: KernelChoice,
+    pos: &Positions<D>,
+    stats: bool,
+) -> PairSums<D> {
+    if plan.has_no_pairs() {
+        // Every sum is zero, and the nearest neighbour does not matter to particles that do not
+        // interact: a pass over the pairs (or a tree) would find nothing else.
+        return PairSums::zeros(pos.len());
+    }
+    match pos.planar() {
+        Some(plane) => same_type(planar_sums(plan, summation, choice, plane, stats))
+            .expect("with D = 2 the plane's sums are the caller's"),
+        None => direct_sums(plan, pos, stats),
+    }
+}
+
+/// [`pair_sums`] in the plane, by the summation asked for.
+fn planar_sums(
     plan: &PairPlan,
     summation: Summation,
     choice: KernelChoice,
     pos: &Positions,
     stats: bool,
 ) -> PairSums {
-    if plan.has_no_pairs() {
-        // Every sum is zero, and the nearest neighbour does not matter to particles that do not
-        // interact: a pass over the pairs (or a tree) would find nothing else.
-        return PairSums::zeros(pos.len());
-    }
     let kernel = choice.kernel();
     match summation {
         Summation::Tree(params) if plan.is_paper() => tree::sums(pos, params, kernel, stats),

@@ -2,6 +2,7 @@
 //! the direct kernels, the tree codes or the cell list.
 
 pub mod cells;
+mod direct;
 mod evaluate;
 pub mod interpolation;
 pub mod kernel;
@@ -13,6 +14,7 @@ mod sums;
 pub mod terms;
 pub mod tree;
 
+pub use direct::direct_sums;
 pub use evaluate::{pair_sums, target_sums};
 pub use kernel::{all_pairs, all_pairs_of, Kernel, KernelChoice};
 pub use plan::{PairPlan, PlannedTerm};

@@ -2,6 +2,8 @@
 //! prefactor), Σ 1/r (the potential) and max 1/r (the nearest neighbour), for one target or for
 //! all of them.
 
+use crate::physics::vectors::Vector;
+
 /// The sums for one target over its sources; `nearest_inverse` gives the distance of its nearest
 /// neighbour at the cost of one max per pair.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -19,11 +21,13 @@ pub struct TargetSums {
 /// Sums of every target over all others (by the pairwise kernel or the tree code), in the
 /// particles' order.
 #[derive(Debug, Clone, PartialEq, Default)]
-pub struct PairSums {
+pub struct PairSums<const D: usize = 2> {
     /// Σ_j (x_i − x_j)/r³.
     pub x: Vec<f64>,
     /// Σ_j (y_i − y_j)/r³.
     pub y: Vec<f64>,
+    /// Σ_j (z_i − z_j)/r³ in space; empty in the plane.
+    pub z: Vec<f64>,
     /// Σ_j 1/r (zero unless asked for).
     pub potential: Vec<f64>,
     /// max_j 1/r (zero unless asked for); from the tree, over the neighbouring leaves, where the
@@ -31,14 +35,27 @@ pub struct PairSums {
     pub nearest_inverse: Vec<f64>,
 }
 
-impl PairSums {
+impl<const D: usize> PairSums<D> {
     /// All sums zero, for `n` targets.
-    pub fn zeros(n: usize) -> PairSums {
+    pub fn zeros(n: usize) -> PairSums<D> {
         PairSums {
             x: vec![0.0; n],
             y: vec![0.0; n],
+            z: if D == 3 { vec![0.0; n] } else { Vec::new() },
             potential: vec![0.0; n],
             nearest_inverse: vec![0.0; n],
         }
+    }
+
+    /// Target i's force sum as a vector.
+    #[inline]
+    pub fn force(&self, i: usize) -> Vector<D> {
+        let mut v = Vector::<D>::zeros();
+        v[0] = self.x[i];
+        v[1] = self.y[i];
+        if D == 3 {
+            v[2] = self.z[i];
+        }
+        v
     }
 }
