@@ -17,6 +17,8 @@ mod events;
 /// Faults that must not lose data or run silently wrong: full disks, killed runs, two runs on
 /// one file, failing sinks, closed output, touching walls, runs that could never finish.
 mod faults;
+/// The plane's behaviour held fixed bit for bit.
+mod fingerprint;
 /// Mutated scene files through parser, validator and placement: an error or a scene, no panic.
 mod fuzz_scenes;
 /// Geometry of every scene's domain, checked as properties on random points.

@@ -1,6 +1,9 @@
 //! Verification against the theory: a closed-form solution with a contact event, the penalty
 //! approximation theorem in the sup norm, energy decay and tangential detachment along every
-//! scene at the paper's Δt, and reproducibility across runs and thread counts.
+//! scene at the paper's Δt, and reproducibility across runs and thread counts; the closed form in
+//! space (`space`).
+
+mod space;
 
 use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use crate::common::points_scene;

@@ -13,6 +13,8 @@
 //! bit-identical on any number of threads, and particle i's increments do not depend on n or on
 //! the order particles are visited in.
 
+use crate::physics::vectors::Vector;
+
 /// The temperatures of a run and which realisation of the noise it draws.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Noise {
@@ -121,9 +123,26 @@ impl DrawAt {
     /// Two independent standard normal numbers (Box–Muller on draws 0 and 1): the increment of
     /// a planar Brownian motion over unit time.
     pub fn normal_pair(&self) -> (f64, f64) {
-        let radius = (-2.0 * self.uniform(0).ln()).sqrt();
-        let (sin, cos) = (std::f64::consts::TAU * self.uniform(1)).sin_cos();
+        self.normal_pair_from(0)
+    }
+
+    /// Two independent standard normal numbers from draws `first` and `first + 1`.
+    fn normal_pair_from(&self, first: u64) -> (f64, f64) {
+        let radius = (-2.0 * self.uniform(first).ln()).sqrt();
+        let (sin, cos) = (std::f64::consts::TAU * self.uniform(first + 1)).sin_cos();
         (radius * cos, radius * sin)
+    }
+
+    /// A standard normal vector of R^D: the increment of a Brownian motion over unit time. Its
+    /// first two components are [`DrawAt::normal_pair`]; a third comes from draws 3 and 4 (draw
+    /// 2 is the half-space scheme's bridge).
+    pub fn normal_vector<const D: usize>(&self) -> Vector<D> {
+        let mut v = Vector::<D>::zeros();
+        (v[0], v[1]) = self.normal_pair();
+        if D == 3 {
+            v[2] = self.normal_pair_from(3).0;
+        }
+        v
     }
 }
 

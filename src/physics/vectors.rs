@@ -147,6 +147,13 @@ impl<const D: usize> ParticleVectors<D> {
     }
 }
 
+/// |v| by `hypot`, one component at a time: free of overflow and underflow in the squares, and
+/// in the plane exactly x.hypot(y), which the step control and the reports have always used.
+#[inline]
+pub fn length<const D: usize>(v: Vector<D>) -> f64 {
+    v.iter().skip(1).fold(v[0], |sum, c| sum.hypot(*c))
+}
+
 /// `value` as the type `T` it is when the dimension is what the caller checked (the plane's
 /// results handed back to code written for any dimension); `None` when it is not.
 pub fn same_type<S: Any, T: Any>(value: S) -> Option<T> {

@@ -93,8 +93,15 @@ fn cup() -> Contour {
     )
 }
 
-/// Every kind of wall of space, with a name for messages.
-fn domains() -> Vec<(&'static str, Domain3)> {
+/// Every kind of wall of space, with a name for messages, built once: each obstacle's clearance
+/// check samples its whole surface.
+fn domains() -> &'static [(&'static str, Domain3)] {
+    static DOMAINS: std::sync::LazyLock<Vec<(&'static str, Domain3)>> =
+        std::sync::LazyLock::new(build_domains);
+    &DOMAINS
+}
+
+fn build_domains() -> Vec<(&'static str, Domain3)> {
     let capsule = path(
         [-1.0, -0.5],
         vec![

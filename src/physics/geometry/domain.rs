@@ -6,7 +6,7 @@ use super::contour::Contour;
 use super::error::GeometryError;
 use super::piece::{Closest, Piece};
 use super::polyline::{clip_to_x_range, proper_crossing};
-use super::query::{BoundaryPoint, BoundaryQuery};
+use super::query::{BoundaryPoint, BoundaryQuery, Walls};
 use super::separation;
 use crate::physics::vectors::Vec2;
 
@@ -270,6 +270,16 @@ impl Domain {
     pub fn area(&self) -> Option<f64> {
         self.bounded
             .then(|| self.contours.iter().map(Contour::signed_area).sum())
+    }
+}
+
+impl Walls for Domain {
+    fn min_curvature_radius(&self) -> Option<f64> {
+        Domain::min_curvature_radius(self)
+    }
+
+    fn finite_bounding_box(&self) -> (Vec2, Vec2) {
+        Domain::finite_bounding_box(self)
     }
 }
 

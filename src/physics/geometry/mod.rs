@@ -16,7 +16,7 @@ pub use contour::{build_path, Closure, Contour, Edge, PathSpec};
 pub use domain::{Domain, Role};
 pub use error::GeometryError;
 pub use piece::{Closest, Piece, RayEnd};
-pub use query::{BoundaryPoint, BoundaryQuery};
+pub use query::{BoundaryPoint, BoundaryQuery, Walls};
 pub use solid::{Solid, Sweep};
 pub use space::Domain3;
 pub use tolerances::{MIN_WALL_GAP, ON_WALL_TOLERANCE};

@@ -45,3 +45,14 @@ pub trait BoundaryQuery<const D: usize = 2> {
         }
     }
 }
+
+/// Walls that the integrators step against: the nearest-point query, and the scale of the
+/// walls' curvature and extent (how far a step may carry a particle before its projection
+/// becomes ambiguous, and what counts as round-off next to them).
+pub trait Walls<const D: usize = 2>: BoundaryQuery<D> + Sync {
+    /// Smallest radius of curvature of any wall (`None` where every wall is flat).
+    fn min_curvature_radius(&self) -> Option<f64>;
+
+    /// Bounding box of the walls' finite part.
+    fn finite_bounding_box(&self) -> (Vector<D>, Vector<D>);
+}

@@ -3,7 +3,7 @@
 //! sit in a square duct or a ring in a pipe off its axis.
 
 use super::error::GeometryError;
-use super::query::{BoundaryPoint, BoundaryQuery};
+use super::query::{BoundaryPoint, BoundaryQuery, Walls};
 use super::solid::Solid;
 use super::tolerances::MIN_WALL_GAP;
 use crate::physics::vectors::Vec3;
@@ -108,6 +108,16 @@ fn bounding_box(points: &[Vec3]) -> (Vec3, Vec3) {
         (Vec3::repeat(f64::INFINITY), Vec3::repeat(f64::NEG_INFINITY)),
         |(lo, hi), p| (lo.inf(p), hi.sup(p)),
     )
+}
+
+impl Walls<3> for Domain3 {
+    fn min_curvature_radius(&self) -> Option<f64> {
+        Domain3::min_curvature_radius(self)
+    }
+
+    fn finite_bounding_box(&self) -> (Vec3, Vec3) {
+        Domain3::finite_bounding_box(self)
+    }
 }
 
 impl BoundaryQuery<3> for Domain3 {

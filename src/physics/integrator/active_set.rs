@@ -1,54 +1,46 @@
 //! The active set's part of the dynamics: the sliding velocity of the particles the wall holds,
 //! putting them back on ∂Ω, and how hard F pushes each of them into it.
 
-use crate::physics::geometry::{BoundaryQuery, Domain};
-use crate::physics::vectors::{Forces, Positions, Vec2};
+use crate::physics::geometry::Walls;
+use crate::physics::vectors::{Forces, Positions};
 use rayon::prelude::*;
 
 /// The velocity of every particle under the current active set: F, or F without its normal part
 /// for the particles the wall holds.
-pub fn velocities(
-    domain: &Domain,
-    pos: &Positions,
-    force: &Forces,
+pub fn velocities<const D: usize>(
+    domain: &dyn Walls<D>,
+    pos: &Positions<D>,
+    force: &Forces<D>,
     held: &[bool],
-    out: &mut Forces,
+    out: &mut Forces<D>,
 ) {
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (x, y))| {
-            let mut v = force.get(i);
-            if held[i] {
-                let normal = domain.nearest(pos.get(i)).normal;
-                v -= v.dot(&normal) * normal;
-            }
-            *x = v.x;
-            *y = v.y;
-        });
+    out.par_set(|i| {
+        let mut v = force.get(i);
+        if held[i] {
+            let normal = domain.nearest(pos.get(i)).normal;
+            v -= v.dot(&normal) * normal;
+        }
+        v
+    });
 }
 
 /// Puts every held particle back onto ∂Ω, its nearest point.
-pub fn project_held(domain: &Domain, pos: &mut Positions, held: &[bool]) {
-    pos.x
-        .par_iter_mut()
-        .zip(pos.y.par_iter_mut())
-        .zip(held.par_iter())
-        .filter(|(_, &h)| h)
-        .for_each(|((x, y), _)| {
-            let p = domain.nearest(Vec2::new(*x, *y)).point;
-            *x = p.x;
-            *y = p.y;
-        });
+pub fn project_held<const D: usize>(domain: &dyn Walls<D>, pos: &mut Positions<D>, held: &[bool]) {
+    pos.par_update(|i, p| {
+        if held[i] {
+            (domain.nearest(p).point, 1)
+        } else {
+            (p, 0)
+        }
+    });
 }
 
 /// F·ν of every held particle at `pos` into `pushes` (+∞ for the free ones); returns the
 /// smallest (+∞ when none is held).
-pub fn pushes_into(
-    domain: &Domain,
-    pos: &Positions,
-    force: &Forces,
+pub fn pushes_into<const D: usize>(
+    domain: &dyn Walls<D>,
+    pos: &Positions<D>,
+    force: &Forces<D>,
     held: &[bool],
     pushes: &mut [f64],
 ) -> f64 {

@@ -2,8 +2,7 @@
 //! (Hairer, Nørsett & Wanner, Solving ODEs I, Section II.6): the coefficients, the combination of
 //! stages, the error estimate and the dense output between a step's two ends.
 
-use crate::physics::vectors::{ParticleVectors, Positions, Vec2};
-use rayon::prelude::*;
+use crate::physics::vectors::{ParticleVectors, Positions, Vector};
 
 /// Stages of the pair; the seventh is the slope at the step's end (first same as last).
 pub const STAGES: usize = 7;
@@ -68,31 +67,25 @@ const DENSE_WEIGHTS: [f64; STAGES] = [
 ];
 
 /// `base + dt Σ_j weights_j slopes_j` for every particle, into `out`.
-pub fn combine(
-    out: &mut Positions,
-    base: &Positions,
+pub fn combine<const D: usize>(
+    out: &mut Positions<D>,
+    base: &Positions<D>,
     dt: f64,
     weights: &[f64],
-    slopes: &[ParticleVectors],
+    slopes: &[ParticleVectors<D>],
 ) {
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (x, y))| {
-            let (mut sx, mut sy) = (0.0, 0.0);
-            for (w, k) in weights.iter().zip(slopes) {
-                sx += w * k.x[i];
-                sy += w * k.y[i];
-            }
-            *x = base.x[i] + dt * sx;
-            *y = base.y[i] + dt * sy;
-        });
+    out.par_set(|i| {
+        let mut sum = Vector::<D>::zeros();
+        for (w, k) in weights.iter().zip(slopes) {
+            sum += *w * k.get(i);
+        }
+        base.get(i) + dt * sum
+    });
 }
 
 /// The local error estimate of particle `i` in a step of `dt`.
-pub fn local_error(i: usize, dt: f64, slopes: &[ParticleVectors]) -> Vec2 {
-    let mut e = Vec2::zeros();
+pub fn local_error<const D: usize>(i: usize, dt: f64, slopes: &[ParticleVectors<D>]) -> Vector<D> {
+    let mut e = Vector::<D>::zeros();
     for (w, k) in ERROR_WEIGHTS.iter().zip(slopes) {
         e += *w * k.get(i);
     }
@@ -102,28 +95,28 @@ pub fn local_error(i: usize, dt: f64, slopes: &[ParticleVectors]) -> Vec2 {
 /// One particle's path through a step: the quartic through both ends with the slopes of the
 /// pair's continuous extension.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DensePath {
-    start: Vec2,
-    chord: Vec2,
-    c3: Vec2,
-    c4: Vec2,
-    c5: Vec2,
+pub struct DensePath<const D: usize = 2> {
+    start: Vector<D>,
+    chord: Vector<D>,
+    c3: Vector<D>,
+    c4: Vector<D>,
+    c5: Vector<D>,
 }
 
-impl DensePath {
+impl<const D: usize> DensePath<D> {
     /// Particle `i`'s path from `start` to `end` over a step of `dt` with the stage slopes.
     pub fn new(
         i: usize,
-        start: &Positions,
-        end: &Positions,
+        start: &Positions<D>,
+        end: &Positions<D>,
         dt: f64,
-        slopes: &[ParticleVectors],
-    ) -> DensePath {
+        slopes: &[ParticleVectors<D>],
+    ) -> DensePath<D> {
         let (y0, y1) = (start.get(i), end.get(i));
         let chord = y1 - y0;
         let c3 = dt * slopes[0].get(i) - chord;
         let c4 = chord - dt * slopes[STAGES - 1].get(i) - c3;
-        let mut c5 = Vec2::zeros();
+        let mut c5 = Vector::<D>::zeros();
         for (w, k) in DENSE_WEIGHTS.iter().zip(slopes) {
             c5 += *w * k.get(i);
         }
@@ -143,35 +136,28 @@ impl DensePath {
     }
 
     /// The position at the fraction `theta` ∈ [0, 1] of the step.
-    pub fn at(&self, theta: f64) -> Vec2 {
+    pub fn at(&self, theta: f64) -> Vector<D> {
         let rest = 1.0 - theta;
         self.start + theta * (self.chord + rest * (self.c3 + theta * (self.c4 + rest * self.c5)))
     }
 }
 
 /// Every particle's position at the fraction `theta` of the step, into `out`.
-pub fn dense_into(
-    out: &mut Positions,
-    start: &Positions,
-    end: &Positions,
+pub fn dense_into<const D: usize>(
+    out: &mut Positions<D>,
+    start: &Positions<D>,
+    end: &Positions<D>,
     dt: f64,
-    slopes: &[ParticleVectors],
+    slopes: &[ParticleVectors<D>],
     theta: f64,
 ) {
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (x, y))| {
-            let p = DensePath::new(i, start, end, dt, slopes).at(theta);
-            *x = p.x;
-            *y = p.y;
-        });
+    out.par_set(|i| DensePath::new(i, start, end, dt, slopes).at(theta));
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::vectors::Vec2;
 
     /// ẏ = (y₂, −y₁) from (1, 0): the exact solution is (cos t, −sin t).
     fn rotate(p: Vec2) -> Vec2 {

@@ -32,9 +32,9 @@ use super::active_set::{project_held, pushes_into, velocities};
 use super::dopri::{self, DensePath, COUPLING, NODES, STAGES, WEIGHTS};
 use super::roots::bracketed_root;
 use crate::physics::energy::{Energy, Evaluation};
-use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::geometry::Walls;
 use crate::physics::pairs::KernelChoice;
-use crate::physics::vectors::{Forces, ParticleVectors, Positions, Vec2};
+use crate::physics::vectors::{Forces, ParticleVectors, Positions, Vector};
 use rayon::prelude::*;
 
 /// Events are located to this many units of time, relative to max(1, |t|): far below the
@@ -61,7 +61,7 @@ const CROSSING_SAMPLES: usize = 16;
 
 /// The event-driven integrator's state: the active set and the stage buffers.
 #[derive(Debug, Clone)]
-pub struct EventDriven {
+pub struct EventDriven<const D: usize = 2> {
     tolerance: f64,
     next_dt: f64,
     /// The most a free particle may travel in one step: half the smallest radius of the walls,
@@ -77,13 +77,13 @@ pub struct EventDriven {
     /// F·ν of every held particle on the last dense state probed.
     pushes: Vec<f64>,
     classified: bool,
-    slopes: Vec<ParticleVectors>,
-    stage: Positions,
-    stage_force: Forces,
-    end: Positions,
-    end_force: Forces,
-    probe: Positions,
-    probe_force: Forces,
+    slopes: Vec<ParticleVectors<D>>,
+    stage: Positions<D>,
+    stage_force: Forces<D>,
+    end: Positions<D>,
+    end_force: Forces<D>,
+    probe: Positions<D>,
+    probe_force: Forces<D>,
 }
 
 /// What one accepted step of the event-driven integrator did.
@@ -105,13 +105,13 @@ pub struct EventStep {
 
 /// Where a trial step starts, and what it is stepped in.
 #[derive(Clone, Copy)]
-struct Start<'a> {
-    energy: &'a Energy,
-    domain: &'a Domain,
+struct Start<'a, const D: usize> {
+    energy: &'a Energy<D>,
+    domain: &'a dyn Walls<D>,
     t: f64,
-    pos: &'a Positions,
+    pos: &'a Positions<D>,
     /// F(t, pos).
-    force: &'a Forces,
+    force: &'a Forces<D>,
 }
 
 /// What a classification changed.
@@ -123,9 +123,9 @@ struct Changes {
     moved: bool,
 }
 
-impl EventDriven {
+impl<const D: usize> EventDriven<D> {
     /// Steps of at most `tolerance` local error in `domain`, the first trial step `dt`.
-    pub fn new(tolerance: f64, n: usize, dt: f64, domain: &Domain) -> EventDriven {
+    pub fn new(tolerance: f64, n: usize, dt: f64, domain: &dyn Walls<D>) -> EventDriven<D> {
         let (lo, hi) = domain.finite_bounding_box();
         let scale = lo.abs().max().max(hi.abs().max()).max(1.0);
         EventDriven {
@@ -156,29 +156,31 @@ impl EventDriven {
     /// push is put back on it.
     fn classify(
         &mut self,
-        domain: &Domain,
-        pos: &mut Positions,
-        force: &Forces,
+        domain: &dyn Walls<D>,
+        pos: &mut Positions<D>,
+        force: &Forces<D>,
         attacher: Option<usize>,
     ) -> Changes {
         let (snap, outside) = (self.tolerance, self.outside);
-        pos.x
-            .par_iter_mut()
-            .zip(pos.y.par_iter_mut())
-            .zip(self.held.par_iter_mut())
-            .enumerate()
-            .filter(|(i, _)| !self.released[*i])
-            .map(|(i, ((x, y), held))| {
-                let nearest = domain.nearest(Vec2::new(*x, *y));
+        let (held, released) = (&self.held, &self.released);
+        // Each particle's new place (if it moves), whether it is held, and what changed.
+        let classified: Vec<(Option<Vector<D>>, bool, Changes)> = (0..pos.len())
+            .into_par_iter()
+            .map(|i| {
+                let mut changes = Changes::default();
+                if released[i] {
+                    return (None, held[i], changes);
+                }
+                let p = pos.get(i);
+                let nearest = domain.nearest(p);
                 let f = force.get(i);
                 let push = f.dot(&nearest.normal);
-                let mut changes = Changes::default();
-                if *held {
+                if held[i] {
                     if push <= 0.0 {
-                        *held = false;
                         changes.detached = 1;
+                        return (None, false, changes);
                     }
-                    return changes;
+                    return (None, true, changes);
                 }
                 let threshold = if attacher == Some(i) {
                     0.0
@@ -188,35 +190,40 @@ impl EventDriven {
                 let pushed = push > threshold;
                 if nearest.signed_distance > outside || (nearest.signed_distance >= -snap && pushed)
                 {
-                    *held = pushed;
                     changes.attached = usize::from(pushed);
-                    let p = Vec2::new(*x, *y);
                     // A particle on ∂Ω to round-off stays where it is: moving it would only
                     // cost another force evaluation.
                     if (nearest.point - p).norm() > ROUND_OFF * p.norm().max(1.0) {
                         changes.moved = true;
-                        *x = nearest.point.x;
-                        *y = nearest.point.y;
+                        return (Some(nearest.point), pushed, changes);
                     }
+                    return (None, pushed, changes);
                 }
-                changes
+                (None, false, changes)
             })
-            .reduce(Changes::default, |a, b| Changes {
-                attached: a.attached + b.attached,
-                detached: a.detached + b.detached,
-                moved: a.moved || b.moved,
-            })
+            .collect();
+        let mut total = Changes::default();
+        for (i, (moved_to, held, changes)) in classified.into_iter().enumerate() {
+            if let Some(p) = moved_to {
+                pos.set(i, p);
+            }
+            self.held[i] = held;
+            total.attached += changes.attached;
+            total.detached += changes.detached;
+            total.moved |= changes.moved;
+        }
+        total
     }
 
     /// Classifies at `pos` and evaluates F again where that moved a particle; returns the
     /// changes.
     fn settle(
         &mut self,
-        energy: &Energy,
-        domain: &Domain,
+        energy: &Energy<D>,
+        domain: &dyn Walls<D>,
         t: f64,
-        pos: &mut Positions,
-        force: &mut Forces,
+        pos: &mut Positions<D>,
+        force: &mut Forces<D>,
         attacher: Option<usize>,
     ) -> (Changes, Option<Evaluation>) {
         let changes = self.classify(domain, pos, force, attacher);
@@ -228,7 +235,7 @@ impl EventDriven {
 
     /// One trial step of `dt` from `start`: the stage slopes, the
     /// end in `end` with F there in `end_force`, and the error estimate.
-    fn trial(&mut self, start: Start<'_>, dt: f64) -> (Evaluation, f64) {
+    fn trial(&mut self, start: Start<'_, D>, dt: f64) -> (Evaluation, f64) {
         let Start {
             energy,
             domain,
@@ -280,7 +287,7 @@ impl EventDriven {
     /// [`CROSSING_SAMPLES`] points of their dense path and the first crossing is refined.
     fn earliest_attach(
         &self,
-        Start { domain, pos, .. }: Start<'_>,
+        Start { domain, pos, .. }: Start<'_, D>,
         dt: f64,
         width: f64,
     ) -> Option<(f64, usize)> {
@@ -318,7 +325,7 @@ impl EventDriven {
 
     /// The longest path any free particle may take in the trial step (a bound from its dense
     /// path's coefficients).
-    fn free_travel(&self, pos: &Positions, dt: f64) -> f64 {
+    fn free_travel(&self, pos: &Positions<D>, dt: f64) -> f64 {
         let slopes = &self.slopes;
         (0..pos.len())
             .into_par_iter()
@@ -332,7 +339,7 @@ impl EventDriven {
     /// path first reaches 0 (the forces on the dense state are evaluated for each iteration).
     fn earliest_detach(
         &mut self,
-        start: Start<'_>,
+        start: Start<'_, D>,
         dt: f64,
         limit: f64,
         width: f64,
@@ -368,7 +375,7 @@ impl EventDriven {
 
     /// The least F·ν over the held particles on the dense state at the fraction `theta` (and
     /// every held particle's in `pushes`).
-    fn push_at(&mut self, start: Start<'_>, dt: f64, theta: f64) -> f64 {
+    fn push_at(&mut self, start: Start<'_, D>, dt: f64, theta: f64) -> f64 {
         let Start {
             energy,
             domain,
@@ -402,11 +409,11 @@ impl EventDriven {
     #[allow(clippy::too_many_arguments)]
     pub fn advance(
         &mut self,
-        energy: &Energy,
-        domain: &Domain,
+        energy: &Energy<D>,
+        domain: &dyn Walls<D>,
         t: f64,
-        pos: &mut Positions,
-        force: &mut Forces,
+        pos: &mut Positions<D>,
+        force: &mut Forces<D>,
         energy_before: f64,
         max_dt: f64,
     ) -> EventStep {

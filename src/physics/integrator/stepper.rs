@@ -22,27 +22,27 @@ use super::event::EventDriven;
 use super::method::Method;
 use super::stochastic::{self, StepNoise};
 use crate::physics::energy::{Energy, Evaluation};
-use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::geometry::Walls;
 use crate::physics::pairs::KernelChoice;
-use crate::physics::vectors::{Forces, Positions, Vec2};
+use crate::physics::vectors::{length, Forces, Positions};
 use rayon::prelude::*;
 
 /// An integrator with its stage buffers allocated once.
 #[derive(Debug, Clone)]
-pub struct Integrator {
+pub struct Integrator<const D: usize = 2> {
     method: Method,
-    k1: Forces,
-    k2: Forces,
-    k3: Forces,
-    k4: Forces,
-    stage: Positions,
+    k1: Forces<D>,
+    k2: Forces<D>,
+    k3: Forces<D>,
+    k4: Forces<D>,
+    stage: Positions<D>,
     /// F, E and the closest pair at the current positions and the time they hold for, when
     /// known.
     prepared: Option<(f64, Evaluation)>,
     /// The adaptive method's next step size.
     next_dt: f64,
     /// The event-driven method's active set and stages, made at its first step.
-    event_driven: Option<Box<EventDriven>>,
+    event_driven: Option<Box<EventDriven<D>>>,
     /// √(2 T_i) for every particle (zero without noise).
     sigma: Vec<f64>,
     /// The seed and realisation the stochastic methods draw their noise from.
@@ -96,48 +96,37 @@ impl Located {
     }
 }
 
-fn axpy_into(out: &mut Positions, base: &Positions, a: f64, k: &Forces) {
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .for_each(|(i, (x, y))| {
-            *x = base.x[i] + a * k.x[i];
-            *y = base.y[i] + a * k.y[i];
-        });
+fn axpy_into<const D: usize>(out: &mut Positions<D>, base: &Positions<D>, a: f64, k: &Forces<D>) {
+    out.par_set(|i| base.get(i) + a * k.get(i));
 }
 
 /// Moves every particle outside Ω̄ onto ∂Ω; returns how many moved.
-fn project_all(domain: &Domain, pos: &mut Positions) -> usize {
+fn project_all<const D: usize>(domain: &dyn Walls<D>, pos: &mut Positions<D>) -> usize {
     relax_all(domain, pos, 0.0)
 }
 
 /// Moves every particle outside Ω̄ to q + factor (x − q), q its nearest boundary point (factor
 /// 0 is the projection); returns how many were outside.
-fn relax_all(domain: &Domain, pos: &mut Positions, factor: f64) -> usize {
-    pos.x
-        .par_iter_mut()
-        .zip(pos.y.par_iter_mut())
-        .map(|(x, y)| {
-            let p = Vec2::new(*x, *y);
-            let nearest = domain.nearest(p);
-            if nearest.signed_distance > 0.0 {
-                let moved = nearest.point + factor * (p - nearest.point);
-                *x = moved.x;
-                *y = moved.y;
-                1
-            } else {
-                0
-            }
-        })
-        .sum()
+fn relax_all<const D: usize>(domain: &dyn Walls<D>, pos: &mut Positions<D>, factor: f64) -> usize {
+    pos.par_update(|_, p| {
+        let nearest = domain.nearest(p);
+        if nearest.signed_distance > 0.0 {
+            (nearest.point + factor * (p - nearest.point), 1)
+        } else {
+            (p, 0)
+        }
+    })
 }
 
 /// Local error of projecting the unconstrained step `from → to` back onto ∂Ω, largest over the
 /// particles that left Ω̄: a step that moves a distance s along a wall of curvature κ and ends
 /// δ outside is put back with an error of about κ s δ (zero on straight walls, where the
 /// projection of a constant force is exact).
-fn projection_error(domain: &Domain, from: &Positions, to: &Positions) -> f64 {
+fn projection_error<const D: usize>(
+    domain: &dyn Walls<D>,
+    from: &Positions<D>,
+    to: &Positions<D>,
+) -> f64 {
     (0..to.len())
         .into_par_iter()
         .map(|i| {
@@ -152,17 +141,16 @@ fn projection_error(domain: &Domain, from: &Positions, to: &Positions) -> f64 {
         .reduce(|| 0.0, f64::max)
 }
 
-fn max_distance(a: &Positions, b: &Positions) -> f64 {
-    a.x.par_iter()
-        .zip(a.y.par_iter())
-        .zip(b.x.par_iter().zip(b.y.par_iter()))
-        .map(|((ax, ay), (bx, by))| (ax - bx).hypot(ay - by))
+fn max_distance<const D: usize>(a: &Positions<D>, b: &Positions<D>) -> f64 {
+    (0..a.len())
+        .into_par_iter()
+        .map(|i| length(a.get(i) - b.get(i)))
         .reduce(|| 0.0, f64::max)
 }
 
-impl Integrator {
+impl<const D: usize> Integrator<D> {
     /// `dt` is the fixed step, or the adaptive method's first trial step.
-    pub fn new(method: Method, n: usize, dt: f64) -> Integrator {
+    pub fn new(method: Method, n: usize, dt: f64) -> Integrator<D> {
         Integrator {
             method,
             k1: Forces::zeros(n),
@@ -181,7 +169,12 @@ impl Integrator {
 
     /// The integrator with noise of temperature `temperatures[i]` on particle i, drawn from
     /// realisation `realisation` of the seed's stream (only the stochastic methods use it).
-    pub fn with_noise(mut self, temperatures: &[f64], seed: u64, realisation: u64) -> Integrator {
+    pub fn with_noise(
+        mut self,
+        temperatures: &[f64],
+        seed: u64,
+        realisation: u64,
+    ) -> Integrator<D> {
         self.sigma = temperatures.iter().map(|t| (2.0 * t).sqrt()).collect();
         self.noise_key = (seed, realisation);
         self
@@ -195,7 +188,7 @@ impl Integrator {
     /// Evaluates F, E and the closest pair at time t and the current positions (reusing the
     /// evaluation the adaptive method made when it accepted the step). F is the first stage of
     /// every method, so the energy that is logged every step costs no extra pass over the pairs.
-    pub fn prepare(&mut self, energy: &Energy, t: f64, pos: &Positions) -> Evaluation {
+    pub fn prepare(&mut self, energy: &Energy<D>, t: f64, pos: &Positions<D>) -> Evaluation {
         if let Some((at, evaluation)) = self.prepared {
             if at == t || !energy.is_time_dependent() {
                 return evaluation;
@@ -207,7 +200,7 @@ impl Integrator {
     }
 
     /// The force F(X) found by the last [`Integrator::prepare`].
-    pub fn current_force(&self) -> &Forces {
+    pub fn current_force(&self) -> &Forces<D> {
         &self.k1
     }
 
@@ -215,10 +208,10 @@ impl Integrator {
     /// `dt`).
     pub fn advance(
         &mut self,
-        energy: &Energy,
-        domain: &Domain,
+        energy: &Energy<D>,
+        domain: &dyn Walls<D>,
         t: f64,
-        pos: &mut Positions,
+        pos: &mut Positions<D>,
         dt: f64,
     ) -> StepReport {
         let before_energy = self.prepare(energy, t, pos).energy;
@@ -293,7 +286,7 @@ impl Integrator {
 
     /// One classical RK4 step from (t, `pos`) (with k1 = F(t, pos) already in place) into
     /// `stage`.
-    fn rk4_into_stage(&mut self, energy: &Energy, t: f64, pos: &Positions, dt: f64) {
+    fn rk4_into_stage(&mut self, energy: &Energy<D>, t: f64, pos: &Positions<D>, dt: f64) {
         let best = KernelChoice::Best;
         axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
         energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k2, false);
@@ -303,15 +296,9 @@ impl Integrator {
         energy.evaluate_with(best, t + dt, &self.stage, &mut self.k4, false);
         let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
         let w = dt / 6.0;
-        self.stage
-            .x
-            .par_iter_mut()
-            .zip(self.stage.y.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (x, y))| {
-                *x = pos.x[i] + w * (k1.x[i] + 2.0 * k2.x[i] + 2.0 * k3.x[i] + k4.x[i]);
-                *y = pos.y[i] + w * (k1.y[i] + 2.0 * k2.y[i] + 2.0 * k3.y[i] + k4.y[i]);
-            });
+        self.stage.par_set(|i| {
+            pos.get(i) + w * (k1.get(i) + 2.0 * k2.get(i) + 2.0 * k3.get(i) + k4.get(i))
+        });
     }
 
     /// Bogacki–Shampine 3(2): the difference of the third- and second-order solutions estimates
@@ -321,10 +308,10 @@ impl Integrator {
     #[allow(clippy::too_many_arguments)]
     fn adaptive(
         &mut self,
-        energy: &Energy,
-        domain: &Domain,
+        energy: &Energy<D>,
+        domain: &dyn Walls<D>,
         t: f64,
-        pos: &mut Positions,
+        pos: &mut Positions<D>,
         max_dt: f64,
         tolerance: f64,
         before_energy: f64,
@@ -341,17 +328,9 @@ impl Integrator {
             axpy_into(&mut self.stage, pos, 0.75 * dt, &self.k2);
             energy.evaluate_with(best, t + 0.75 * dt, &self.stage, &mut self.k3, false);
             let (k1, k2, k3) = (&self.k1, &self.k2, &self.k3);
-            candidate
-                .x
-                .par_iter_mut()
-                .zip(candidate.y.par_iter_mut())
-                .enumerate()
-                .for_each(|(i, (x, y))| {
-                    *x =
-                        pos.x[i] + dt * (2.0 / 9.0 * k1.x[i] + k2.x[i] / 3.0 + 4.0 / 9.0 * k3.x[i]);
-                    *y =
-                        pos.y[i] + dt * (2.0 / 9.0 * k1.y[i] + k2.y[i] / 3.0 + 4.0 / 9.0 * k3.y[i]);
-                });
+            candidate.par_set(|i| {
+                pos.get(i) + dt * (2.0 / 9.0 * k1.get(i) + k2.get(i) / 3.0 + 4.0 / 9.0 * k3.get(i))
+            });
             energy.evaluate_with(best, t + dt, &candidate, &mut self.k4, false);
             let k4 = &self.k4;
             // Third minus second order solution: dt Σ (b_i − b*_i) k_i; and the projection's own
@@ -359,13 +338,12 @@ impl Integrator {
             let pair_error = (0..n)
                 .into_par_iter()
                 .map(|i| {
-                    let e = |a: &[f64], b: &[f64], c: &[f64], d: &[f64]| {
-                        dt * ((2.0 / 9.0 - 7.0 / 24.0) * a[i]
-                            + (1.0 / 3.0 - 0.25) * b[i]
-                            + (4.0 / 9.0 - 1.0 / 3.0) * c[i]
-                            - 0.125 * d[i])
-                    };
-                    e(&k1.x, &k2.x, &k3.x, &k4.x).hypot(e(&k1.y, &k2.y, &k3.y, &k4.y))
+                    length(
+                        dt * ((2.0 / 9.0 - 7.0 / 24.0) * k1.get(i)
+                            + (1.0 / 3.0 - 0.25) * k2.get(i)
+                            + (4.0 / 9.0 - 1.0 / 3.0) * k3.get(i)
+                            - 0.125 * k4.get(i)),
+                    )
                 })
                 .reduce(|| 0.0, f64::max);
             let error = pair_error.max(projection_error(domain, pos, &candidate));
@@ -402,8 +380,9 @@ impl Integrator {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::geometry::{Contour, Role};
+    use crate::physics::geometry::{BoundaryQuery, Contour, Domain, Role};
     use crate::physics::interaction::{Drive, Field};
+    use crate::physics::vectors::Vec2;
 
     /// The harness every integrator runs: a particle driven into the unit circle reaches the
     /// wall, stays in Ω̄ after every step, never raises E, and slides to the point where the

@@ -16,10 +16,9 @@
 //! motion is |B|). Where a mirror or a half-space step still ends outside Ω̄ (a jump further
 //! than the wall's radius of curvature, or across a narrow neck) the particle is projected.
 
-use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::geometry::Walls;
 use crate::physics::noise::DrawAt;
-use crate::physics::vectors::{Forces, Positions, Vec2};
-use rayon::prelude::*;
+use crate::physics::vectors::{Forces, Positions, Vector};
 
 /// What a stochastic scheme does at the wall.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -48,49 +47,41 @@ pub struct StepNoise<'a> {
 
 /// One step of length `dt` of the scheme from `pos` (with F(x) in `force`) into `out`. Returns
 /// how many particles the wall sent back.
-pub fn step_into(
+pub fn step_into<const D: usize>(
     rule: WallRule,
-    domain: &Domain,
-    (pos, force): (&Positions, &Forces),
+    domain: &dyn Walls<D>,
+    (pos, force): (&Positions<D>, &Forces<D>),
     dt: f64,
     noise: StepNoise<'_>,
-    out: &mut Positions,
+    out: &mut Positions<D>,
 ) -> usize {
     let root_dt = dt.sqrt();
-    out.x
-        .par_iter_mut()
-        .zip(out.y.par_iter_mut())
-        .enumerate()
-        .map(|(i, (x, y))| {
-            let start = pos.get(i);
-            let at = DrawAt {
-                seed: noise.seed,
-                realisation: noise.realisation,
-                step: noise.step,
-                particle: i as u64,
-            };
-            let spread = noise.sigma[i] * root_dt;
-            let kick = if spread > 0.0 {
-                let (a, b) = at.normal_pair();
-                Vec2::new(a, b) * spread
-            } else {
-                Vec2::zeros()
-            };
-            let trial = start + dt * force.get(i) + kick;
-            let (end, sent_back) = match rule {
-                WallRule::Project => project(domain, trial),
-                WallRule::Mirror => mirror(domain, trial),
-                WallRule::HalfSpace => half_space(domain, start, trial, spread, &at),
-            };
-            *x = end.x;
-            *y = end.y;
-            usize::from(sent_back)
-        })
-        .sum()
+    out.par_update(|i, _| {
+        let start = pos.get(i);
+        let at = DrawAt {
+            seed: noise.seed,
+            realisation: noise.realisation,
+            step: noise.step,
+            particle: i as u64,
+        };
+        let spread = noise.sigma[i] * root_dt;
+        let kick = if spread > 0.0 {
+            at.normal_vector::<D>() * spread
+        } else {
+            Vector::<D>::zeros()
+        };
+        let trial = start + dt * force.get(i) + kick;
+        let (end, sent_back) = match rule {
+            WallRule::Project => project(domain, trial),
+            WallRule::Mirror => mirror(domain, trial),
+            WallRule::HalfSpace => half_space(domain, start, trial, spread, &at),
+        };
+        (end, usize::from(sent_back))
+    })
 }
 
 /// Π(p) if p is outside Ω̄, and whether it was.
-fn project(domain: &Domain, p: Vec2) -> (Vec2, bool) {
+fn project<const D: usize>(domain: &dyn Walls<D>, p: Vector<D>) -> (Vector<D>, bool) {
     let nearest = domain.nearest(p);
     if nearest.signed_distance > 0.0 {
         (nearest.point, true)
@@ -100,7 +91,7 @@ fn project(domain: &Domain, p: Vec2) -> (Vec2, bool) {
 }
 
 /// The mirror image 2Π(p) − p of a point outside Ω̄ (projected if the image is outside too).
-fn mirror(domain: &Domain, p: Vec2) -> (Vec2, bool) {
+fn mirror<const D: usize>(domain: &dyn Walls<D>, p: Vector<D>) -> (Vector<D>, bool) {
     let nearest = domain.nearest(p);
     if nearest.signed_distance <= 0.0 {
         return (p, false);
@@ -118,7 +109,13 @@ const FAR_FROM_THE_WALL: f64 = 20.0;
 /// Skorokhod map adds L = max(0, −min z) to it, and the minimum of the Brownian bridge from z₀
 /// to z₁ is drawn exactly, m = (z₀ + z₁ − √((z₁ − z₀)² − 2 spread² ln U)) / 2 (the reflection
 /// principle). The tangential motion is that of the free step.
-fn half_space(domain: &Domain, start: Vec2, trial: Vec2, spread: f64, at: &DrawAt) -> (Vec2, bool) {
+fn half_space<const D: usize>(
+    domain: &dyn Walls<D>,
+    start: Vector<D>,
+    trial: Vector<D>,
+    spread: f64,
+    at: &DrawAt,
+) -> (Vector<D>, bool) {
     let wall = domain.nearest(start);
     let inward = -wall.normal;
     let z0 = (start - wall.point).dot(&inward);
