@@ -3,6 +3,10 @@
 //! (Newton's shell theorem), which it does not do in the plane.
 
 use confine::physics::energy::{reference_energy_and_forces, reference_sums, Energy};
+use confine::physics::geometry::{
+    BoundaryQuery, Contour, Domain, Domain3, Role, Solid, Sweep, ON_WALL_TOLERANCE,
+};
+use confine::physics::integrator::{Integrator, Method};
 use confine::physics::interaction::{
     Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,
 };
@@ -214,4 +218,114 @@ fn the_direct_sum_in_space_is_the_reference_for_every_law_field_and_species_tabl
         );
         assert!(full.closest_particle < 2);
     }
+}
+
+/// n particles of one law relaxed in the unit ball by the projected Euler scheme from a start
+/// spread through the ball of radius 0.9, to the time `time_per_particle` · n (the pair forces
+/// scale like 1/n): their final positions, and which of them are on the sphere.
+fn relax_in_the_ball(law: Law, n: usize, dt: f64, time_per_particle: f64) -> Vec<(Vec3, bool)> {
+    let section = Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap();
+    let ball = Domain3::new(
+        Solid::new(1, section, Sweep::about_x_axis()).unwrap(),
+        Vec::new(),
+    )
+    .unwrap();
+    let energy = Energy::<3> {
+        interaction: Interaction::single(law),
+        ..Default::default()
+    };
+    let start: Vec<Vec3> = cloud(n).into_iter().map(|p| 0.9 * p).collect();
+    let mut pos = Positions::new(&start);
+    let mut integrator = Integrator::<3>::new(Method::ProjectedEuler, n, dt);
+    let steps = (time_per_particle * n as f64 / dt).round() as u64;
+    for k in 0..steps {
+        integrator.advance(&energy, &ball, k as f64 * dt, &mut pos, dt);
+    }
+    pos.iter()
+        .map(|p| (p, ball.signed_distance(p) > -ON_WALL_TOLERANCE))
+        .collect()
+}
+
+/// The Kolmogorov–Smirnov distance of `values` from the uniform law on [lo, hi].
+fn ks_uniform(mut values: Vec<f64>, lo: f64, hi: f64) -> f64 {
+    values.sort_by(f64::total_cmp);
+    let m = values.len() as f64;
+    values
+        .iter()
+        .enumerate()
+        .map(|(k, &v)| {
+            let cdf = (v - lo) / (hi - lo);
+            (cdf - k as f64 / m)
+                .abs()
+                .max((cdf - (k + 1) as f64 / m).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Potential theory in R³: the Coulomb (s = 1) equilibrium of the ball is the uniform measure on
+/// its sphere, whose potential is 1 everywhere inside. Measured (n = 500, 1000, 2000): 3.2 %,
+/// 3.4 % and 3.05 % of the charges stay inside, where the shell they relax into pulls them by
+/// almost nothing (the shell theorem), so they leave it slowly; the z coordinates of those on the
+/// sphere are uniform on [−1, 1] (Archimedes) with KS distances 0.011, 0.0089 and 0.0066, below
+/// the 1 % critical value of independent samples (0.074, 0.052, 0.037); their potential at three
+/// interior points is within 5.5e-4 of 1 at n = 1000 and 9.1e-4 at n = 2000.
+#[test]
+fn coulomb_charges_in_the_ball_go_to_the_sphere_and_spread_uniformly_over_it() {
+    for n in [1000, 2000] {
+        let relaxed = relax_in_the_ball(COULOMB, n, 50.0, 10.0);
+        let sphere: Vec<Vec3> = relaxed
+            .iter()
+            .filter(|(_, on)| *on)
+            .map(|(p, _)| *p)
+            .collect();
+        let inside = 1.0 - sphere.len() as f64 / n as f64;
+        assert!(inside < 0.05, "n = {n}: {inside} of the charges inside");
+        let ks = ks_uniform(sphere.iter().map(|p| p.z).collect(), -1.0, 1.0);
+        let critical = 1.63 / (sphere.len() as f64).sqrt();
+        assert!(
+            ks < critical,
+            "n = {n}: z on the sphere is not uniform: KS {ks} ≥ {critical}"
+        );
+        for at in [
+            Vec3::new(0.3, 0.0, 0.0),
+            Vec3::new(0.0, -0.4, 0.3),
+            Vec3::new(0.2, 0.3, -0.5),
+        ] {
+            let potential =
+                sphere.iter().map(|p| 1.0 / (p - at).norm()).sum::<f64>() / sphere.len() as f64;
+            assert!(
+                (potential - 1.0).abs() < 3e-3,
+                "n = {n}: potential {potential} at {at}"
+            );
+        }
+    }
+}
+
+/// For 1 < s < 3 the Riesz equilibrium of the ball has the density ∝ (1 − r²)^((s−3)/2); for
+/// s = 2 the mass within r is F(r) = (2/π)(asin r − r√(1 − r²)). The density is singular at
+/// the wall, and the discrete equilibrium puts its boundary layer of one spacing (0.13 at
+/// n = 2000, holding 40 % of the mass) on the sphere, which takes the mass from just inside it:
+/// F − F_closed at r = 0.3, 0.5, 0.7 measured −0.006, −0.010, −0.025 at n = 500, −0.007, −0.027,
+/// −0.069 at n = 1000 and −0.002, −0.017, −0.053 at n = 2000, hence the tolerance 0.07. The
+/// uniform ball (F(0.7) = 0.343) and the sphere of s = 1 (F(0.7) ≈ 0) lie far outside it.
+#[test]
+fn the_riesz_equilibrium_with_s_2_fills_the_ball_with_the_density_of_potential_theory() {
+    let closed = |r: f64| 2.0 / std::f64::consts::PI * (r.asin() - r * (1.0 - r * r).sqrt());
+    let n = 2000;
+    let relaxed = relax_in_the_ball(Law::Riesz { s: 2.0 }, n, 10.0, 5.0);
+    let mut radii: Vec<f64> = relaxed.iter().map(|(p, _)| p.norm()).collect();
+    radii.sort_by(f64::total_cmp);
+    let fraction = |r: f64| radii.partition_point(|&x| x < r) as f64 / n as f64;
+    for r in [0.3, 0.5, 0.7] {
+        let (measured, expected) = (fraction(r), closed(r));
+        assert!(
+            (measured - expected).abs() < 0.07,
+            "F({r}) = {measured}, expected {expected}"
+        );
+    }
+    assert!(
+        (0.1..0.25).contains(&fraction(0.7)),
+        "F(0.7) = {}",
+        fraction(0.7)
+    );
 }
