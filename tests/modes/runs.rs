@@ -158,6 +158,13 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
     assert!(methods("200").len() >= 2, "{out}");
     assert_eq!(methods("200"), methods("300"), "{out}");
     assert_eq!(kernels.len(), 2 * methods("200").len(), "{out}");
+    // Space's direct sum and its naive loop sit next to the plane's.
+    let space: Vec<String> = methods("200")
+        .into_iter()
+        .filter(|m| m.starts_with("space: "))
+        .collect();
+    assert_eq!(space.len(), 2, "{out}");
+    assert_eq!(space[0], "space: naive double loop (1 thread)", "{out}");
     for row in &kernels {
         assert!(
             leading_number(&row[2]) > 0.0 && leading_number(&row[3]) > 0.0,

@@ -5,7 +5,7 @@
 
 use super::functional::Energy;
 use crate::physics::interaction::{Field, Interaction};
-use crate::physics::vectors::{Positions, Vec2, Vector};
+use crate::physics::vectors::{Positions, Vector};
 
 /// E(t, X) and F = −∇E by a straightforward double loop over i < j.
 pub fn reference_energy_and_forces<const D: usize>(
@@ -65,11 +65,14 @@ pub fn reference_sums<const D: usize>(
 
 /// The naive double loop over i < j, the baseline the benchmarks measure speed against: the
 /// paper's law as 1/r and d/r³ per pair, any other by its scalar formulas, summed plainly.
-pub fn naive_energy_and_forces(energy: &Energy, pos: &Positions) -> (f64, Vec<Vec2>) {
+pub fn naive_energy_and_forces<const D: usize>(
+    energy: &Energy<D>,
+    pos: &Positions<D>,
+) -> (f64, Vec<Vector<D>>) {
     let n = pos.len();
     let scale = Energy::pair_prefactor(n);
     let interaction = &energy.interaction;
-    let mut forces = vec![Vec2::zeros(); n];
+    let mut forces = vec![Vector::<D>::zeros(); n];
     let mut e = 0.0;
     let paper = interaction.is_paper();
     for i in 0..n {
@@ -96,6 +99,7 @@ pub fn naive_energy_and_forces(energy: &Energy, pos: &Positions) -> (f64, Vec<Ve
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::vectors::Vec2;
     use crate::physics::energy::functional::INTERPOLATION_ENERGY_ERROR;
     use crate::physics::interaction::{
         Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,

@@ -38,7 +38,7 @@ pub fn pair_sums<const D: usize>(
     match pos.planar() {
         Some(plane) => same_type(planar_sums(plan, summation, choice, plane, stats))
             .expect("with D = 2 the plane's sums are the caller's"),
-        None => direct_sums(plan, pos, stats),
+        None => direct_sums(plan, choice.kernel(), pos, stats),
     }
 }
 

@@ -279,11 +279,47 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
     y: &[f64],
     weights: &[f64],
 ) -> TargetSums {
+    // SAFETY: as required of the caller; the third components are not read in the plane.
+    let (force, potential, nearest_inverse) = unsafe {
+        avx512_law_sums_in::<T, 2, STATS, WEIGHTED>(terms, [xi, yi, 0.0], [x, y, x], weights)
+    };
+    TargetSums {
+        fx: force[0],
+        fy: force[1],
+        potential,
+        nearest_inverse,
+    }
+}
+
+/// [`avx512_law_sums`] in the plane (D = 2) or in space (D = 3): the target's coordinates and
+/// the sources' coordinate arrays, of which the first D are read. Returns Σ w g(r)(x_i − x_j) by
+/// component, Σ w V(r) and max 1/r. In the plane it is the planar kernel operation for operation.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the first D source arrays (and with WEIGHTED `weights`) have
+/// one length.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_law_sums_in<
+    T: Terms,
+    const D: usize,
+    const STATS: bool,
+    const WEIGHTED: bool,
+>(
+    terms: &T,
+    target: [f64; 3],
+    sources: [&[f64]; 3],
+    weights: &[f64],
+) -> ([f64; 3], f64, f64) {
+    let [x, y, z] = sources;
     let n = x.len();
-    let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+    let (vxi, vyi, vzi) = (
+        _mm512_set1_pd(target[0]),
+        _mm512_set1_pd(target[1]),
+        _mm512_set1_pd(target[2]),
+    );
     let zero = _mm512_setzero_pd();
     let infinity = _mm512_set1_pd(f64::INFINITY);
-    // The terms of the sources at j (as far as the mask reaches): dx, dy, w g, w V, and r²
+    // The terms of the sources at j (as far as the mask reaches): dx, dy, dz, w g, w V, and r²
     // where the source is apart from the target (+∞ elsewhere). A macro, so that the law's
     // arithmetic is inlined whatever its size.
     macro_rules! block {
@@ -298,7 +334,15 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
             };
             let dx = _mm512_sub_pd(vxi, xj);
             let dy = _mm512_sub_pd(vyi, yj);
-            let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+            let (dz, r2) = if D == 3 {
+                // SAFETY: as above.
+                let zj = unsafe { _mm512_mask_loadu_pd(vzi, mask, z.as_ptr().add(j)) };
+                let dz = _mm512_sub_pd(vzi, zj);
+                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+                (dz, r2)
+            } else {
+                (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
+            };
             let apart = mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
             let valid = if T::SMOOTH_AT_ORIGIN { mask } else { apart };
             let (g, v) = terms.terms::<F64x8, STATS>(F64x8(r2));
@@ -312,23 +356,27 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
                 g = _mm512_mul_pd(g, w);
                 v = _mm512_mul_pd(v, w);
             }
-            (dx, dy, g, v, _mm512_mask_mov_pd(infinity, apart, r2))
+            (dx, dy, dz, g, v, _mm512_mask_mov_pd(infinity, apart, r2))
         }};
     }
-    // Two chains of named accumulators (kept in registers): Σ w g dx, Σ w g dy, Σ w V and
-    // min r² (the nearest neighbour, at no square root). Two blocks per iteration give the
+    // Two chains of named accumulators (kept in registers): Σ w g dx, Σ w g dy, Σ w g dz, Σ w V
+    // and min r² (the nearest neighbour, at no square root). Two blocks per iteration give the
     // scheduler two independent evaluations to interleave, which hides the long latency of the
     // laws' exp and log.
-    let (mut fx0, mut fy0, mut phi0, mut near0) = (zero, zero, zero, infinity);
-    let (mut fx1, mut fy1, mut phi1, mut near1) = (zero, zero, zero, infinity);
+    let (mut fx0, mut fy0, mut fz0, mut phi0, mut near0) = (zero, zero, zero, zero, infinity);
+    let (mut fx1, mut fy1, mut fz1, mut phi1, mut near1) = (zero, zero, zero, zero, infinity);
     let mut j = 0;
     while j + 16 <= n {
-        let (dx0, dy0, g0, v0, r0) = block!(j, 0xFF);
-        let (dx1, dy1, g1, v1, r1) = block!(j + 8, 0xFF);
+        let (dx0, dy0, dz0, g0, v0, r0) = block!(j, 0xFF);
+        let (dx1, dy1, dz1, g1, v1, r1) = block!(j + 8, 0xFF);
         fx0 = _mm512_fmadd_pd(dx0, g0, fx0);
         fy0 = _mm512_fmadd_pd(dy0, g0, fy0);
         fx1 = _mm512_fmadd_pd(dx1, g1, fx1);
         fy1 = _mm512_fmadd_pd(dy1, g1, fy1);
+        if D == 3 {
+            fz0 = _mm512_fmadd_pd(dz0, g0, fz0);
+            fz1 = _mm512_fmadd_pd(dz1, g1, fz1);
+        }
         if STATS {
             phi0 = _mm512_add_pd(phi0, v0);
             near0 = _mm512_min_pd(near0, r0);
@@ -339,9 +387,12 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
     }
     while j < n {
         let count = (n - j).min(8);
-        let (dx0, dy0, g0, v0, r0) = block!(j, ((1u16 << count) - 1) as __mmask8);
+        let (dx0, dy0, dz0, g0, v0, r0) = block!(j, ((1u16 << count) - 1) as __mmask8);
         fx0 = _mm512_fmadd_pd(dx0, g0, fx0);
         fy0 = _mm512_fmadd_pd(dy0, g0, fy0);
+        if D == 3 {
+            fz0 = _mm512_fmadd_pd(dz0, g0, fz0);
+        }
         if STATS {
             phi0 = _mm512_add_pd(phi0, v0);
             near0 = _mm512_min_pd(near0, r0);
@@ -350,16 +401,15 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
     }
     let total = |p: __m512d, q: __m512d| _mm512_reduce_add_pd(_mm512_add_pd(p, q));
     let nearest_r2 = _mm512_reduce_min_pd(_mm512_min_pd(near0, near1));
-    TargetSums {
-        fx: total(fx0, fx1),
-        fy: total(fy0, fy1),
-        potential: if STATS { total(phi0, phi1) } else { 0.0 },
-        nearest_inverse: if STATS && nearest_r2.is_finite() {
+    (
+        [total(fx0, fx1), total(fy0, fy1), total(fz0, fz1)],
+        if STATS { total(phi0, phi1) } else { 0.0 },
+        if STATS && nearest_r2.is_finite() {
             1.0 / nearest_r2.sqrt()
         } else {
             0.0
         },
-    }
+    )
 }
 
 /// [`avx512_tile`] for any law, with every pair's terms multiplied by `strength`: the pairs
