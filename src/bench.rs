@@ -7,11 +7,15 @@ use crate::physics::interaction::{Interaction, Law, COULOMB};
 use crate::physics::pairs::{
     all_pairs, target_sums, tree, Kernel, KernelChoice, PairPlan, PairSums, Summation, TargetSums,
 };
-use crate::physics::vectors::{Positions, Vec2, Vec3};
+use crate::physics::vectors::{Positions, Vec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
+
+mod space;
+
+pub use space::uniform_ball;
 
 /// One row of the table: a kernel at one n.
 #[derive(Debug, Clone, PartialEq)]
@@ -34,24 +38,6 @@ pub fn uniform_disk(n: usize, seed: u64) -> Positions {
     let points: Vec<Vec2> = (0..n)
         .map(|_| loop {
             let p = Vec2::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0));
-            if p.norm() < 1.0 {
-                break p;
-            }
-        })
-        .collect();
-    Positions::new(&points)
-}
-
-/// n points uniform in the unit ball.
-pub fn uniform_ball(n: usize, seed: u64) -> Positions<3> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let points: Vec<Vec3> = (0..n)
-        .map(|_| loop {
-            let p = Vec3::new(
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-                rng.random_range(-1.0..1.0),
-            );
             if p.norm() < 1.0 {
                 break p;
             }
@@ -123,53 +109,9 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
                 max_relative_error: error,
             });
         }
-        rows.extend(space_rows(n, budget));
+        rows.extend(space::rows(n, budget));
     }
     rows
-}
-
-/// The pair sums in space at n points of the unit ball: the naive loop and the direct sum over
-/// the laws' terms, the latter's error against the former.
-fn space_rows(n: usize, budget: Duration) -> Vec<Row> {
-    let energy = Energy::<3>::default();
-    let pos = uniform_ball(n, 1);
-    let pairs = n as f64 * (n as f64 - 1.0);
-    let mut reference = (0.0, Vec::new());
-    let naive = best_time(budget, || {
-        reference = naive_energy_and_forces(&energy, &pos)
-    });
-    let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
-    let mut force = Positions::<3>::zeros(n);
-    let seconds = best_time(budget, || {
-        energy.evaluate(0.0, &pos, &mut force, true);
-    });
-    let error = reference
-        .1
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (force.get(i) - f).norm())
-        .fold(0.0, f64::max)
-        / largest;
-    vec![
-        Row {
-            method: "space: naive double loop (1 thread)".to_string(),
-            n,
-            seconds: naive,
-            pairs_per_second: pairs / naive,
-            max_relative_error: 0.0,
-        },
-        Row {
-            method: if Kernel::best() == Kernel::Avx512 {
-                "space: AVX-512 law kernel, per target".to_string()
-            } else {
-                "space: the laws' terms in lanes, per target".to_string()
-            },
-            n,
-            seconds,
-            pairs_per_second: pairs / seconds,
-            max_relative_error: error,
-        },
-    ]
 }
 
 /// The rows as a Markdown table, with the speed-up over the naive loop at the same n.

@@ -99,12 +99,12 @@ pub fn naive_energy_and_forces<const D: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::vectors::Vec2;
     use crate::physics::energy::functional::INTERPOLATION_ENERGY_ERROR;
     use crate::physics::interaction::{
         Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,
     };
     use crate::physics::pairs::{all_pairs, tree, Kernel, KernelChoice, Summation};
+    use crate::physics::vectors::Vec2;
 
     fn scattered(n: usize) -> Positions {
         // A deterministic, irregular cloud (golden-angle spiral).
