@@ -10,8 +10,8 @@
 //! at the particle's last state on ∂Ω: its steps afterwards are long and curved, and their
 //! chords would show an angle the flow does not have.
 
-use crate::physics::geometry::{BoundaryQuery, Domain, ON_WALL_TOLERANCE};
-use crate::physics::vectors::{Forces, Positions, Vec2};
+use crate::physics::geometry::{Walls, ON_WALL_TOLERANCE};
+use crate::physics::vectors::{Forces, Positions, Vector};
 use rayon::prelude::*;
 
 /// Detach angles above this many degrees are reported as warnings.
@@ -56,13 +56,13 @@ pub enum EventKind {
 
 /// A particle reaching or leaving ∂Ω.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactEvent {
+pub struct ContactEvent<const D: usize = 2> {
     /// The particle.
     pub particle: usize,
     /// Attach or detach.
     pub kind: EventKind,
     /// Where it reached the wall, or the wall point it left from.
-    pub position: Vec2,
+    pub position: Vector<D>,
 }
 
 /// What the angle of a detach event measures.
@@ -78,32 +78,32 @@ pub enum LeaveAngle {
 
 /// Per-particle contact states and the events between consecutive states.
 #[derive(Debug, Clone, Default)]
-pub struct ContactTracker {
+pub struct ContactTracker<const D: usize = 2> {
     leave_angle: LeaveAngle,
     states: Vec<ContactState>,
     /// Outward normal at each particle's wall point (meaningful for particles on the wall).
-    normals: Vec<Vec2>,
-    previous: Positions,
+    normals: Vec<Vector<D>>,
+    previous: Positions<D>,
     /// F at the previous state, kept for [`LeaveAngle::OfTheVelocity`].
-    previous_force: Forces,
+    previous_force: Forces<D>,
     /// For [`LeaveAngle::OfTheVelocity`]: F and the normal at the state where a sliding
     /// particle was let go (F·ν reached 0), for the detach it leads to.
-    let_go: Vec<Option<(Vec2, Vec2)>>,
+    let_go: Vec<Option<(Vector<D>, Vector<D>)>>,
     /// Whether each particle on ∂Ω has slid during its stay there.
     slid: Vec<bool>,
-    events: Vec<ContactEvent>,
+    events: Vec<ContactEvent<D>>,
     max_push: f64,
     initialised: bool,
 }
 
-impl ContactTracker {
+impl<const D: usize> ContactTracker<D> {
     /// No particles tracked yet; detach angles of the step that left.
-    pub fn new() -> ContactTracker {
+    pub fn new() -> ContactTracker<D> {
         ContactTracker::default()
     }
 
     /// No particles tracked yet; detach angles measured as `leave_angle` says.
-    pub fn measuring(leave_angle: LeaveAngle) -> ContactTracker {
+    pub fn measuring(leave_angle: LeaveAngle) -> ContactTracker<D> {
         ContactTracker {
             leave_angle,
             ..ContactTracker::default()
@@ -112,9 +112,9 @@ impl ContactTracker {
 
     /// Classifies every particle at positions `pos` under forces `force` and records the
     /// attach and detach events since the previous call.
-    pub fn update(&mut self, domain: &Domain, pos: &Positions, force: &Forces) {
+    pub fn update(&mut self, domain: &dyn Walls<D>, pos: &Positions<D>, force: &Forces<D>) {
         let n = pos.len();
-        let classified: Vec<(ContactState, Vec2, f64)> = (0..n)
+        let classified: Vec<(ContactState, Vector<D>, f64)> = (0..n)
             .into_par_iter()
             .map(|i| {
                 let b = domain.nearest(pos.get(i));
@@ -205,7 +205,7 @@ impl ContactTracker {
     }
 
     /// The events of the last step.
-    pub fn events(&self) -> &[ContactEvent] {
+    pub fn events(&self) -> &[ContactEvent<D>] {
         &self.events
     }
 
@@ -228,7 +228,7 @@ impl ContactTracker {
     }
 
     /// Outward normal at particle `i`'s nearest wall point.
-    pub fn normal(&self, i: usize) -> Vec2 {
+    pub fn normal(&self, i: usize) -> Vector<D> {
         self.normals[i]
     }
 

@@ -3,7 +3,6 @@
 
 use crate::physics::contact::ContactTracker;
 use crate::physics::integrator::Located;
-use crate::physics::setup::Setup;
 use crate::physics::vectors::{Forces, Positions};
 
 /// Whatever went wrong in an observer (a recording that failed, a viewer that went away).
@@ -11,18 +10,16 @@ pub type ObserverError = Box<dyn std::error::Error + Send + Sync>;
 
 /// Fixed facts of a run, reported once before the first step.
 #[derive(Debug, Clone, Copy)]
-pub struct RunInfo<'a> {
-    /// What is run.
-    pub setup: &'a Setup,
+pub struct RunInfo<'a, const D: usize = 2> {
     /// X°.
-    pub initial: &'a Positions,
+    pub initial: &'a Positions<D>,
     /// Steps of the run (an estimate, t_end/Δt, for the adaptive integrator).
     pub steps: u64,
 }
 
 /// The state at the start of step `step`, i.e. at time `time`.
 #[derive(Debug, Clone, Copy)]
-pub struct Frame<'a> {
+pub struct Frame<'a, const D: usize = 2> {
     /// The step number, 0 for the initial state.
     pub step: u64,
     /// The simulated time.
@@ -38,13 +35,13 @@ pub struct Frame<'a> {
     /// Particles projected back onto ∂Ω by the step that led here.
     pub projected: usize,
     /// Positions, present every `log_every` steps and at the last step.
-    pub positions: Option<&'a Positions>,
+    pub positions: Option<&'a Positions<D>>,
     /// Positions at this step, logged or not.
-    pub current: &'a Positions,
+    pub current: &'a Positions<D>,
     /// F = −∇E at this state.
-    pub forces: &'a Forces,
+    pub forces: &'a Forces<D>,
     /// Contact state of every particle, and the attach and detach events of the last step.
-    pub contacts: &'a ContactTracker,
+    pub contacts: &'a ContactTracker<D>,
     /// Distance of the closest pair of particles.
     pub closest_distance: f64,
     /// Largest distance a particle moved in the step that led here (0 at step 0).
@@ -88,14 +85,14 @@ pub struct Summary {
 
 /// Whoever wants to hear about a run: one report before the first step, one per step, one at
 /// the end. An error stops the run.
-pub trait Observer {
+pub trait Observer<const D: usize = 2> {
     /// Before the first step.
-    fn start(&mut self, _run: &RunInfo<'_>) -> Result<(), ObserverError> {
+    fn start(&mut self, _run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         Ok(())
     }
 
     /// At every step, the initial state and the last one included.
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError>;
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError>;
 
     /// After the last frame.
     fn finish(&mut self, _summary: &Summary) -> Result<(), ObserverError> {
@@ -103,19 +100,19 @@ pub trait Observer {
     }
 }
 
-impl Observer for () {
-    fn frame(&mut self, _frame: &Frame<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for () {
+    fn frame(&mut self, _frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         Ok(())
     }
 }
 
-impl<A: Observer, B: Observer> Observer for (A, B) {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize, A: Observer<D>, B: Observer<D>> Observer<D> for (A, B) {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         self.0.start(run)?;
         self.1.start(run)
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.0.frame(frame)?;
         self.1.frame(frame)
     }
@@ -127,12 +124,12 @@ impl<A: Observer, B: Observer> Observer for (A, B) {
 }
 
 /// An observer that may be absent (an output the user did not ask for).
-impl<O: Observer> Observer for Option<O> {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize, O: Observer<D>> Observer<D> for Option<O> {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         self.as_mut().map_or(Ok(()), |o| o.start(run))
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.as_mut().map_or(Ok(()), |o| o.frame(frame))
     }
 
@@ -141,12 +138,12 @@ impl<O: Observer> Observer for Option<O> {
     }
 }
 
-impl<O: Observer + ?Sized> Observer for &mut O {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize, O: Observer<D> + ?Sized> Observer<D> for &mut O {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         (**self).start(run)
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         (**self).frame(frame)
     }
 

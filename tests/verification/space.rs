@@ -4,6 +4,7 @@
 //! through the core written for any dimension.
 
 use crate::common::flight::{closed_form, drive, start, unit_disk, END};
+use confine::physics::contact::{ContactTracker, EventKind};
 use confine::physics::energy::Energy;
 use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Domain3, Role, Solid, Sweep};
 use confine::physics::integrator::{Integrator, Method};
@@ -35,6 +36,9 @@ fn ball() -> Domain3 {
 struct Flight {
     /// Distance to the closed form at t = END.
     error: f64,
+    /// The times of the wall events the contact tracker reported, attach or detach.
+    attached_at: Vec<f64>,
+    detached_at: Vec<f64>,
     steps: u64,
     /// Largest distance from the plane of the force and the start over the steps.
     off_the_plane: f64,
@@ -49,12 +53,18 @@ fn fly(method: Method, dt: f64) -> Flight {
     let mut integrator = Integrator::<3>::new(method, 1, dt);
     let (e1, e2) = plane();
     let normal = e1.cross(&e2);
+    let mut contacts = ContactTracker::<3>::new();
     let mut flight = Flight {
         error: 0.0,
+        attached_at: Vec::new(),
+        detached_at: Vec::new(),
         steps: 0,
         off_the_plane: 0.0,
         outside: f64::NEG_INFINITY,
     };
+    let mut force = Positions::<3>::zeros(1);
+    energy.evaluate(0.0, &pos, &mut force, false);
+    contacts.update(&domain, &pos, &force);
     let mut t = 0.0;
     let fixed = !method.chooses_its_steps();
     let count = (END / dt).round() as u64;
@@ -70,6 +80,14 @@ fn fly(method: Method, dt: f64) -> Flight {
         let p = pos.get(0);
         flight.off_the_plane = flight.off_the_plane.max(p.dot(&normal).abs());
         flight.outside = flight.outside.max(domain.signed_distance(p));
+        energy.evaluate(t, &pos, &mut force, false);
+        contacts.update(&domain, &pos, &force);
+        for event in contacts.events() {
+            match event.kind {
+                EventKind::Attach => flight.attached_at.push(t),
+                EventKind::Detach { .. } => flight.detached_at.push(t),
+            }
+        }
     }
     flight.error = (pos.get(0) - embed(closed_form(END).1)).norm();
     flight
@@ -110,7 +128,29 @@ fn a_particle_driven_into_the_ball_slides_along_a_great_circle_with_every_integr
         for w in errors.windows(2) {
             assert!(w[1] < 0.6 * w[0], "{}: {errors:?}", method.name());
         }
-        for f in &flights {
+        let contact = closed_form(0.0).0;
+        for (f, dt) in flights.iter().zip(dts) {
+            // One attach, at the first step past the contact time t*, and no detach: the drive
+            // keeps the particle on the sphere.
+            assert_eq!(
+                f.attached_at.len(),
+                1,
+                "{}: {:?}",
+                method.name(),
+                f.attached_at
+            );
+            let at = f.attached_at[0];
+            assert!(
+                at >= contact && at < contact + dt + 1e-12,
+                "{}: attach at {at}, t* = {contact}",
+                method.name()
+            );
+            assert!(
+                f.detached_at.is_empty(),
+                "{}: {:?}",
+                method.name(),
+                f.detached_at
+            );
             // The force and the sphere's normal stay in the plane: so does the particle, up to
             // the round-off of a projection per step (about 1e-17 each, over at most 320).
             assert!(

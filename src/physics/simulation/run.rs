@@ -156,7 +156,6 @@ pub fn run_until(
     let mut clock = setup.run.clock();
     observer
         .start(&RunInfo {
-            setup,
             initial: &pos,
             steps: clock.planned_steps(),
         })
