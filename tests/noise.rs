@@ -10,6 +10,8 @@ mod ensemble;
 mod half_plane;
 /// Seeds, threads, the count of particles and T → 0.
 mod reproducible;
+/// Reflected Brownian motion in space: uniform in the ball and the torus.
+mod space;
 /// Stationary laws: barometric, uniform in the disk and the dumbbell, Gibbs for two particles.
 mod stationary;
 
