@@ -7,7 +7,7 @@ use crate::physics::interaction::{Interaction, Law, COULOMB};
 use crate::physics::pairs::{
     all_pairs, target_sums, tree, Kernel, KernelChoice, PairPlan, PairSums, Summation, TargetSums,
 };
-use crate::physics::vectors::{Positions, Vec2};
+use crate::physics::vectors::{Positions, Vec2, Vector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -71,7 +71,6 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
         let naive = best_time(budget, || {
             reference = naive_energy_and_forces(&energy, &pos)
         });
-        let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
         rows.push(Row {
             method: "naive double loop (1 thread)".to_string(),
             n,
@@ -94,13 +93,7 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
             let seconds = best_time(budget, || {
                 energy.evaluate_with(choice, 0.0, &pos, &mut force, true);
             });
-            let error = reference
-                .1
-                .iter()
-                .enumerate()
-                .map(|(i, f)| (force.get(i) - f).norm())
-                .fold(0.0, f64::max)
-                / largest;
+            let error = relative_error(&reference.1, &force);
             rows.push(Row {
                 method: name,
                 n,
@@ -112,6 +105,17 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
         rows.extend(space::rows(n, budget));
     }
     rows
+}
+
+/// The largest distance of `forces` from `reference`, relative to the largest reference force.
+fn relative_error<const D: usize>(reference: &[Vector<D>], forces: &Positions<D>) -> f64 {
+    let largest = reference.iter().map(|f| f.norm()).fold(0.0, f64::max);
+    reference
+        .iter()
+        .enumerate()
+        .map(|(i, f)| (forces.get(i) - f).norm())
+        .fold(0.0, f64::max)
+        / largest
 }
 
 /// The rows as a Markdown table, with the speed-up over the naive loop at the same n.
@@ -308,7 +312,6 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
             let naive = best_time(budget, || {
                 reference = naive_energy_and_forces(&energy, &pos)
             });
-            let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
             let mut add = |method: &str, rates: (f64, f64), error: f64| {
                 let paper = rows
                     .iter()
@@ -336,13 +339,7 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
                 let with_energy = best_time(budget / 2, || {
                     energy.evaluate_with(*choice, 0.0, &pos, &mut force, true);
                 });
-                let error = reference
-                    .1
-                    .iter()
-                    .enumerate()
-                    .map(|(i, f)| (force.get(i) - f).norm())
-                    .fold(0.0, f64::max)
-                    / largest;
+                let error = relative_error(&reference.1, &force);
                 add(name, (pairs / forces_only, pairs / with_energy), error);
             }
         }

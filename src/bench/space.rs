@@ -1,7 +1,7 @@
 //! The pair sums in space for `confine bench`: its naive double loop and its direct sum, in the
 //! rows of the planar kernels' table.
 
-use super::{best_time, Row};
+use super::{best_time, relative_error, Row};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::pairs::Kernel;
 use crate::physics::vectors::{Positions, Vec3};
@@ -37,18 +37,11 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
     let naive = best_time(budget, || {
         reference = naive_energy_and_forces(&energy, &pos)
     });
-    let largest = reference.1.iter().map(|f| f.norm()).fold(0.0, f64::max);
     let mut force = Positions::<3>::zeros(n);
     let seconds = best_time(budget, || {
         energy.evaluate(0.0, &pos, &mut force, true);
     });
-    let error = reference
-        .1
-        .iter()
-        .enumerate()
-        .map(|(i, f)| (force.get(i) - f).norm())
-        .fold(0.0, f64::max)
-        / largest;
+    let error = relative_error(&reference.1, &force);
     vec![
         Row {
             method: "space: naive double loop (1 thread)".to_string(),

@@ -5,6 +5,7 @@
 #![allow(dead_code)]
 
 pub mod flight;
+pub mod statistics;
 
 use confine::physics::energy::Energy;
 use confine::physics::geometry::Domain;

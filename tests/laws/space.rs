@@ -2,6 +2,7 @@
 //! paper's law V = 1/|x| is there the Coulomb law, whose uniform shell pulls nothing inside it
 //! (Newton's shell theorem), which it does not do in the plane.
 
+use crate::common::statistics::{kolmogorov_smirnov, ks_critical};
 use confine::physics::energy::{reference_energy_and_forces, reference_sums, Energy};
 use confine::physics::geometry::{
     BoundaryQuery, Contour, Domain, Domain3, Role, Solid, Sweep, ON_WALL_TOLERANCE,
@@ -246,22 +247,6 @@ fn relax_in_the_ball(law: Law, n: usize, dt: f64, time_per_particle: f64) -> Vec
         .collect()
 }
 
-/// The Kolmogorov–Smirnov distance of `values` from the uniform law on [lo, hi].
-fn ks_uniform(mut values: Vec<f64>, lo: f64, hi: f64) -> f64 {
-    values.sort_by(f64::total_cmp);
-    let m = values.len() as f64;
-    values
-        .iter()
-        .enumerate()
-        .map(|(k, &v)| {
-            let cdf = (v - lo) / (hi - lo);
-            (cdf - k as f64 / m)
-                .abs()
-                .max((cdf - (k + 1) as f64 / m).abs())
-        })
-        .fold(0.0, f64::max)
-}
-
 /// Potential theory in R³: the Coulomb (s = 1) equilibrium of the ball is the uniform measure on
 /// its sphere, whose potential is 1 everywhere inside. Measured (n = 500, 1000, 2000): 3.2 %,
 /// 3.4 % and 3.05 % of the charges stay inside, where the shell they relax into pulls them by
@@ -280,8 +265,8 @@ fn coulomb_charges_in_the_ball_go_to_the_sphere_and_spread_uniformly_over_it() {
             .collect();
         let inside = 1.0 - sphere.len() as f64 / n as f64;
         assert!(inside < 0.05, "n = {n}: {inside} of the charges inside");
-        let ks = ks_uniform(sphere.iter().map(|p| p.z).collect(), -1.0, 1.0);
-        let critical = 1.63 / (sphere.len() as f64).sqrt();
+        let ks = kolmogorov_smirnov(sphere.iter().map(|p| p.z).collect(), |z| (z + 1.0) / 2.0);
+        let critical = ks_critical(sphere.len());
         assert!(
             ks < critical,
             "n = {n}: z on the sphere is not uniform: KS {ks} ≥ {critical}"

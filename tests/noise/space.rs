@@ -3,6 +3,7 @@
 //! in Ω̄ after every step.
 
 use super::stochastic;
+use crate::common::statistics::{kolmogorov_smirnov, ks_critical};
 use confine::physics::energy::Energy;
 use confine::physics::geometry::{BoundaryQuery, Contour, Domain, Domain3, Role, Solid, Sweep};
 use confine::physics::integrator::Integrator;
@@ -46,24 +47,10 @@ fn diffuse(
     pos
 }
 
-fn kolmogorov_smirnov(mut samples: Vec<f64>, cdf: impl Fn(f64) -> f64) -> f64 {
-    samples.sort_by(f64::total_cmp);
-    let n = samples.len() as f64;
-    samples
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| {
-            let f = cdf(x);
-            (f - k as f64 / n).abs().max((f - (k + 1) as f64 / n).abs())
-        })
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn free_diffusion_fills_the_ball_and_the_torus_uniformly() {
     let n = 20_000;
-    // The KS critical value at significance 1 %.
-    let critical = 1.628 / (n as f64).sqrt();
+    let critical = ks_critical(n);
     let ball = revolved(Vec2::zeros(), 1.0);
     // A torus: the tube of radius a = 0.4 about the circle of radius 1. Uniform in it, the
     // coordinate along the axis has the semicircle law on [−a, a] (the tube's section weighted

@@ -3,30 +3,12 @@
 //! densities in the disk and the dumbbell, and the Gibbs law of two interacting particles.
 
 use super::{after, catalogue_domain, copies, independent, stochastic, unit_disk};
+use crate::common::statistics::{kolmogorov_smirnov, ks_critical};
 use confine::physics::energy::Energy;
 use confine::physics::geometry::{BoundaryQuery, Domain};
 use confine::physics::interaction::{Drive, Field};
 use confine::physics::{Positions, Vec2};
 use rayon::prelude::*;
-
-/// The Kolmogorov–Smirnov statistic of `samples` against the distribution function `cdf`.
-fn kolmogorov_smirnov(mut samples: Vec<f64>, cdf: impl Fn(f64) -> f64) -> f64 {
-    samples.sort_by(f64::total_cmp);
-    let n = samples.len() as f64;
-    samples
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| {
-            let f = cdf(x);
-            (f - k as f64 / n).abs().max((f - (k + 1) as f64 / n).abs())
-        })
-        .fold(0.0, f64::max)
-}
-
-/// The KS statistic's critical value at significance 1 % for `n` samples (Smirnov's limit law).
-fn ks_critical(n: usize) -> f64 {
-    1.628 / (n as f64).sqrt()
-}
 
 /// Pearson's χ² of `counts` against `expected`, and the critical value of χ² at significance
 /// 1 % for its degrees of freedom (Wilson–Hilferty).

@@ -3,6 +3,7 @@
 //! its start, where the planar closed form (`common::flight`) holds. Every integrator runs it
 //! through the core written for any dimension.
 
+use super::{order, sci};
 use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use confine::physics::contact::{ContactTracker, EventKind};
 use confine::physics::energy::Energy;
@@ -91,16 +92,6 @@ fn fly(method: Method, dt: f64) -> Flight {
     }
     flight.error = (pos.get(0) - embed(closed_form(END).1)).norm();
     flight
-}
-
-fn sci(values: &[f64]) -> String {
-    let parts: Vec<String> = values.iter().map(|v| format!("{v:.3e}")).collect();
-    format!("[{}]", parts.join(", "))
-}
-
-fn order(steps: &[f64], errors: &[f64]) -> f64 {
-    let k = steps.len() - 1;
-    (errors[0] / errors[k]).ln() / (steps[k] / steps[0]).ln()
 }
 
 #[test]
