@@ -71,6 +71,18 @@ fn order(steps: &[f64], errors: &[f64]) -> f64 {
     (errors[0] / errors[k]).ln() / (steps[k] / steps[0]).ln()
 }
 
+/// Errors at the halving steps `dts` that fall with order one, and at least nearly halve with
+/// every halving of Δt: no stall at the contact.
+fn assert_order_one_through_the_contact(label: &str, dts: &[f64], errors: &[f64]) {
+    let steps: Vec<f64> = dts.iter().map(|dt| 1.0 / dt).collect();
+    let observed = order(&steps, errors);
+    eprintln!("{label}; errors {}; order {observed:.3}", sci(errors));
+    assert!((0.9..1.15).contains(&observed), "{label}: {observed}");
+    for w in errors.windows(2) {
+        assert!(w[1] < 0.6 * w[0], "{label}: {errors:?}");
+    }
+}
+
 // ---- Analytic sliding with a contact event inside a step (`common::flight`). ---------------
 
 /// Error at t = END against the closed form, and the steps taken.
@@ -98,21 +110,8 @@ fn every_integrator_converges_with_order_one_to_the_closed_form_through_a_contac
     ];
     for method in methods {
         let errors: Vec<f64> = dts.iter().map(|&dt| analytic_error(method, dt).0).collect();
-        let observed = order(&dts.map(|dt| 1.0 / dt), &errors);
-        eprintln!(
-            "{}: contact at t* = {contact:.4}; errors {}; order {observed:.3}",
-            method.name(),
-            sci(&errors)
-        );
-        assert!(
-            (0.9..1.15).contains(&observed),
-            "{}: {observed}",
-            method.name()
-        );
-        // Every halving of Δt at least nearly halves the error: no stall at the contact.
-        for w in errors.windows(2) {
-            assert!(w[1] < 0.6 * w[0], "{}: {errors:?}", method.name());
-        }
+        let label = format!("{}: contact at t* = {contact:.4}", method.name());
+        assert_order_one_through_the_contact(&label, &dts, &errors);
     }
     // The adaptive method chooses its own steps: its error against the number of steps taken.
     let (mut steps, mut errors) = (Vec::new(), Vec::new());

@@ -3,6 +3,7 @@
 //! (Newton's shell theorem), which it does not do in the plane.
 
 use crate::common::statistics::{kolmogorov_smirnov, ks_critical};
+use confine::bench::benchmark_laws;
 use confine::physics::energy::{reference_energy_and_forces, reference_sums, Energy};
 use confine::physics::geometry::{
     BoundaryQuery, Contour, Domain, Domain3, Role, Solid, Sweep, ON_WALL_TOLERANCE,
@@ -32,19 +33,9 @@ fn fibonacci_sphere(k: usize, n: usize) -> Vec3 {
 }
 
 fn interactions(n: usize) -> Vec<(String, Interaction)> {
-    let laws = [
-        COULOMB,
-        Law::Riesz { s: 0.5 },
-        Law::Riesz { s: 2.5 },
-        Law::Log,
-        Law::Yukawa { length: 0.2 },
-        Law::Gaussian {
-            strength: 2.0,
-            width: 0.15,
-        },
-        Law::AttractRepel { a: 2.0, b: 0.0 },
-        Law::AttractRepel { a: 1.5, b: -0.5 },
-    ];
+    // The benchmark's laws, and a Riesz exponent of space's own range 1 < s < 3.
+    let mut laws = benchmark_laws();
+    laws.push(Law::Riesz { s: 2.5 });
     let mut all: Vec<(String, Interaction)> = laws
         .iter()
         .map(|&law| (law.formula(), Interaction::single(law)))

@@ -3,7 +3,7 @@
 //! its start, where the planar closed form (`common::flight`) holds. Every integrator runs it
 //! through the core written for any dimension.
 
-use super::{order, sci};
+use super::{assert_order_one_through_the_contact, order, sci};
 use crate::common::flight::{closed_form, drive, start, unit_disk, END};
 use confine::physics::contact::{ContactTracker, EventKind};
 use confine::physics::energy::Energy;
@@ -104,21 +104,9 @@ fn a_particle_driven_into_the_ball_slides_along_a_great_circle_with_every_integr
     ] {
         let flights: Vec<Flight> = dts.iter().map(|&dt| fly(method, dt)).collect();
         let errors: Vec<f64> = flights.iter().map(|f| f.error).collect();
-        let observed = order(&dts.map(|dt| 1.0 / dt), &errors);
-        eprintln!(
-            "{} in the ball: errors {}; order {observed:.3}",
-            method.name(),
-            sci(&errors)
-        );
         // As in the plane: order one through the contact, no stall at it.
-        assert!(
-            (0.9..1.15).contains(&observed),
-            "{}: {observed}",
-            method.name()
-        );
-        for w in errors.windows(2) {
-            assert!(w[1] < 0.6 * w[0], "{}: {errors:?}", method.name());
-        }
+        let label = format!("{} in the ball", method.name());
+        assert_order_one_through_the_contact(&label, &dts, &errors);
         let contact = closed_form(0.0).0;
         for (f, dt) in flights.iter().zip(dts) {
             // One attach, at the first step past the contact time t*, and no detach: the drive
