@@ -12,6 +12,7 @@ use confine::physics::integrator::{Integrator, Method};
 use confine::physics::interaction::{
     Drive, Field, Interaction, Law, Oscillation, PairTerm, Well, COULOMB,
 };
+use confine::physics::pairs::{Kernel, KernelChoice};
 use confine::physics::{Positions, Vec2, Vec3, Vector};
 
 /// `n` points spread through the unit ball (a Fibonacci sphere per shell radius).
@@ -187,19 +188,25 @@ fn the_direct_sum_in_space_is_the_reference_for_every_law_field_and_species_tabl
             ..Default::default()
         };
         let mut forces = Positions::<3>::zeros(n);
-        let e = energy.evaluate(t, &pos, &mut forces, true).unwrap();
         let (e_ref, f_ref) = reference_energy_and_forces(&energy, t, &pos);
-        assert!(
-            (e - e_ref).abs() < 1e-12 * e_ref.abs(),
-            "{name}: E {e} vs {e_ref}"
-        );
         let largest = f_ref.iter().map(|f| f.norm()).fold(0.0, f64::max);
-        for (i, fr) in f_ref.iter().enumerate() {
+        // Every kernel this CPU has: AVX-512 where it is there, the portable loop for the rest.
+        for kernel in Kernel::available() {
+            let e = energy
+                .evaluate_with(KernelChoice::Use(kernel), t, &pos, &mut forces, true)
+                .unwrap();
+            let label = format!("{name}, {}", kernel.name());
             assert!(
-                (forces.get(i) - fr).norm() < 1e-12 * largest,
-                "{name}: particle {i}: {} vs {fr}",
-                forces.get(i)
+                (e - e_ref).abs() < 1e-12 * e_ref.abs(),
+                "{label}: E {e} vs {e_ref}"
             );
+            for (i, fr) in f_ref.iter().enumerate() {
+                assert!(
+                    (forces.get(i) - fr).norm() < 1e-12 * largest,
+                    "{label}: particle {i}: {} vs {fr}",
+                    forces.get(i)
+                );
+            }
         }
         // The closest pair is the one placed 1e-3 apart.
         let full = energy.evaluate_full(Default::default(), t, &pos, &mut forces);

@@ -14,7 +14,7 @@
 //! direct summation.
 
 use super::exact::exact;
-use super::portable_law::law_sums;
+use super::portable_law::{law_sums, law_sums_in};
 use crate::physics::pairs::sums::TargetSums;
 use crate::physics::pairs::terms::{with_terms, LawTerms};
 use std::sync::OnceLock;
@@ -164,31 +164,34 @@ impl Kernel {
 }
 
 impl Kernel {
-    /// [`Kernel::law_sums`] in the plane or in space with the AVX-512 kernel (the first D of
-    /// `target` and `sources` are read; no weights): Σ g(r)(x_i − x_j) by component, Σ V(r)
-    /// and max 1/r. `None` when this is not the AVX-512 kernel on a CPU that has it, for the
-    /// caller's portable loop.
+    /// [`Kernel::law_sums`] in the plane or in space, unweighted: the first D of `target` and
+    /// `sources` are read. Returns Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the
+    /// AVX-512 kernel where the CPU has it and the portable loop otherwise.
     pub fn law_sums_in<const D: usize>(
         &self,
         terms: &LawTerms,
         target: [f64; 3],
         sources: [&[f64]; 3],
         stats: bool,
-    ) -> Option<([f64; 3], f64, f64)> {
+    ) -> ([f64; 3], f64, f64) {
         assert!(sources[..D].iter().all(|s| s.len() == sources[0].len()));
         #[cfg(target_arch = "x86_64")]
         if *self == Kernel::Avx512 && self.is_supported() {
             // SAFETY: `supported` checked that the CPU has AVX-512F; the sources have one
             // length.
-            return Some(with_terms!(*terms, t => unsafe {
+            return with_terms!(*terms, t => unsafe {
                 if stats {
                     super::simd::avx512_law_sums_in::<_, D, true, false>(&t, target, sources, &[])
                 } else {
                     super::simd::avx512_law_sums_in::<_, D, false, false>(&t, target, sources, &[])
                 }
-            }));
+            });
         }
-        None
+        with_terms!(*terms, t => if stats {
+            law_sums_in::<_, D, true>(&t, target, sources, None)
+        } else {
+            law_sums_in::<_, D, false>(&t, target, sources, None)
+        })
     }
 }
 

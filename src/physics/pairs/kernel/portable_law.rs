@@ -18,47 +18,68 @@ pub fn law_sums<T: Terms, const STATS: bool>(
     y: &[f64],
     weights: Option<&[f64]>,
 ) -> TargetSums {
-    let mut ax = [0.0; LANES];
-    let mut ay = [0.0; LANES];
+    let (force, potential, nearest_inverse) =
+        law_sums_in::<T, 2, STATS>(terms, [xi, yi, 0.0], [x, y, x], weights);
+    TargetSums {
+        fx: force[0],
+        fy: force[1],
+        potential,
+        nearest_inverse,
+    }
+}
+
+/// [`law_sums`] in the plane (D = 2) or in space (D = 3): the target's coordinates and the
+/// sources' coordinate arrays, of which the first D are read. Returns the force sum by
+/// component, the potential and max 1/r. In the plane it is the planar loop operation for
+/// operation.
+pub fn law_sums_in<T: Terms, const D: usize, const STATS: bool>(
+    terms: &T,
+    target: [f64; 3],
+    sources: [&[f64]; 3],
+    weights: Option<&[f64]>,
+) -> ([f64; 3], f64, f64) {
+    let [x, y, z] = sources;
+    let mut force = [[0.0; LANES]; 3];
     let mut phi = [0.0; LANES];
     let mut nearest = [0.0f64; LANES];
-    let body = |j: usize, ax: &mut f64, ay: &mut f64, phi: &mut f64, nearest: &mut f64| {
-        let dx = xi - x[j];
-        let dy = yi - y[j];
-        let r2 = dx * dx + dy * dy;
+    let mut body = |j: usize, lane: usize| {
+        let dx = target[0] - x[j];
+        let dy = target[1] - y[j];
+        let (dz, r2) = if D == 3 {
+            let dz = target[2] - z[j];
+            (dz, dx * dx + dy * dy + dz * dz)
+        } else {
+            (0.0, dx * dx + dy * dy)
+        };
         if !(T::SMOOTH_AT_ORIGIN || r2 > 0.0) {
             return;
         }
         let (g, v) = terms.terms::<f64, STATS>(r2);
         let w = weights.map_or(1.0, |w| w[j]);
-        *ax += w * g * dx;
-        *ay += w * g * dy;
+        force[0][lane] += w * g * dx;
+        force[1][lane] += w * g * dy;
+        if D == 3 {
+            force[2][lane] += w * g * dz;
+        }
         if STATS {
-            *phi += w * v;
+            phi[lane] += w * v;
             if r2 > 0.0 {
-                *nearest = nearest.max(r2.rsqrt());
+                nearest[lane] = nearest[lane].max(r2.rsqrt());
             }
         }
     };
     let full = x.len() / LANES * LANES;
     for base in (0..full).step_by(LANES) {
-        for l in 0..LANES {
-            body(
-                base + l,
-                &mut ax[l],
-                &mut ay[l],
-                &mut phi[l],
-                &mut nearest[l],
-            );
+        for lane in 0..LANES {
+            body(base + lane, lane);
         }
     }
     for j in full..x.len() {
-        body(j, &mut ax[0], &mut ay[0], &mut phi[0], &mut nearest[0]);
+        body(j, 0);
     }
-    TargetSums {
-        fx: ax.iter().sum(),
-        fy: ay.iter().sum(),
-        potential: phi.iter().sum(),
-        nearest_inverse: nearest.iter().fold(0.0, |a, &b| a.max(b)),
-    }
+    (
+        force.map(|lanes| lanes.iter().sum()),
+        phi.iter().sum(),
+        nearest.iter().fold(0.0, |a, &b| a.max(b)),
+    )
 }
