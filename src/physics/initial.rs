@@ -1,60 +1,86 @@
 //! Initial particle positions: the paper's random configurations with a minimum separation
-//! (its sets G₁ and G₂) and the regular square grid of the channel experiments.
+//! (its sets G₁ and G₂) and the regular grid of the channel experiments, written once for the
+//! plane and for space.
 
-use crate::physics::geometry::{BoundaryQuery, Domain, ON_WALL_TOLERANCE};
+use crate::physics::geometry::{BoundaryQuery, ON_WALL_TOLERANCE};
 use crate::physics::num::Num;
-use crate::physics::vectors::Vec2;
+use crate::physics::vectors::Vector;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashMap;
 
 /// A region to place particles in (intersected with Ω).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Region {
-    /// A disk.
+pub enum Region<const D: usize = 2> {
+    /// A disk (in space, a ball).
     Disk {
         /// Centre.
-        center: Vec2,
+        center: Vector<D>,
         /// Radius.
         radius: f64,
     },
-    /// An axis-aligned rectangle.
+    /// An axis-aligned rectangle (in space, a box).
     Rectangle {
-        /// Lower left corner.
-        min: Vec2,
-        /// Upper right corner.
-        max: Vec2,
+        /// Lowest corner.
+        min: Vector<D>,
+        /// Highest corner.
+        max: Vector<D>,
     },
 }
 
-impl Region {
+impl<const D: usize> Region<D> {
     /// Whether `p` lies in the open region.
-    pub fn contains(&self, p: Vec2) -> bool {
+    pub fn contains(&self, p: Vector<D>) -> bool {
         match *self {
             Region::Disk { center, radius } => (p - center).norm() < radius,
-            Region::Rectangle { min, max } => {
-                p.x > min.x && p.x < max.x && p.y > min.y && p.y < max.y
-            }
+            Region::Rectangle { min, max } => (0..D).all(|k| p[k] > min[k] && p[k] < max[k]),
         }
     }
 
     /// The smallest box around the region.
-    pub fn bounding_box(&self) -> (Vec2, Vec2) {
+    pub fn bounding_box(&self) -> (Vector<D>, Vector<D>) {
         match *self {
-            Region::Disk { center, radius } => {
-                (center - Vec2::repeat(radius), center + Vec2::repeat(radius))
-            }
+            Region::Disk { center, radius } => (
+                center - Vector::<D>::repeat(radius),
+                center + Vector::<D>::repeat(radius),
+            ),
             Region::Rectangle { min, max } => (min, max),
         }
     }
 
-    /// The area.
-    pub fn area(&self) -> f64 {
+    /// The area (in space, the volume).
+    pub fn measure(&self) -> f64 {
         match *self {
-            Region::Disk { radius, .. } => std::f64::consts::PI * radius * radius,
-            Region::Rectangle { min, max } => (max.x - min.x) * (max.y - min.y),
+            Region::Disk { radius, .. } => ball_measure::<D>(radius),
+            Region::Rectangle { min, max } => (max - min).product(),
         }
     }
+}
+
+/// The area of a disk or the volume of a ball of radius `r`.
+pub fn ball_measure<const D: usize>(r: f64) -> f64 {
+    use std::f64::consts::PI;
+    if D == 3 {
+        4.0 / 3.0 * PI * r * r * r
+    } else {
+        PI * r * r
+    }
+}
+
+/// The D-th root of a measure: the side of a square (or cube) of that area (or volume).
+pub fn side_of<const D: usize>(measure: f64) -> f64 {
+    if D == 3 {
+        measure.cbrt()
+    } else {
+        measure.sqrt()
+    }
+}
+
+/// A point's coordinates as the messages print them: "(x, y)" or "(x, y, z)", each as `shown`
+/// writes it.
+fn coordinates(at: &[f64], shown: impl Fn(f64) -> String) -> String {
+    let parts: Vec<String> = at.iter().map(|&c| shown(c)).collect();
+    format!("({})", parts.join(", "))
 }
 
 /// Why initial data cannot be placed.
@@ -73,22 +99,22 @@ pub enum PlacementError {
         attempts: u64,
     },
     /// A given point lies outside Ω̄.
-    #[error("initial particle {index} at ({:.6}, {:.6}) lies outside the domain (more than {ON_WALL_TOLERANCE:e} beyond its wall)", at[0], at[1])]
+    #[error("initial particle {index} at {} lies outside the domain (more than {ON_WALL_TOLERANCE:e} beyond its wall)", coordinates(at, |c| format!("{c:.6}")))]
     OutsideDomain {
         /// The particle.
         index: usize,
-        /// Where.
-        at: [f64; 2],
+        /// Where (two or three coordinates).
+        at: Vec<f64>,
     },
     /// Two given points coincide under a singular law.
-    #[error("initial particles {first} and {second} are both at ({}, {}): their interaction energy {law} is infinite there; move one of them", Num(at[0]), Num(at[1]))]
+    #[error("initial particles {first} and {second} are both at {}: their interaction energy {law} is infinite there; move one of them", coordinates(at, |c| Num(c).to_string()))]
     Coincident {
         /// One particle.
         first: usize,
         /// The other.
         second: usize,
-        /// Where.
-        at: [f64; 2],
+        /// Where (two or three coordinates).
+        at: Vec<f64>,
         /// The law between them, e.g. `V = 1/|x|`.
         law: String,
     },
@@ -103,10 +129,10 @@ pub enum PlacementError {
     /// The region has no extent.
     #[error("the region to place particles in has no usable extent (bounding box {lo:?} to {hi:?}); give it a positive, finite size")]
     DegenerateRegion {
-        /// Lower corner.
-        lo: [f64; 2],
-        /// Upper corner.
-        hi: [f64; 2],
+        /// Lowest corner.
+        lo: Vec<f64>,
+        /// Highest corner.
+        hi: Vec<f64>,
     },
 }
 
@@ -114,46 +140,57 @@ pub enum PlacementError {
 /// sequential addition: candidates are drawn uniformly and kept when they respect the separation
 /// to every point kept so far (a hash grid of cell size `separation` makes each check O(1)).
 /// Reproducible from `seed`; gives up after `max_attempts` candidates.
-pub fn uniform_separated(
-    domain: &Domain,
-    region: Region,
+pub fn uniform_separated<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    region: Region<D>,
     n: usize,
     separation: f64,
     seed: u64,
     max_attempts: u64,
-) -> Result<Vec<Vec2>, PlacementError> {
+) -> Result<Vec<Vector<D>>, PlacementError> {
     uniform_separated_among(domain, region, n, separation, seed, max_attempts, &[])
+}
+
+/// The grid cells next to `cell` and itself: 3 × 3 in the plane, 3 × 3 × 3 in space.
+fn neighbourhood<const D: usize>(cell: [i64; D]) -> impl Iterator<Item = [i64; D]> {
+    (0..3usize.pow(D as u32)).map(move |code| {
+        let mut key = cell;
+        let mut rest = code;
+        // The last coordinate varies fastest, as the nested loops over (x, y) always did.
+        for k in (0..D).rev() {
+            key[k] += (rest % 3) as i64 - 1;
+            rest /= 3;
+        }
+        key
+    })
 }
 
 /// [`uniform_separated`], also keeping the separation to the points `placed` before (another
 /// species'); returns only the new points.
-pub fn uniform_separated_among(
-    domain: &Domain,
-    region: Region,
+pub fn uniform_separated_among<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    region: Region<D>,
     n: usize,
     separation: f64,
     seed: u64,
     max_attempts: u64,
-    placed: &[Vec2],
-) -> Result<Vec<Vec2>, PlacementError> {
+    placed: &[Vector<D>],
+) -> Result<Vec<Vector<D>>, PlacementError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let (lo, hi) = region.bounding_box();
     // Drawing from an empty or infinite range has no meaning (and the sampler would panic).
     let width = hi - lo;
-    if !(width.x > 0.0 && width.y > 0.0 && width.x.is_finite() && width.y.is_finite()) {
+    if !width.iter().all(|w| *w > 0.0 && w.is_finite()) {
         return Err(PlacementError::DegenerateRegion {
-            lo: [lo.x, lo.y],
-            hi: [hi.x, hi.y],
+            lo: lo.iter().copied().collect(),
+            hi: hi.iter().copied().collect(),
         });
     }
-    let cell = |p: Vec2| -> (i64, i64) {
-        (
-            ((p.x - lo.x) / separation).floor() as i64,
-            ((p.y - lo.y) / separation).floor() as i64,
-        )
+    let cell = |p: Vector<D>| -> [i64; D] {
+        std::array::from_fn(|k| ((p[k] - lo[k]) / separation).floor() as i64)
     };
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    let mut points: Vec<Vec2> = Vec::with_capacity(placed.len() + n);
+    let mut grid: HashMap<[i64; D], Vec<usize>> = HashMap::new();
+    let mut points: Vec<Vector<D>> = Vec::with_capacity(placed.len() + n);
     for &p in placed {
         grid.entry(cell(p)).or_default().push(points.len());
         points.push(p);
@@ -169,57 +206,65 @@ pub fn uniform_separated_among(
             });
         }
         attempts += 1;
-        let p = Vec2::new(rng.random_range(lo.x..hi.x), rng.random_range(lo.y..hi.y));
+        let p = Vector::<D>::from_fn(|k, _| rng.random_range(lo[k]..hi[k]));
         if !region.contains(p) || domain.signed_distance(p) >= 0.0 {
             continue;
         }
-        let (cx, cy) = cell(p);
-        let crowded = (cx - 1..=cx + 1)
-            .flat_map(|gx| (cy - 1..=cy + 1).map(move |gy| (gx, gy)))
+        let home = cell(p);
+        let crowded = neighbourhood(home)
             .filter_map(|key| grid.get(&key))
             .flatten()
             .any(|&j| (points[j] - p).norm() < separation);
         if crowded {
             continue;
         }
-        grid.entry((cx, cy)).or_default().push(points.len());
+        grid.entry(home).or_default().push(points.len());
         points.push(p);
     }
     Ok(points.split_off(placed.len()))
 }
 
-/// `n` points on a square grid filling the rectangle `[min, max]`, cell-centred. The grid has as
-/// close to square cells as `n` allows; when `n` is not a full grid the last column (the one at
-/// the smallest x) is partly filled.
-pub fn square_grid(
-    domain: &Domain,
-    min: Vec2,
-    max: Vec2,
+/// `n` points on a grid filling the box `[min, max]` (a rectangle in the plane), cell-centred.
+/// The grid has as close to square (cubic) cells as `n` allows; when `n` is not a full grid the
+/// last layer (the one at the smallest x₁) is partly filled.
+pub fn square_grid<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    min: Vector<D>,
+    max: Vector<D>,
     n: usize,
-) -> Result<Vec<Vec2>, PlacementError> {
-    let (width, height) = (max.x - min.x, max.y - min.y);
-    let spacing = (width * height / n as f64).sqrt();
-    let mut columns = ((width / spacing).round() as usize).max(1);
-    let mut rows = ((height / spacing).round() as usize).max(1);
-    while columns * rows < n {
-        // Grow the direction whose cells are currently the longer.
-        if width / columns as f64 >= height / rows as f64 {
-            columns += 1;
-        } else {
-            rows += 1;
-        }
+) -> Result<Vec<Vector<D>>, PlacementError> {
+    let extent = max - min;
+    let spacing = side_of::<D>(extent.product() / n as f64);
+    let mut counts: [usize; D] =
+        std::array::from_fn(|k| ((extent[k] / spacing).round() as usize).max(1));
+    while counts.iter().product::<usize>() < n {
+        // Grow the direction whose cells are currently the longest (the first of equals).
+        let longest = (0..D).fold(0, |best, k| {
+            if extent[k] / counts[k] as f64 > extent[best] / counts[best] as f64 {
+                k
+            } else {
+                best
+            }
+        });
+        counts[longest] += 1;
     }
-    let (dx, dy) = (width / columns as f64, height / rows as f64);
-    let points: Vec<Vec2> = (0..columns)
-        .rev()
-        .flat_map(|c| {
-            (0..rows).map(move |r| {
-                Vec2::new(min.x + (c as f64 + 0.5) * dx, min.y + (r as f64 + 0.5) * dy)
-            })
+    let cell: Vector<D> = Vector::<D>::from_fn(|k, _| extent[k] / counts[k] as f64);
+    let full: usize = counts.iter().product();
+    let per_layer = full / counts[0];
+    let mut points: Vec<Vector<D>> = (0..full)
+        .map(|index| {
+            // Layers of x₁ from the highest down; within one, the last coordinate fastest.
+            let mut rest = index % per_layer;
+            let mut at = [0usize; D];
+            at[0] = counts[0] - 1 - index / per_layer;
+            for k in (1..D).rev() {
+                at[k] = rest % counts[k];
+                rest /= counts[k];
+            }
+            Vector::<D>::from_fn(|k, _| min[k] + (at[k] as f64 + 0.5) * cell[k])
         })
         .take(n)
         .collect();
-    let mut points = points;
     admit(domain, &mut points)?;
     Ok(points)
 }
@@ -227,7 +272,10 @@ pub fn square_grid(
 /// Explicit initial positions must be admissible: in Ω̄ (see [`admit`]). Returns them as
 /// admitted. Whether two may share a point depends on the law between them (see
 /// [`coincident_pairs`]).
-pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<Vec<Vec2>, PlacementError> {
+pub fn check_points<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    points: &[Vector<D>],
+) -> Result<Vec<Vector<D>>, PlacementError> {
     let mut points = points.to_vec();
     admit(domain, &mut points)?;
     Ok(points)
@@ -237,12 +285,12 @@ pub fn check_points(domain: &Domain, points: &[Vec2]) -> Result<Vec<Vec2>, Place
 /// particles on one point have infinite energy under a singular law (the pair kernels would
 /// silently skip the pair, as they skip a particle's interaction with itself); a bounded law
 /// lets them start there.
-pub fn coincident_pairs(points: &[Vec2]) -> Vec<(usize, usize)> {
+pub fn coincident_pairs<const D: usize>(points: &[Vector<D>]) -> Vec<(usize, usize)> {
     let mut seen = HashMap::with_capacity(points.len());
     let mut pairs = Vec::new();
     for (i, p) in points.iter().enumerate() {
         // Adding 0.0 turns −0.0 into 0.0, so that the bit patterns of equal points agree.
-        let key = ((p.x + 0.0).to_bits(), (p.y + 0.0).to_bits());
+        let key: [u64; D] = std::array::from_fn(|k| (p[k] + 0.0).to_bits());
         match seen.get(&key) {
             Some(&first) => pairs.push((first, i)),
             None => {
@@ -256,13 +304,16 @@ pub fn coincident_pairs(points: &[Vec2]) -> Vec<(usize, usize)> {
 /// Every point must lie in Ω̄, the paper's admissible set G = Ω̄ⁿ: inside Ω, or on ∂Ω to within
 /// [`ON_WALL_TOLERANCE`]; a point that far outside the wall is put exactly on it, where the
 /// contact tracking counts it anyway.
-pub fn admit(domain: &Domain, points: &mut [Vec2]) -> Result<(), PlacementError> {
+pub fn admit<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    points: &mut [Vector<D>],
+) -> Result<(), PlacementError> {
     for (index, p) in points.iter_mut().enumerate() {
         let nearest = domain.nearest(*p);
         if nearest.signed_distance > ON_WALL_TOLERANCE {
             return Err(PlacementError::OutsideDomain {
                 index,
-                at: [p.x, p.y],
+                at: p.iter().copied().collect(),
             });
         }
         if nearest.signed_distance > 0.0 {
@@ -275,7 +326,8 @@ pub fn admit(domain: &Domain, points: &mut [Vec2]) -> Result<(), PlacementError>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::geometry::{Contour, Role};
+    use crate::physics::geometry::{Contour, Domain, Role};
+    use crate::physics::vectors::Vec2;
 
     fn unit_disk() -> Domain {
         Domain::new(vec![(Contour::circle(Vec2::zeros(), 1.0), Role::Outer)]).unwrap()

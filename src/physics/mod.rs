@@ -17,5 +17,5 @@ pub mod setup;
 pub mod simulation;
 pub mod vectors;
 
-pub use setup::{Initial, RunParams, Setup, DEFAULT_MAX_STEPS};
+pub use setup::{Initial, RunParams, Setup, SpaceSetup, DEFAULT_MAX_STEPS};
 pub use vectors::{Forces, ParticleVectors, Positions, Vec2, Vec3, Vector};

@@ -3,12 +3,12 @@
 //! drawn) belongs to the scene layer.
 
 use super::energy::Energy;
-use super::geometry::Domain;
+use super::geometry::{Domain, Domain3, Walls};
 use super::initial::{self, PlacementError, Region};
 use super::integrator::Method;
 use super::noise::Noise;
 use super::simulation::Clock;
-use super::vectors::Vec2;
+use super::vectors::Vector;
 
 /// How a run goes: particles, time step, horizon, seed, method and limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -46,31 +46,31 @@ impl RunParams {
     }
 }
 
-/// How the initial positions X° are made.
+/// How the initial positions X° are made, in the plane (D = 2, the default) or in space.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Initial {
+pub enum Initial<const D: usize = 2> {
     /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart (the paper's G₁,
     /// G₂), giving up after `max_attempts` candidates.
     Uniform {
         /// Where the particles start.
-        region: Region,
+        region: Region<D>,
         /// The smallest distance between two particles.
         separation: f64,
         /// Candidates drawn before placement gives up.
         max_attempts: u64,
     },
-    /// A regular square grid filling the rectangle.
+    /// A regular square (in space, cubic) grid filling the box.
     Grid {
-        /// Lower left corner.
-        min: Vec2,
-        /// Upper right corner.
-        max: Vec2,
+        /// Lowest corner.
+        min: Vector<D>,
+        /// Highest corner.
+        max: Vector<D>,
     },
     /// Exactly these positions.
-    Points(Vec<Vec2>),
+    Points(Vec<Vector<D>>),
     /// Species one after another, each with its count and its own rule; random placements
     /// keep their separation to the species placed before them too.
-    Species(Vec<(usize, Initial)>),
+    Species(Vec<(usize, Initial<D>)>),
 }
 
 /// The seed of species k's random placement: the run's seed for the first, distinct ones for
@@ -84,13 +84,13 @@ fn species_seed(seed: u64, k: usize) -> u64 {
 }
 
 /// The positions of one placement rule for `n` particles, given the particles `placed` before.
-fn place(
-    domain: &Domain,
-    rule: &Initial,
+fn place<const D: usize>(
+    domain: &impl Walls<D>,
+    rule: &Initial<D>,
     n: usize,
     seed: u64,
-    placed: &[Vec2],
-) -> Result<Vec<Vec2>, PlacementError> {
+    placed: &[Vector<D>],
+) -> Result<Vec<Vector<D>>, PlacementError> {
     match rule {
         Initial::Uniform {
             region,
@@ -108,7 +108,7 @@ fn place(
         Initial::Grid { min, max } => initial::square_grid(domain, *min, *max, n),
         Initial::Points(points) => initial::check_points(domain, points),
         Initial::Species(species) => {
-            let mut all: Vec<Vec2> = placed.to_vec();
+            let mut all: Vec<Vector<D>> = placed.to_vec();
             for (k, (count, rule)) in species.iter().enumerate() {
                 let new = place(domain, rule, *count, species_seed(seed, k), &all).map_err(
                     |problem| PlacementError::InSpecies {
@@ -123,25 +123,29 @@ fn place(
     }
 }
 
-/// A problem the simulator can run: Ω, E, X° and the run's parameters, all validated.
+/// A problem the simulator can run: Ω, E, X° and the run's parameters, all validated. In the
+/// plane by default; [`SpaceSetup`] is the same problem in space.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Setup {
+pub struct Setup<W = Domain, const D: usize = 2> {
     /// The domain.
-    pub domain: Domain,
+    pub domain: W,
     /// The energy and how its pair sums are computed.
-    pub energy: Energy,
+    pub energy: Energy<D>,
     /// Particles, steps, method.
     pub run: RunParams,
     /// How X° is made.
-    pub initial: Initial,
+    pub initial: Initial<D>,
     /// The thermal noise (none for the deterministic dynamics).
     pub noise: Noise,
 }
 
-impl Setup {
+/// A problem in space: Ω ⊂ R³ bounded by swept solids.
+pub type SpaceSetup = Setup<Domain3, 3>;
+
+impl<W: Walls<D>, const D: usize> Setup<W, D> {
     /// The initial positions, reproducible from the run's seed. Two particles may start on one
     /// point only where the law between them is bounded.
-    pub fn initial_positions(&self) -> Result<Vec<Vec2>, PlacementError> {
+    pub fn initial_positions(&self) -> Result<Vec<Vector<D>>, PlacementError> {
         let points = place(&self.domain, &self.initial, self.run.n, self.run.seed, &[])?;
         let interaction = &self.energy.interaction;
         for (first, second) in initial::coincident_pairs(&points) {
@@ -155,7 +159,7 @@ impl Setup {
                 return Err(PlacementError::Coincident {
                     first,
                     second,
-                    at: [points[second].x, points[second].y],
+                    at: points[second].iter().copied().collect(),
                     law: law.formula(),
                 });
             }

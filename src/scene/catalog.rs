@@ -5,6 +5,7 @@
 
 use super::error::SceneError;
 use super::file::SceneFile;
+use super::reading::AnySceneFile;
 use super::text::clipped;
 use std::path::{Path, PathBuf};
 
@@ -107,8 +108,14 @@ fn looks_like_path(arg: &str) -> bool {
     arg.contains('/') || arg.contains(std::path::MAIN_SEPARATOR) || arg.ends_with(".toml")
 }
 
+/// Where a `--scene` argument leads: a file to read, or a built-in scene's text.
+enum Source {
+    File(PathBuf),
+    Builtin(&'static str, &'static str),
+}
+
 /// Resolves `--scene`: an existing file, else `scenes/<name>.toml`, else a built-in scene.
-pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
+fn resolve(arg: &str) -> Result<Source, CatalogError> {
     let as_path = Path::new(arg);
     if let Ok(metadata) = std::fs::metadata(as_path) {
         use std::os::unix::fs::FileTypeExt;
@@ -116,7 +123,7 @@ pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
         // Pipes are read like files (`--scene <(generate-scene)`); folders and devices are not
         // scene files, whatever their name.
         if kind.is_file() || kind.is_fifo() {
-            return Ok(SceneFile::read(as_path)?);
+            return Ok(Source::File(as_path.to_path_buf()));
         }
         let what = if kind.is_dir() {
             "a folder"
@@ -136,14 +143,10 @@ pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
     let name = canonical_name(arg);
     let local: PathBuf = Path::new(SCENE_DIR).join(format!("{name}.toml"));
     if local.is_file() {
-        return Ok(SceneFile::read(&local)?);
+        return Ok(Source::File(local));
     }
     match BUILTIN.iter().find(|(builtin, _)| *builtin == name) {
-        Some((builtin, text)) => {
-            let mut file = SceneFile::parse(text, &format!("built-in scene {builtin}"))?;
-            file.name.get_or_insert_with(|| builtin.to_string());
-            Ok(file)
-        }
+        Some(&(builtin, text)) => Ok(Source::Builtin(builtin, text)),
         None => Err(CatalogError::UnknownName {
             name: clipped(arg, 200),
             available: list()
@@ -155,14 +158,41 @@ pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
     }
 }
 
+/// The scene `--scene` names, which must be one in the plane (the modes other than a single run
+/// are planar so far; a scene in space is refused by name).
+pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
+    match resolve(arg)? {
+        Source::File(path) => Ok(SceneFile::read(&path)?),
+        Source::Builtin(builtin, text) => {
+            let mut file = SceneFile::parse(text, &format!("built-in scene {builtin}"))?;
+            file.name.get_or_insert_with(|| builtin.to_string());
+            Ok(file)
+        }
+    }
+}
+
+/// The scene `--scene` names, in the plane or in space.
+pub fn load_any(arg: &str) -> Result<AnySceneFile, CatalogError> {
+    match resolve(arg)? {
+        Source::File(path) => Ok(AnySceneFile::read(&path)?),
+        Source::Builtin(builtin, text) => {
+            let mut file = AnySceneFile::parse(text, &format!("built-in scene {builtin}"))?;
+            if file.name().is_none() {
+                file.set_name(Some(builtin.to_string()));
+            }
+            Ok(file)
+        }
+    }
+}
+
 /// Built-in scenes, plus any other `scenes/*.toml` in the working directory.
 pub fn list() -> Vec<Listing> {
     let mut listings: Vec<Listing> = BUILTIN
         .iter()
         .map(|(name, text)| Listing {
             name: name.to_string(),
-            description: SceneFile::parse(text, name)
-                .map(|f| f.description)
+            description: AnySceneFile::parse(text, name)
+                .map(|f| f.description().to_string())
                 .unwrap_or_else(|e| format!("(invalid: {e})")),
             source: "built in".to_string(),
         })
@@ -181,8 +211,8 @@ pub fn list() -> Vec<Listing> {
             if listings.iter().any(|l| l.name == name) {
                 continue;
             }
-            let description = SceneFile::read(&path)
-                .map(|f| f.description)
+            let description = AnySceneFile::read(&path)
+                .map(|f| f.description().to_string())
                 .unwrap_or_else(|e| format!("(invalid: {e})"));
             listings.push(Listing {
                 name,

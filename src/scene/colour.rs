@@ -5,7 +5,7 @@ use super::error::SceneError;
 use super::file::ColourSpec;
 use super::values::{finite, finite_point, length};
 use crate::physics::num::Num;
-use crate::physics::vectors::Vec2;
+use crate::physics::vectors::Vector;
 
 /// A particle's colour group.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -18,27 +18,27 @@ pub enum Group {
 
 /// Which particles are red, by their initial position.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ColourRule {
-    /// Red inside the disk.
+pub enum ColourRule<const D: usize = 2> {
+    /// Red inside the disk (in space, the ball).
     Disk {
         /// Centre.
-        center: Vec2,
+        center: Vector<D>,
         /// Radius.
         radius: f64,
     },
     /// Red above the height.
     Above {
-        /// The height x₂.
+        /// The height: x₂ in the plane, x₃ in space.
         height: f64,
     },
 }
 
-impl ColourRule {
+impl<const D: usize> ColourRule<D> {
     /// The group of a particle that starts at `initial`.
-    pub fn group_of(&self, initial: Vec2) -> Group {
+    pub fn group_of(&self, initial: Vector<D>) -> Group {
         let red = match *self {
             ColourRule::Disk { center, radius } => (initial - center).norm() < radius,
-            ColourRule::Above { height } => initial.y > height,
+            ColourRule::Above { height } => initial[D - 1] > height,
         };
         if red {
             Group::Red
@@ -50,19 +50,20 @@ impl ColourRule {
     /// Legend text for the red and the blue group.
     pub fn legend(&self) -> (String, String) {
         match *self {
-            ColourRule::Disk { center, radius } => (
-                format!(
-                    "red: |x° − ({}, {})| < {}",
-                    Num(center.x),
-                    Num(center.y),
-                    Num(radius)
-                ),
-                "blue: the others".to_string(),
-            ),
-            ColourRule::Above { height } => (
-                format!("red: started above x₂ = {}", Num(height)),
-                format!("blue: started below x₂ = {}", Num(height)),
-            ),
+            ColourRule::Disk { center, radius } => {
+                let shown: Vec<String> = center.iter().map(|&c| Num(c).to_string()).collect();
+                (
+                    format!("red: |x° − ({})| < {}", shown.join(", "), Num(radius)),
+                    "blue: the others".to_string(),
+                )
+            }
+            ColourRule::Above { height } => {
+                let axis = if D == 3 { "x₃" } else { "x₂" };
+                (
+                    format!("red: started above {axis} = {}", Num(height)),
+                    format!("blue: started below {axis} = {}", Num(height)),
+                )
+            }
         }
     }
 }
@@ -80,17 +81,17 @@ pub struct SpeciesLook {
 
 /// Which class of the legend every particle belongs to.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Colouring {
+pub enum Colouring<const D: usize = 2> {
     /// Red and blue by the initial position.
-    Rule(ColourRule),
+    Rule(ColourRule<D>),
     /// One class per species.
     Species(Vec<SpeciesLook>),
 }
 
-impl Colouring {
+impl<const D: usize> Colouring<D> {
     /// The group of particle `i`, started at `initial`: its species' index, or 0 for red and 1
     /// for blue under a rule (the order of [`Colouring::group_names`]).
-    pub fn group_index(&self, i: usize, initial: Vec2) -> usize {
+    pub fn group_index(&self, i: usize, initial: Vector<D>) -> usize {
         match self {
             Colouring::Rule(rule) => usize::from(rule.group_of(initial) == Group::Blue),
             Colouring::Species(species) => species
@@ -109,7 +110,7 @@ impl Colouring {
     }
 
     /// The red/blue rule, for a scene without species.
-    pub fn rule(&self) -> Option<ColourRule> {
+    pub fn rule(&self) -> Option<ColourRule<D>> {
         match self {
             Colouring::Rule(rule) => Some(*rule),
             Colouring::Species(_) => None,
@@ -118,7 +119,7 @@ impl Colouring {
 }
 
 /// The rule of `[colour]`, checked.
-pub(super) fn rule(spec: ColourSpec) -> Result<ColourRule, SceneError> {
+pub(super) fn rule<const D: usize>(spec: ColourSpec<D>) -> Result<ColourRule<D>, SceneError> {
     Ok(match spec {
         ColourSpec::Disk { center, radius } => ColourRule::Disk {
             center: finite_point("colour.center", center)?,

@@ -23,7 +23,11 @@ fn weight(normalisation: Normalisation, n: usize) -> f64 {
 }
 
 /// `[drive]`, with an oscillating part when `amplitude` and `angular_frequency` are given.
-fn drive(spec: DriveSpec, overrides: &Overrides, n: usize) -> Result<Drive, SceneError> {
+fn drive<const D: usize>(
+    spec: DriveSpec<D>,
+    overrides: &Overrides,
+    n: usize,
+) -> Result<Drive<D>, SceneError> {
     let force = finite_vector("drive.force", spec.force)?;
     let frequency = match overrides.model {
         Some((ModelParameter::AngularFrequency, value)) => Some(value),
@@ -66,7 +70,11 @@ fn drive(spec: DriveSpec, overrides: &Overrides, n: usize) -> Result<Drive, Scen
 }
 
 /// `[well]`; the mean-field normalisation 1/n unless the file says otherwise.
-fn well(spec: WellSpec, overrides: &Overrides, n: usize) -> Result<Well, SceneError> {
+fn well<const D: usize>(
+    spec: WellSpec<D>,
+    overrides: &Overrides,
+    n: usize,
+) -> Result<Well<D>, SceneError> {
     let stiffness = match overrides.model {
         Some((ModelParameter::Stiffness, value)) => value,
         _ => spec.stiffness,
@@ -78,16 +86,47 @@ fn well(spec: WellSpec, overrides: &Overrides, n: usize) -> Result<Well, SceneEr
     })
 }
 
+/// In space the pairs are summed directly: the tree code and the cell list are planar so far, so
+/// a scene that asks for them, or for their parameters, is refused rather than summed otherwise.
+fn in_space(spec: &RunSpec, forces: ForcesChoice, overrides: &Overrides) -> Result<(), SceneError> {
+    let field = if overrides.forces.is_some() {
+        "--forces"
+    } else {
+        "forces"
+    };
+    if matches!(forces, ForcesChoice::Tree | ForcesChoice::Cells) {
+        return Err(invalid(
+            field,
+            "in space (dimension = 3) the pairs are summed directly; the tree code and the cell list are planar so far: use forces = \"direct\" or \"auto\"",
+        ));
+    }
+    for (given, key) in [
+        (overrides.theta.or(spec.theta).is_some(), "theta"),
+        (spec.degree.is_some(), "degree"),
+    ] {
+        if given {
+            return Err(invalid(
+                key,
+                "applies to the tree code, which is planar so far; in space (dimension = 3) the pairs are summed directly",
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// The energy: the interaction, the fields, and the pair sums the file or the command line asks
 /// for, checked against the laws (the tree for long-range ones, cells for short-range ones).
-pub(super) fn energy(
+pub(super) fn energy<const D: usize>(
     spec: &RunSpec,
     interaction: Interaction,
-    fields: (Option<DriveSpec>, Option<WellSpec>),
+    fields: (Option<DriveSpec<D>>, Option<WellSpec<D>>),
     overrides: &Overrides,
     n: usize,
-) -> Result<Energy, SceneError> {
+) -> Result<Energy<D>, SceneError> {
     let forces = overrides.forces.unwrap_or(spec.forces);
+    if D == 3 {
+        in_space(spec, forces, overrides)?;
+    }
     let theta = overrides.theta.or(spec.theta);
     let short_range = interaction.is_short_range();
     let forces_field = if overrides.forces.is_some() {
@@ -163,7 +202,13 @@ pub(super) fn energy(
         degree: spec.degree.unwrap_or(tree::DEFAULT_DEGREE),
         ..Default::default()
     };
-    let summation = forces.resolve(n, params, short_range);
+    // In space every pair is summed directly until the octree exists (`in_space` refused the
+    // other choices).
+    let summation = if D == 3 {
+        ForcesChoice::Direct.resolve(n, params, short_range)
+    } else {
+        forces.resolve(n, params, short_range)
+    };
     let (drive_spec, well_spec) = fields;
     let mut terms = Vec::new();
     if let Some(d) = drive_spec {

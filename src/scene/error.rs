@@ -36,6 +36,14 @@ pub enum SceneError {
     /// The initial data cannot be placed.
     #[error(transparent)]
     Placement(#[from] PlacementError),
+    /// A `[[surface]]`'s section is not a valid planar domain.
+    #[error("surface #{surface}'s section: {problem}")]
+    InSurface {
+        /// The surface, from 1.
+        surface: usize,
+        /// Why (a field, not the error's source, so that it is printed once).
+        problem: Box<SceneError>,
+    },
     /// A value is impossible.
     #[error("invalid value for {field}: {reason}")]
     Invalid {

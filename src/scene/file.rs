@@ -2,39 +2,44 @@
 //! and reject unknown keys (a typo is never silently ignored). Nothing here is checked beyond
 //! its type; [`SceneFile::into_scene`](crate::scene::SceneFile::into_scene) validates.
 
-use super::error::SceneError;
-use super::text::{parse_error_message, safe_name_from};
+use super::walls::SurfaceSpec;
 use crate::physics::pairs::ForcesChoice;
 use serde::{Deserialize, Deserializer};
-use std::path::Path;
 
-/// A scene file as written.
+/// A scene file as written: in the plane (D = 2, the default) or, with `dimension = 3`, in
+/// space, where every point and vector has three coordinates.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SceneFile {
+pub struct SceneFile<const D: usize = 2> {
     /// Short name; defaults to the file name without extension.
     pub name: Option<String>,
     /// One line for `--list-scenes`.
     pub description: String,
+    /// 2 (the default) or 3.
+    pub dimension: Option<u64>,
     /// `[run]`: particles, time step, horizon.
     pub run: RunSpec,
-    /// `[[boundary]]`: the curves that bound Ω.
+    /// `[[boundary]]`: the curves that bound Ω in the plane.
+    #[serde(default)]
     pub boundary: Vec<BoundarySpec>,
+    /// `[[surface]]`: the surfaces that bound Ω in space.
+    #[serde(default)]
+    pub surface: Vec<SurfaceSpec>,
     /// `[interaction]`: the pair law (the paper's 1/|x| without it) and, with species, the
     /// strength matrix and the laws of particular pairs.
     pub interaction: Option<InteractionSpec>,
     /// `[drive]`: the linear external potential, constant or oscillating.
-    pub drive: Option<DriveSpec>,
+    pub drive: Option<DriveSpec<D>>,
     /// `[well]`: the quadratic external potential.
-    pub well: Option<WellSpec>,
+    pub well: Option<WellSpec<D>>,
     /// `[noise]`: the temperature of the thermal noise.
     pub noise: Option<NoiseSpec>,
     /// `[[species]]`: named groups of particles with their own count, initial data and colour.
-    pub species: Option<Vec<SpeciesSpec>>,
+    pub species: Option<Vec<SpeciesSpec<D>>>,
     /// `[initial]`: how X° is made (without species).
-    pub initial: Option<InitialSpec>,
+    pub initial: Option<InitialSpec<D>>,
     /// `[colour]`: which particles are red (without species).
-    pub colour: Option<ColourSpec>,
+    pub colour: Option<ColourSpec<D>>,
     /// `[view]`: how the scene is drawn.
     #[serde(default)]
     pub view: ViewSpec,
@@ -88,6 +93,18 @@ where
     items.try_into().map_err(|_| {
         serde::de::Error::invalid_length(len, &format!("{N} elements in sequence").as_str())
     })
+}
+
+/// A list of points of exactly N coordinates each.
+fn points<'de, D, const N: usize>(deserializer: D) -> Result<Vec<[f64; N]>, D::Error>
+where
+    D: Deserializer<'de>,
+{
+    #[derive(Deserialize)]
+    #[serde(transparent)]
+    struct Point<const N: usize>(#[serde(deserialize_with = "exactly")] [f64; N]);
+    let list = Vec::<Point<N>>::deserialize(deserializer)?;
+    Ok(list.into_iter().map(|Point(p)| p).collect())
 }
 
 /// [`exactly`] for an optional key.
@@ -208,16 +225,16 @@ pub enum Normalisation {
 /// `[drive]`: W(t, x) = −f(t)·x with f(t) = force + amplitude sin(angular_frequency t + phase).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct DriveSpec {
+pub struct DriveSpec<const D: usize = 2> {
     /// f₀, the constant part of −∇W.
     #[serde(deserialize_with = "exactly")]
-    pub force: [f64; 2],
+    pub force: [f64; D],
     /// Per particle (the default) or the paper's 1/n.
     #[serde(default)]
     pub normalisation: Normalisation,
     /// f₁, the amplitude of the oscillating part.
     #[serde(default, deserialize_with = "exactly_if_given")]
-    pub amplitude: Option<[f64; 2]>,
+    pub amplitude: Option<[f64; D]>,
     /// ω of the oscillating part.
     pub angular_frequency: Option<f64>,
     /// φ of the oscillating part (default 0).
@@ -227,12 +244,12 @@ pub struct DriveSpec {
 /// `[well]`: W(x) = (stiffness/2)|x − center|².
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct WellSpec {
+pub struct WellSpec<const D: usize = 2> {
     /// k.
     pub stiffness: f64,
     /// c.
     #[serde(deserialize_with = "exactly")]
-    pub center: [f64; 2],
+    pub center: [f64; D],
     /// The paper's 1/n (the default: the mean-field scaling) or per particle.
     pub normalisation: Option<Normalisation>,
 }
@@ -357,13 +374,13 @@ impl PairLawSpec {
 /// `[[species]]`: one named group of particles.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct SpeciesSpec {
+pub struct SpeciesSpec<const D: usize = 2> {
     /// Its name, for the legend and `[[interaction.pair]]`.
     pub name: String,
     /// Its particles.
     pub count: usize,
     /// Where they start.
-    pub initial: InitialSpec,
+    pub initial: InitialSpec<D>,
     /// Its colour as [r, g, b] (default from the palette).
     #[serde(default, deserialize_with = "exactly_if_given")]
     pub colour: Option<[u8; 3]>,
@@ -382,33 +399,38 @@ pub struct NoiseSpec {
 /// Where random initial data are drawn.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "shape", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum RegionSpec {
-    /// A disk.
+pub enum RegionSpec<const D: usize = 2> {
+    /// A disk (in space, a ball; `shape = "ball"` says so).
+    #[serde(alias = "ball")]
     Disk {
         /// Centre.
-        center: [f64; 2],
+        #[serde(deserialize_with = "exactly")]
+        center: [f64; D],
         /// Radius.
         radius: f64,
     },
-    /// An axis-aligned rectangle.
+    /// An axis-aligned rectangle (in space, a box; `shape = "box"` says so).
+    #[serde(alias = "box")]
     Rectangle {
-        /// Lower left corner.
-        min: [f64; 2],
-        /// Upper right corner.
-        max: [f64; 2],
+        /// Lowest corner.
+        #[serde(deserialize_with = "exactly")]
+        min: [f64; D],
+        /// Highest corner.
+        #[serde(deserialize_with = "exactly")]
+        max: [f64; D],
     },
 }
 
 /// `[initial]`.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum InitialSpec {
+pub enum InitialSpec<const D: usize = 2> {
     /// Uniform random in `region ∩ Ω`, pairwise at least `separation` apart; or, for scenes
     /// meant to be run at many n, at least `separation_per_spacing` times the mean spacing
     /// √(area of the region / n), so the same file places 10⁵ or 10⁶ particles alike.
     Uniform {
         /// Where the particles start.
-        region: RegionSpec,
+        region: RegionSpec<D>,
         /// The smallest distance between two particles.
         separation: Option<f64>,
         /// The smallest distance as a multiple of the mean spacing.
@@ -416,32 +438,38 @@ pub enum InitialSpec {
         /// Candidates drawn before placement gives up (default 2000 n).
         max_attempts: Option<u64>,
     },
-    /// A regular square grid filling the rectangle.
+    /// A regular square (in space, cubic) grid filling the box.
     Grid {
-        /// Lower left corner.
-        min: [f64; 2],
-        /// Upper right corner.
-        max: [f64; 2],
+        /// Lowest corner.
+        #[serde(deserialize_with = "exactly")]
+        min: [f64; D],
+        /// Highest corner.
+        #[serde(deserialize_with = "exactly")]
+        max: [f64; D],
     },
     /// Exactly these positions (their number must equal n).
     Points {
         /// The positions.
-        positions: Vec<[f64; 2]>,
+        #[serde(deserialize_with = "points")]
+        positions: Vec<[f64; D]>,
     },
 }
 
 /// `[colour]`: which particles are red (the others are blue).
 #[derive(Debug, Clone, Deserialize)]
 #[serde(tag = "rule", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum ColourSpec {
+pub enum ColourSpec<const D: usize = 2> {
     /// Red when |x° − center| < radius, blue otherwise.
+    #[serde(alias = "ball")]
     Disk {
         /// Centre.
-        center: [f64; 2],
+        #[serde(deserialize_with = "exactly")]
+        center: [f64; D],
         /// Radius.
         radius: f64,
     },
-    /// Red when the initial height x°₂ is above `height`, blue otherwise.
+    /// Red when the initial height (x°₂ in the plane, x°₃ in space) is above `height`, blue
+    /// otherwise.
     Above {
         /// The height.
         height: f64,
@@ -457,54 +485,4 @@ pub struct ViewSpec {
     /// x range over which unbounded walls are drawn (extended to what the particles visit).
     #[serde(default, deserialize_with = "exactly_if_given")]
     pub x_range: Option<[f64; 2]>,
-}
-
-/// Scene files larger than this are refused: even 10⁶ explicit positions take about 40 MB, and a
-/// device such as /dev/zero would otherwise be read until memory runs out.
-pub const MAX_SCENE_FILE_BYTES: u64 = 64 << 20;
-
-impl SceneFile {
-    /// Parses scene text; `origin` names it in messages.
-    pub fn parse(text: &str, origin: &str) -> Result<SceneFile, SceneError> {
-        toml::from_str(text).map_err(|e| SceneError::Parse {
-            path: origin.to_string(),
-            message: parse_error_message(text, &e),
-        })
-    }
-
-    /// Reads a scene file: a regular file or a pipe, at most [`MAX_SCENE_FILE_BYTES`] long.
-    pub fn read(path: &Path) -> Result<SceneFile, SceneError> {
-        use std::io::Read;
-        let shown = path.display().to_string();
-        let read_error = |source: std::io::Error| SceneError::Read {
-            path: shown.clone(),
-            source,
-        };
-        let mut bytes = Vec::new();
-        std::fs::File::open(path)
-            .map_err(read_error)?
-            .take(MAX_SCENE_FILE_BYTES + 1)
-            .read_to_end(&mut bytes)
-            .map_err(read_error)?;
-        if bytes.len() as u64 > MAX_SCENE_FILE_BYTES {
-            return Err(SceneError::TooLarge {
-                path: shown,
-                limit_mib: MAX_SCENE_FILE_BYTES >> 20,
-            });
-        }
-        let text = String::from_utf8(bytes).map_err(|e| SceneError::Parse {
-            path: shown.clone(),
-            message: format!(
-                "it is not UTF-8 text (invalid byte at offset {})",
-                e.utf8_error().valid_up_to()
-            ),
-        })?;
-        let mut file = SceneFile::parse(&text, &shown)?;
-        if file.name.is_none() {
-            file.name = path
-                .file_stem()
-                .map(|s| safe_name_from(&s.to_string_lossy()));
-        }
-        Ok(file)
-    }
 }

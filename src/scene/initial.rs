@@ -1,14 +1,34 @@
-//! `[initial]`: random points with a separation, a grid, or explicit points.
+//! `[initial]`: random points with a separation, a grid, or explicit points, in the plane or in
+//! space.
 
 use super::error::{invalid, SceneError};
 use super::file::{InitialSpec, RegionSpec};
 use super::values::{finite_point, length, positive};
-use crate::physics::geometry::Domain;
-use crate::physics::initial::{self, Region};
+use crate::physics::geometry::BoundaryQuery;
+use crate::physics::initial::{self, side_of, Region};
+use crate::physics::vectors::Vector;
 use crate::physics::Initial;
 
+/// "below and left of" in the plane; in space the box has a third side.
+fn below<const D: usize>() -> &'static str {
+    if D == 3 {
+        "min must lie below max in every coordinate"
+    } else {
+        "min must lie below and left of max"
+    }
+}
+
+/// Whether `min` lies below `max` in every coordinate.
+fn ordered<const D: usize>(min: Vector<D>, max: Vector<D>) -> bool {
+    (0..D).all(|k| min[k] < max[k])
+}
+
 /// How X° is made, checked against Ω and n.
-pub(super) fn initial(spec: InitialSpec, domain: &Domain, n: usize) -> Result<Initial, SceneError> {
+pub(super) fn initial<const D: usize>(
+    spec: InitialSpec<D>,
+    domain: &impl BoundaryQuery<D>,
+    n: usize,
+) -> Result<Initial<D>, SceneError> {
     Ok(match spec {
         InitialSpec::Uniform {
             region,
@@ -26,11 +46,8 @@ pub(super) fn initial(spec: InitialSpec, domain: &Domain, n: usize) -> Result<In
                         finite_point("initial.region.min", min)?,
                         finite_point("initial.region.max", max)?,
                     );
-                    if min.x >= max.x || min.y >= max.y {
-                        return Err(invalid(
-                            "initial.region",
-                            "min must lie below and left of max",
-                        ));
+                    if !ordered(min, max) {
+                        return Err(invalid("initial.region", below::<D>()));
                     }
                     Region::Rectangle { min, max }
                 }
@@ -39,7 +56,7 @@ pub(super) fn initial(spec: InitialSpec, domain: &Domain, n: usize) -> Result<In
                 (Some(separation), None) => length("initial.separation", separation)?,
                 (None, Some(fraction)) => {
                     positive("initial.separation_per_spacing", fraction)?
-                        * (region.area() / n as f64).sqrt()
+                        * side_of::<D>(region.measure() / n as f64)
                 }
                 _ => {
                     return Err(invalid(
@@ -59,19 +76,22 @@ pub(super) fn initial(spec: InitialSpec, domain: &Domain, n: usize) -> Result<In
                 finite_point("initial.min", min)?,
                 finite_point("initial.max", max)?,
             );
-            if min.x >= max.x || min.y >= max.y {
-                return Err(invalid("initial", "min must lie below and left of max"));
+            if !ordered(min, max) {
+                return Err(invalid("initial", below::<D>()));
             }
             // The grid has about extent/spacing cells per side; degenerate or astronomically
-            // stretched rectangles give no sensible count.
-            let (width, height) = (max.x - min.x, max.y - min.y);
-            let spacing = (width * height / n as f64).sqrt();
-            let cells = (width / spacing).max(height / spacing);
+            // stretched boxes give no sensible count.
+            let extent = max - min;
+            let spacing = side_of::<D>(extent.product() / n as f64);
+            let cells = extent.max() / spacing;
             if !(spacing > 0.0 && spacing.is_finite() && cells < 1e9) {
+                let sides: Vec<String> = extent.iter().map(|e| e.to_string()).collect();
                 return Err(invalid(
                     "initial",
                     format!(
-                        "a {width} × {height} rectangle gives no usable grid for {} particles",
+                        "a {} {} gives no usable grid for {} particles",
+                        sides.join(" × "),
+                        if D == 3 { "box" } else { "rectangle" },
                         n
                     ),
                 ));

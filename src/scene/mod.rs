@@ -12,23 +12,27 @@ mod file;
 mod initial;
 mod interaction;
 mod noise;
+mod reading;
 mod run;
 mod species;
 mod text;
 mod validated;
 mod values;
 mod view;
+mod walls;
 
 pub use colour::{ColourRule, Colouring, Group, SpeciesLook};
 pub use error::SceneError;
 pub use file::{
     BoundarySpec, ColourSpec, DriveSpec, EdgeSpec, EndsSpec, InitialSpec, InteractionSpec, LawName,
     LawSpec, NoiseSpec, Normalisation, PairLawSpec, RegionSpec, RoleSpec, RunSpec, SceneFile,
-    SideSpec, SpeciesSpec, ViewSpec, WellSpec, MAX_SCENE_FILE_BYTES,
+    SideSpec, SpeciesSpec, ViewSpec, WellSpec,
 };
+pub use reading::{AnySceneFile, MAX_SCENE_FILE_BYTES};
 pub use run::{ModelParameter, Overrides, MAX_PARTICLES};
 pub use species::SPECIES_PALETTE;
 pub use text::{clipped, is_safe_name};
-pub use validated::Scene;
+pub use validated::{Scene, SpaceScene};
 pub use values::{MAX_COORDINATE, MIN_WALL_LENGTH};
 pub use view::ViewSettings;
+pub use walls::{SceneWalls, SurfaceSpec, SweepSpec};

@@ -5,16 +5,16 @@ use super::error::{invalid, SceneError};
 use super::file::{NoiseSpec, SpeciesSpec};
 use super::run::Overrides;
 use super::text::clipped;
-use crate::physics::geometry::Domain;
+use super::walls::SceneWalls;
 use crate::physics::noise::Noise;
 use crate::physics::num::{Approx, Num};
 use crate::physics::RunParams;
 
 /// The temperatures T ≥ 0 of the scene: `--temperature` for every particle if given, else a
 /// species' own `temperature`, else `[noise]`'s, else 0.
-pub(super) fn noise(
+pub(super) fn noise<const D: usize>(
     spec: Option<&NoiseSpec>,
-    species: Option<&[SpeciesSpec]>,
+    species: Option<&[SpeciesSpec<D>]>,
     overrides: &Overrides,
 ) -> Result<Noise, SceneError> {
     let (base, key) = match (overrides.temperature, spec) {
@@ -67,10 +67,10 @@ fn check(temperature: f64, key: &str) -> Result<(), SceneError> {
 /// √(2TΔt) beyond the widest gap between the walls leaves no wall to resolve. Where Ω has no
 /// width (a half-plane), steps a hundred million times the walls' coordinates are refused
 /// instead: the coordinates then lose the digits that say which side of a wall a particle is on.
-pub(super) fn check_resolution(
+pub(super) fn check_resolution<const D: usize>(
     noise: &Noise,
     run: &RunParams,
-    domain: &Domain,
+    domain: &impl SceneWalls<D>,
 ) -> Result<(), SceneError> {
     if !noise.is_on() {
         return Ok(());

@@ -4,7 +4,7 @@
 use super::error::{invalid, SceneError};
 use super::file::RunSpec;
 use super::values::positive;
-use crate::physics::geometry::Domain;
+use crate::physics::geometry::Walls;
 use crate::physics::integrator::{Method, WallRule};
 use crate::physics::num::{Approx, Num};
 use crate::physics::pairs::ForcesChoice;
@@ -224,7 +224,10 @@ pub(super) fn params(
 
 /// The tolerance of a method that chooses its steps against what f64 positions resolve in
 /// `domain`.
-pub(super) fn check_tolerance(run: &RunParams, domain: &Domain) -> Result<(), SceneError> {
+pub(super) fn check_tolerance<const D: usize>(
+    run: &RunParams,
+    domain: &impl Walls<D>,
+) -> Result<(), SceneError> {
     if let Some(tolerance) = run.method.tolerance() {
         // Positions carry about 16 digits: a displacement error far below their round-off
         // cannot be met, and the step would shrink until time stands still.

@@ -6,7 +6,7 @@ use super::error::{invalid, SceneError};
 use super::file::{InitialSpec, SpeciesSpec};
 use super::initial;
 use super::text::{clipped, QUOTED_LINE_CHARS};
-use crate::physics::geometry::Domain;
+use crate::physics::geometry::BoundaryQuery;
 use crate::physics::Initial;
 
 /// Species names longer than this are refused: they label the legend.
@@ -47,10 +47,10 @@ fn species_colour(k: usize) -> [u8; 3] {
 }
 
 /// The species checked: names, counts, how each starts and how each is drawn.
-pub(super) struct Species {
+pub(super) struct Species<const D: usize> {
     pub(super) names: Vec<String>,
     pub(super) counts: Vec<usize>,
-    pub(super) initial: Initial,
+    pub(super) initial: Initial<D>,
     pub(super) looks: Vec<SpeciesLook>,
 }
 
@@ -58,7 +58,10 @@ pub(super) struct Species {
 /// each gets its share rounded down, and the particles left over go to the largest remainders
 /// (ties to the earlier species), so that the same file and `n` always give the same counts.
 /// Every species keeps at least one particle.
-pub(super) fn scale_counts(specs: &mut [SpeciesSpec], n: usize) -> Result<(), SceneError> {
+pub(super) fn scale_counts<const D: usize>(
+    specs: &mut [SpeciesSpec<D>],
+    n: usize,
+) -> Result<(), SceneError> {
     let total: u128 = specs.iter().map(|s| s.count as u128).sum();
     if specs.iter().any(|s| s.count == 0) {
         // The counts themselves are refused, with the species named, by `species`.
@@ -115,7 +118,10 @@ pub(super) fn scale_counts(specs: &mut [SpeciesSpec], n: usize) -> Result<(), Sc
 
 /// Checks `[[species]]`: at least one, unique non-empty names, positive counts, valid initial
 /// data for each count.
-pub(super) fn species(specs: Vec<SpeciesSpec>, domain: &Domain) -> Result<Species, SceneError> {
+pub(super) fn species<const D: usize>(
+    specs: Vec<SpeciesSpec<D>>,
+    domain: &impl BoundaryQuery<D>,
+) -> Result<Species<D>, SceneError> {
     if specs.is_empty() {
         return Err(invalid(
             "species",

@@ -2,7 +2,6 @@
 //! colour groups, how it is drawn). [`SceneFile::into_scene`] checks every section in the order
 //! the file has them, so that the first problem is the one reported.
 
-use super::boundary;
 use super::colour::{self, Colouring};
 use super::energy;
 use super::error::{invalid, SceneError};
@@ -14,29 +13,50 @@ use super::run::{self, ModelParameter, Overrides};
 use super::species;
 use super::text::{clipped, is_safe_name, QUOTED_LINE_CHARS};
 use super::view::{self, ViewSettings};
+use super::walls::SceneWalls;
 use crate::physics::energy::Energy;
+use crate::physics::geometry::{Domain, Domain3};
 use crate::physics::interaction::Field;
 use crate::physics::num::{Approx, Num};
 use crate::physics::{RunParams, Setup};
 
-/// A scene the simulator can run and record.
+/// A scene the simulator can run and record: in the plane by default, [`SpaceScene`] in space.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Scene {
+pub struct Scene<W = Domain, const D: usize = 2> {
     /// Short name: the default recording is `<name>.rrd`.
     pub name: String,
     /// One line for `--list-scenes`.
     pub description: String,
     /// The physics.
-    pub setup: Setup,
+    pub setup: Setup<W, D>,
     /// Which legend class every particle belongs to.
-    pub colours: Colouring,
+    pub colours: Colouring<D>,
     /// How it is drawn.
     pub view: ViewSettings,
 }
 
+/// A scene in space.
+pub type SpaceScene = Scene<Domain3, 3>;
+
 impl SceneFile {
     /// Applies the overrides and validates everything.
-    pub fn into_scene(mut self, overrides: &Overrides) -> Result<Scene, SceneError> {
+    pub fn into_scene(self, overrides: &Overrides) -> Result<Scene, SceneError> {
+        self.validated(overrides)
+    }
+}
+
+impl SceneFile<3> {
+    /// Applies the overrides and validates everything, for a scene in space.
+    pub fn into_space_scene(self, overrides: &Overrides) -> Result<SpaceScene, SceneError> {
+        self.validated(overrides)
+    }
+}
+
+impl<const D: usize> SceneFile<D> {
+    fn validated<W: SceneWalls<D>>(
+        mut self,
+        overrides: &Overrides,
+    ) -> Result<Scene<W, D>, SceneError> {
         let name = self.name.unwrap_or_else(|| "scene".to_string());
         if !is_safe_name(&name) {
             return Err(invalid(
@@ -56,7 +76,7 @@ impl SceneFile {
         });
         let noise = noise::noise(self.noise.as_ref(), self.species.as_deref(), overrides)?;
         let run = run::params(&self.run, overrides, species_total, noise.is_on())?;
-        let domain = boundary::domain(&self.boundary)?;
+        let domain = W::from_file(&self.boundary, &self.surface)?;
         run::check_tolerance(&run, &domain)?;
         noise::check_resolution(&noise, &run, &domain)?;
         if let Some((parameter, _)) = overrides.model {
@@ -139,7 +159,10 @@ impl SceneFile {
 
 /// A fixed step must sample an oscillating drive at least twice per period (ω Δt ≤ π):
 /// otherwise the steps see an alias of its frequency, and the run follows a different drive.
-fn resolves_the_drive(energy: &Energy, run: &RunParams) -> Result<(), SceneError> {
+fn resolves_the_drive<const D: usize>(
+    energy: &Energy<D>,
+    run: &RunParams,
+) -> Result<(), SceneError> {
     if run.method.chooses_its_steps() {
         return Ok(());
     }

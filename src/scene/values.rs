@@ -3,11 +3,7 @@
 
 use super::error::{invalid, SceneError};
 use crate::physics::num::Num;
-use crate::physics::vectors::Vec2;
-
-fn vec2(p: [f64; 2]) -> Vec2 {
-    Vec2::new(p[0], p[1])
-}
+use crate::physics::vectors::Vector;
 
 /// `value`, when it is finite.
 pub(super) fn finite(field: &str, value: f64) -> Result<f64, SceneError> {
@@ -41,23 +37,30 @@ pub const MAX_COORDINATE: f64 = 1e6;
 /// Wall radii and fillets below this cannot be resolved next to the geometry's tolerances either.
 pub const MIN_WALL_LENGTH: f64 = 1e-6;
 
-/// `p` as a vector, when both components are finite.
-pub(super) fn finite_vector(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
-    finite(field, p[0])?;
-    finite(field, p[1])?;
-    Ok(vec2(p))
+/// `p` as a vector, when every component is finite.
+pub(super) fn finite_vector<const D: usize>(
+    field: &str,
+    p: [f64; D],
+) -> Result<Vector<D>, SceneError> {
+    for c in p {
+        finite(field, c)?;
+    }
+    Ok(Vector::<D>::from(p))
 }
 
-/// A point of the plane: finite and within ±[`MAX_COORDINATE`].
-pub(super) fn finite_point(field: &str, p: [f64; 2]) -> Result<Vec2, SceneError> {
+/// A point of the plane (or of space): finite and within ±[`MAX_COORDINATE`].
+pub(super) fn finite_point<const D: usize>(
+    field: &str,
+    p: [f64; D],
+) -> Result<Vector<D>, SceneError> {
     let v = finite_vector(field, p)?;
-    if v.x.abs().max(v.y.abs()) > MAX_COORDINATE {
+    if v.amax() > MAX_COORDINATE {
+        let shown: Vec<String> = p.iter().map(|&c| Num(c).to_string()).collect();
         return Err(invalid(
             field,
             format!(
-                "({}, {}) is farther out than ±{MAX_COORDINATE:e}, beyond the precision of the wall geometry",
-                Num(v.x),
-                Num(v.y)
+                "({}) is farther out than ±{MAX_COORDINATE:e}, beyond the precision of the wall geometry",
+                shown.join(", ")
             ),
         ));
     }

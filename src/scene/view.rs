@@ -4,8 +4,9 @@
 use super::error::{invalid, SceneError};
 use super::file::ViewSpec;
 use super::values::{finite, length};
-use crate::physics::geometry::Domain;
-use crate::physics::vectors::Vec2;
+use super::walls::SceneWalls;
+use crate::physics::initial::side_of;
+use crate::physics::vectors::Vector;
 use crate::physics::Initial;
 
 /// How the recording and the figures draw a scene.
@@ -17,47 +18,58 @@ pub struct ViewSettings {
     pub wall_x_range: (f64, f64),
 }
 
-/// The area of the region `rule` places `n` particles in.
-fn initial_area(rule: &Initial) -> f64 {
+/// The area (in space, the volume) of the region `rule` places `n` particles in.
+fn initial_measure<const D: usize>(rule: &Initial<D>) -> f64 {
     match rule {
-        Initial::Uniform { region, .. } => region.area(),
-        Initial::Grid { min, max } => (max.x - min.x) * (max.y - min.y),
+        Initial::Uniform { region, .. } => region.measure(),
+        Initial::Grid { min, max } => (max - min).product(),
         Initial::Points(points) => {
             let (lo, hi) = points.iter().fold(
-                (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY)),
+                (
+                    Vector::<D>::repeat(f64::INFINITY),
+                    Vector::<D>::repeat(f64::NEG_INFINITY),
+                ),
                 |(lo, hi), p| (lo.inf(p), hi.sup(p)),
             );
-            ((hi.x - lo.x) * (hi.y - lo.y)).max(f64::MIN_POSITIVE)
+            (hi - lo).product().max(f64::MIN_POSITIVE)
         }
-        Initial::Species(species) => species.iter().map(|(_, r)| initial_area(r)).sum(),
+        Initial::Species(species) => species.iter().map(|(_, r)| initial_measure(r)).sum(),
     }
 }
 
-/// Area per particle where `n` particles placed by `rule` are densest: initially, or spread
-/// over all of Ω.
-fn densest_area(domain: &Domain, rule: &Initial, n: usize) -> f64 {
-    let area = initial_area(rule);
-    domain.area().map_or(area, |a| a.min(area)).max(0.0) / n as f64
+/// Area (volume) per particle where `n` particles placed by `rule` are densest: initially, or
+/// spread over all of Ω.
+fn densest_measure<const D: usize>(
+    domain: &impl SceneWalls<D>,
+    rule: &Initial<D>,
+    n: usize,
+) -> f64 {
+    let measure = initial_measure(rule);
+    domain
+        .measure()
+        .map_or(measure, |a| a.min(measure))
+        .max(0.0)
+        / n as f64
 }
 
 /// The view settings: the file's, or from the initial data's density and Ω's extent.
-pub(super) fn settings(
+pub(super) fn settings<const D: usize>(
     spec: &ViewSpec,
-    domain: &Domain,
-    initial: &Initial,
+    domain: &impl SceneWalls<D>,
+    initial: &Initial<D>,
     n: usize,
 ) -> Result<ViewSettings, SceneError> {
-    // Area per particle where they are densest: initially, or spread over all of Ω.
-    let area_per_particle = match initial {
+    // Area (volume) per particle where they are densest: initially, or spread over all of Ω.
+    let measure_per_particle = match initial {
         Initial::Species(species) => species
             .iter()
-            .map(|(count, rule)| densest_area(domain, rule, *count))
+            .map(|(count, rule)| densest_measure(domain, rule, *count))
             .fold(f64::INFINITY, f64::min),
-        rule => densest_area(domain, rule, n),
+        rule => densest_measure(domain, rule, n),
     };
     let point_radius = match spec.point_radius {
         Some(r) => length("view.point_radius", r)?,
-        None => 0.3 * area_per_particle.sqrt(),
+        None => 0.3 * side_of::<D>(measure_per_particle),
     };
     // A region so small that its area underflows has no room for particles.
     if !(point_radius.is_finite() && point_radius > 0.0) {
@@ -78,7 +90,7 @@ pub(super) fn settings(
                 "must be [low, high] with low < high",
             ))
         }
-        None => (lo.x, hi.x),
+        None => (lo[0], hi[0]),
     };
     Ok(ViewSettings {
         point_radius,

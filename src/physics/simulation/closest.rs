@@ -4,19 +4,20 @@ use crate::physics::vectors::Positions;
 
 /// A pair of particles at exactly the same position, if any. The pair kernels skip r = 0 (the
 /// target itself), so such a pair would silently act as one particle; this O(n) check finds it.
-pub(super) fn coincident_pair(pos: &Positions) -> Option<(usize, usize)> {
+pub(super) fn coincident_pair<const D: usize>(pos: &Positions<D>) -> Option<(usize, usize)> {
     let mut seen = std::collections::HashMap::with_capacity(pos.len());
     for i in 0..pos.len() {
-        if let Some(&j) = seen.get(&(pos.x[i].to_bits(), pos.y[i].to_bits())) {
+        let key: [u64; D] = std::array::from_fn(|k| pos.component(k)[i].to_bits());
+        if let Some(&j) = seen.get(&key) {
             return Some((j, i));
         }
-        seen.insert((pos.x[i].to_bits(), pos.y[i].to_bits()), i);
+        seen.insert(key, i);
     }
     None
 }
 
 /// The particle nearest to particle `i`.
-pub(super) fn closest_partner(pos: &Positions, i: usize) -> usize {
+pub(super) fn closest_partner<const D: usize>(pos: &Positions<D>, i: usize) -> usize {
     let p = pos.get(i);
     (0..pos.len())
         .filter(|&j| j != i)

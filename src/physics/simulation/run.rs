@@ -7,6 +7,7 @@ use super::error::{Advice, SimError};
 use super::start::judge_start;
 use crate::physics::contact::{ContactTracker, LeaveAngle};
 use crate::physics::energy::{Energy, Evaluation};
+use crate::physics::geometry::Walls;
 use crate::physics::integrator::{Integrator, Located, Method};
 use crate::physics::observer::{Frame, Observer, RunInfo, Summary};
 use crate::physics::setup::Setup;
@@ -23,23 +24,29 @@ pub const COLLAPSE_FRACTION: f64 = 1e-6;
 /// Δt s c |V''| ≤ 1/2 keeps one step from overshooting; a further factor 10 allows for the many
 /// neighbours that push together in a dense packing (for circle case 2, r = 0.012 gives 0.39,
 /// and the paper finds Δt = 0.5 stable and Δt = 3 not).
-fn resolving_dt(energy: &Energy, r: f64, n: usize) -> f64 {
+fn resolving_dt<const D: usize>(energy: &Energy<D>, r: f64, n: usize) -> f64 {
     1.0 / (20.0 * Energy::pair_prefactor(n) * energy.interaction.curvature(r))
 }
 
 /// The state the explicit scheme can no longer follow, if it is one: not finite, or, under a
 /// singular law, two particles on one point or a pair closer than [`COLLAPSE_FRACTION`] × the
 /// initial closest distance (a bounded law lets particles meet and pass).
-fn collapse(
-    setup: &Setup,
+fn collapse<W: Walls<D>, const D: usize>(
+    setup: &Setup<W, D>,
     clock: &Clock,
-    pos: &Positions,
+    pos: &Positions<D>,
     evaluation: &Evaluation,
     collapse_below: f64,
     previous_closest: f64,
 ) -> Option<SimError> {
     let (energy, closest) = (evaluation.energy, evaluation.closest_distance);
-    let not_finite = !energy.is_finite() || pos.x.iter().chain(&pos.y).any(|v| !v.is_finite());
+    let not_finite = !energy.is_finite()
+        || pos
+            .x
+            .iter()
+            .chain(&pos.y)
+            .chain(&pos.z)
+            .any(|v| !v.is_finite());
     if !not_finite && !setup.energy.interaction.is_singular() {
         return None;
     }
@@ -112,7 +119,7 @@ struct Thrown {
 const THROWN_REPORTED: u64 = 5;
 
 impl Thrown {
-    fn new(setup: &Setup) -> Thrown {
+    fn new<W, const D: usize>(setup: &Setup<W, D>) -> Thrown {
         Thrown {
             noise_length: (2.0 * setup.noise.max_temperature() * setup.run.dt).sqrt(),
             seen: 0,
@@ -140,15 +147,18 @@ impl Thrown {
 }
 
 /// Runs the setup to its end, reporting every step to `observer`.
-pub fn run(setup: &Setup, observer: impl Observer) -> Result<Summary, SimError> {
+pub fn run<W: Walls<D>, const D: usize>(
+    setup: &Setup<W, D>,
+    observer: impl Observer<D>,
+) -> Result<Summary, SimError> {
     run_until(setup, observer, &AtomicBool::new(false))
 }
 
 /// [`run`], stopping early (after the step in progress, with a final frame and `finish`) once
 /// `stop` is set, e.g. by a Ctrl-C handler.
-pub fn run_until(
-    setup: &Setup,
-    mut observer: impl Observer,
+pub fn run_until<W: Walls<D>, const D: usize>(
+    setup: &Setup<W, D>,
+    mut observer: impl Observer<D>,
     stop: &AtomicBool,
 ) -> Result<Summary, SimError> {
     let initial = setup.initial_positions()?;
@@ -168,7 +178,7 @@ pub fn run_until(
                 .temperature(setup.energy.interaction.species_of(i))
         })
         .collect();
-    let mut stepper = Integrator::new(setup.run.method, pos.len(), setup.run.dt).with_noise(
+    let mut stepper = Integrator::<D>::new(setup.run.method, pos.len(), setup.run.dt).with_noise(
         &temperatures,
         setup.run.seed,
         setup.noise.realisation,
@@ -177,7 +187,7 @@ pub fn run_until(
     // long for the deterministic flow (Prop. 3.2), does not apply.
     let energy_alarm = !setup.noise.is_on();
     let mut thrown = Thrown::new(setup);
-    let mut contacts = ContactTracker::measuring(match setup.run.method {
+    let mut contacts = ContactTracker::<D>::measuring(match setup.run.method {
         Method::EventDriven { .. } => LeaveAngle::OfTheVelocity,
         _ => LeaveAngle::OfTheStep,
     });

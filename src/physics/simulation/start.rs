@@ -4,10 +4,11 @@
 use super::closest::closest_partner;
 use super::error::{Advice, SimError};
 use crate::physics::energy::Energy;
+use crate::physics::geometry::Walls;
 use crate::physics::num::Num;
 use crate::physics::pairs::KernelChoice;
 use crate::physics::setup::Setup;
-use crate::physics::vectors::{Positions, Vec2};
+use crate::physics::vectors::{Positions, Vector};
 
 /// Relative motion of the closest pair in the first step, as a fraction of their distance,
 /// beyond which the start is reported as unresolved: the explicit step then throws the pair
@@ -17,9 +18,12 @@ pub const START_MOTION_LIMIT: f64 = 0.5;
 
 /// The size of the domain for [`check_start`]: the diagonal of its finite part, or of the
 /// particles' box when that is larger (a channel's walls are finite only near their corners).
-fn domain_size(setup: &Setup, pos: &Positions) -> f64 {
+fn domain_size<W: Walls<D>, const D: usize>(setup: &Setup<W, D>, pos: &Positions<D>) -> f64 {
     let (lo, hi) = setup.domain.finite_bounding_box();
-    let (mut plo, mut phi) = (Vec2::repeat(f64::INFINITY), Vec2::repeat(f64::NEG_INFINITY));
+    let (mut plo, mut phi) = (
+        Vector::<D>::repeat(f64::INFINITY),
+        Vector::<D>::repeat(f64::NEG_INFINITY),
+    );
     for p in pos.iter() {
         plo = plo.inf(&p);
         phi = phi.sup(&p);
@@ -31,10 +35,10 @@ fn domain_size(setup: &Setup, pos: &Positions) -> f64 {
 /// throws a particle farther than the domain is wide (the run would show the projection, not
 /// the dynamics), a warning when it moves the closest pair by more than
 /// [`START_MOTION_LIMIT`] of their distance. Adaptive runs choose their own first step.
-pub(super) fn judge_start(
-    setup: &Setup,
-    pos: &Positions,
-    forces: &Positions,
+pub(super) fn judge_start<W: Walls<D>, const D: usize>(
+    setup: &Setup<W, D>,
+    pos: &Positions<D>,
+    forces: &Positions<D>,
     closest: usize,
     distance: f64,
 ) -> Result<Option<String>, SimError> {
@@ -90,7 +94,10 @@ pub(super) fn judge_start(
 /// [`judge_start`] for a scene's initial data, before anything is recorded: `Err` for a start
 /// whose energy is not finite or that the first step cannot resolve at all; a warning for one it
 /// resolves poorly.
-pub fn check_start(setup: &Setup, initial: &[Vec2]) -> Result<Option<String>, SimError> {
+pub fn check_start<W: Walls<D>, const D: usize>(
+    setup: &Setup<W, D>,
+    initial: &[Vector<D>],
+) -> Result<Option<String>, SimError> {
     let pos = Positions::new(initial);
     let mut forces = Positions::zeros(pos.len());
     let evaluation = setup
