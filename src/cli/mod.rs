@@ -13,6 +13,7 @@ mod request;
 mod run;
 mod scenes;
 mod signals;
+mod space;
 mod terminal;
 
 pub use app::main;

@@ -8,13 +8,17 @@ use super::signals::STOP;
 use super::terminal::{say, tell, Progress, Realisations};
 use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
+use confine::output::Output;
+use confine::physics::observer::Summary;
+use confine::physics::RunParams;
 use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Approx, Energy9, Num};
 use confine::physics::simulation::{self, EnsembleStatistics, SimError};
-use confine::scene::{catalog, clipped, Overrides, Scene, SceneFile};
+use super::space::space_run;
+use confine::scene::{catalog, clipped, AnySceneFile, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -41,7 +45,10 @@ pub fn ready_scene(file: SceneFile, overrides: &Overrides, context: &str) -> Res
 /// A single run of a scene, recorded to the sinks the request names.
 pub fn single_run(request: &RunRequest) -> Result<bool> {
     let context = scene_context(&request.scene);
-    let file = catalog::load(&request.scene).with_context(|| context.clone())?;
+    let file = match catalog::load_any(&request.scene).with_context(|| context.clone())? {
+        AnySceneFile::Plane(file) => file,
+        AnySceneFile::Space(file) => return space_run(request, file, &context),
+    };
     let scene = ready_scene(file, &request.overrides, &context)?;
     let run = scene.setup.run;
     if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
@@ -123,8 +130,50 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     };
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
-    let (mut written, mut problems) = finish_files(&output);
-    if let Some(table) = &mut table {
+    conclude(
+        &Concluded {
+            name: &scene.name,
+            run,
+            wall,
+            ensemble_asked: request.ensemble,
+        },
+        &output,
+        table.as_mut(),
+        result,
+        ensemble,
+    )
+}
+
+/// What [`conclude`] reports a run by.
+pub struct Concluded<'a> {
+    /// The scene's name.
+    pub name: &'a str,
+    /// Its run parameters.
+    pub run: RunParams,
+    /// Seconds of wall time the run took.
+    pub wall: f64,
+    /// `--ensemble K`, if given.
+    pub ensemble_asked: Option<usize>,
+}
+
+/// The end of a recorded run, in the plane or in space: the files finished (or the problems with
+/// them), the run's failure or its summary line, and the served stream kept up until Ctrl-C.
+/// Returns whether the run was interrupted.
+pub fn conclude(
+    about: &Concluded<'_>,
+    output: &Output,
+    table: Option<&mut TableFile>,
+    result: Result<Summary, SimError>,
+    ensemble: Option<EnsembleStatistics>,
+) -> Result<bool> {
+    let Concluded {
+        name,
+        run,
+        wall,
+        ensemble_asked,
+    } = *about;
+    let (mut written, mut problems) = finish_files(output);
+    if let Some(table) = table {
         match table.finish() {
             Ok(path) => written.push(path),
             Err(error) => problems.push(FileProblem::of_table(&error, table)),
@@ -138,14 +187,14 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
             summary
         }
         Err(error) => {
-            let failed = format!("simulating {}: {:#}", scene.name, anyhow::Error::new(error));
+            let failed = format!("simulating {}: {:#}", name, anyhow::Error::new(error));
             bail!(failure_message(Some(failed), &problems).unwrap_or_default());
         }
     };
     if summary.interrupted {
         say(&format!(
             "{}: interrupted at step {} (t = {}) of t_end = {}; the recording is complete up to there.",
-            scene.name,
+            name,
             summary.steps,
             Num(summary.time),
             Num(run.t_end)
@@ -153,7 +202,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     }
     say(&format!(
         "{}: {} of dt = {} to t = {}{} in {:.1} s wall{} ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
-        scene.name,
+        name,
         counted(summary.steps, &format!("{} step", run.method.name())),
         if run.method.chooses_its_steps() {
             format!("(first {})", Num(run.dt))
@@ -177,8 +226,8 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         written_note(&written)
     ))?;
     // An ensemble stopped after its first realisation is as interrupted as one stopped during it.
-    let interrupted = summary.interrupted || (request.ensemble.is_some() && ensemble.is_none());
-    match (&ensemble, request.ensemble) {
+    let interrupted = summary.interrupted || (ensemble_asked.is_some() && ensemble.is_none());
+    match (&ensemble, ensemble_asked) {
         (Some(statistics), _) => {
             if let Some(warning) = statistics.warning() {
                 tell(&format!("warning: {warning}"));
@@ -188,7 +237,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         (None, Some(k)) => say(&format!("interrupted before all {k} realisations reached t_end = {}: the ensemble's statistics are not recorded (those of a part would pass for all of them)", Num(run.t_end)))?,
         (None, None) => {}
     }
-    keep_serving(&output, interrupted);
+    keep_serving(output, interrupted);
     Ok(interrupted)
 }
 

@@ -88,13 +88,13 @@ impl Realisations {
     }
 }
 
-impl Observer for Progress {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for Progress {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         self.bar.set_length(run.steps);
         Ok(())
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         if let Some(warning) = frame.warning {
             self.bar
                 .suspend(|| tell(&format!("warning: step {}: {warning}", frame.step)));

@@ -6,7 +6,10 @@ use super::defaults::APP_ID;
 use super::paths;
 use crate::output::RecorderOptions;
 use crate::physics::simulation::Profile;
-use crate::scene::Scene;
+use super::space::Slab;
+use crate::physics::num::Approx;
+use crate::physics::vectors::Vec3;
+use crate::scene::{Scene, SpaceScene};
 use rerun::blueprint::components::{
     ContainerKind, Corner2D, IncludedContent, PanelState, PlayState, QueryExpression,
     RootContainer, TextLogColumn, TimelineColumn, TimelineName, ViewClass,
@@ -14,7 +17,7 @@ use rerun::blueprint::components::{
 use rerun::blueprint::datatypes::{self as blueprint_data, TextLogColumnKind};
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, PanelBlueprint, PlotLegend, TextLogColumns, TimePanelBlueprint,
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TextLogColumns, TimePanelBlueprint,
     ViewBlueprint, ViewContents, ViewportBlueprint,
 };
 use rerun::external::re_sdk_types::blueprint::components::{AutoViews, ColumnShare, RowShare};
@@ -34,6 +37,8 @@ struct View {
     /// Where a time series puts its legend; `None` hides it (the view's name then says what
     /// the curves are).
     legend: Option<Corner2D>,
+    /// A 3D view's camera: where it stands and what it looks at.
+    eye: Option<([f32; 3], [f32; 3])>,
 }
 
 /// A view, or views side by side (`Row`) or one above the other (`Column`) in these shares.
@@ -59,6 +64,7 @@ fn view(class: &'static str, name: &str, origin: &str) -> Pane {
         origin: origin.to_string(),
         contents: vec!["$origin/**".to_string()],
         legend: Some(Corner2D::RightBottom),
+        eye: None,
     })
 }
 
@@ -69,6 +75,7 @@ fn series_without_legend(name: &str, origin: &str) -> Pane {
         origin: origin.to_string(),
         contents: vec!["$origin/**".to_string()],
         legend: None,
+        eye: None,
     })
 }
 
@@ -103,6 +110,7 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
                     .map(|id| format!("$origin/{id}/{series_name}"))
                     .collect(),
                 legend: Some(Corner2D::RightTop),
+                eye: None,
             }));
         }
     }
@@ -126,6 +134,7 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
             .map(|path| format!("/{path}/**"))
             .collect(),
             legend: None,
+            eye: None,
         }));
         series.push(series_without_legend(
             "Ensemble: energy E, mean and 95 % band",
@@ -170,6 +179,76 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
             PlayState::Playing
         },
     }
+}
+
+/// The layout of a run in space: the 3D view of Ω above the flat view of the slab through it,
+/// next to the energy, the wall contacts and the event log. The camera looks at Ω's middle from
+/// the front, a little from the side and above, far enough back to see all of it.
+pub fn space_blueprint(scene: &SpaceScene, slab: &Slab, follow: bool) -> Layout {
+    let (lo, hi) = scene.setup.domain.finite_bounding_box();
+    let (x_lo, x_hi) = scene.view.wall_x_range;
+    let (lo, hi) = (
+        Vec3::new(lo.x.max(x_lo), lo.y, lo.z),
+        Vec3::new(hi.x.min(x_hi), hi.y, hi.z),
+    );
+    let target = 0.5 * (lo + hi);
+    let position = target + 0.95 * (hi - lo).norm() * Vec3::new(0.35, -0.85, 0.4).normalize();
+    let f32s = |p: Vec3| [p.x as f32, p.y as f32, p.z as f32];
+    let space_view = Pane::View(View {
+        class: "3D",
+        name: "Ω in space".to_string(),
+        origin: paths::SPACE.to_string(),
+        contents: vec!["$origin/**".to_string()],
+        legend: None,
+        eye: Some((f32s(position), f32s(target))),
+    });
+    let thickness = 2.0 * slab.half_thickness;
+    let slab_view = view(
+        "2D",
+        &format!(
+            "Slab through Ω, {} thick: the plane of {} and {}",
+            Approx(thickness),
+            direction(slab.along),
+            direction(slab.up)
+        ),
+        paths::SLAB,
+    );
+    let series = Pane::Column(
+        vec![
+            series_without_legend("Energy E(X)", paths::ENERGY),
+            series_without_legend(
+                "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
+                "contacts",
+            ),
+            view("TextLog", "Contact events", paths::EVENTS),
+        ],
+        vec![1.0, 1.0, 1.0],
+    );
+    Layout {
+        root: Pane::Row(
+            vec![
+                Pane::Column(vec![space_view, slab_view], vec![3.0, 2.0]),
+                series,
+            ],
+            vec![3.0, 2.0],
+        ),
+        timeline: "step".to_string(),
+        play: if follow {
+            PlayState::Following
+        } else {
+            PlayState::Playing
+        },
+    }
+}
+
+/// "x₁" for a coordinate direction, the components otherwise.
+fn direction(v: Vec3) -> String {
+    for (k, name) in ["x₁", "x₂", "x₃"].iter().enumerate() {
+        if (v[k].abs() - 1.0).abs() < 1e-12 {
+            return name.to_string();
+        }
+    }
+    format!("({}, {}, {})", Approx(v.x), Approx(v.y), Approx(v.z))
 }
 
 /// The layout of a `--compare` recording: the energy of every run in one time-series view, and
@@ -237,6 +316,15 @@ impl Layout {
                         .with_display_name(Name(v.name.clone().into()))
                         .with_space_origin(v.origin.as_str()),
                 )?;
+                if let Some((position, target)) = v.eye {
+                    stream.log(
+                        format!("{path}/EyeControls3D"),
+                        &EyeControls3D::new()
+                            .with_position(position)
+                            .with_look_target(target)
+                            .with_eye_up([0.0, 0.0, 1.0]),
+                    )?;
+                }
                 if v.class == "TimeSeries" {
                     let legend = match v.legend {
                         Some(corner) => PlotLegend::new().with_corner(corner),

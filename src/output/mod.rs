@@ -13,14 +13,17 @@ pub mod palette;
 pub mod paths;
 mod recorder;
 mod sinks;
+mod space;
+mod step_log;
 pub mod svg;
 mod trajectory;
 
-pub use blueprint::{blueprint, compare_blueprint, Layout};
+pub use blueprint::{blueprint, compare_blueprint, space_blueprint, Layout};
 pub use compare_recorder::{rises_in_words, CompareRecorder};
 pub use connection::{check_listener, Connection, ConnectionWatch, WarningSink};
 pub use defaults::{APP_ID, DEFAULT_CONNECT_URL};
 pub use error::RecordingError;
 pub use recorder::{estimated_bytes, RecorderOptions, RerunRecorder};
 pub use sinks::{open, run_progress, Output, SinkSpec};
+pub use space::{wireframe, Slab, SpaceRecorder};
 pub use trajectory::{Trajectory, TRACK_POINTS};

@@ -56,3 +56,20 @@ pub const ENSEMBLE_LAYER_FRACTION: &str = "ensemble/layer_fraction";
 pub const ENSEMBLE: &str = "ensemble";
 /// `--ensemble`: the mean energy, `mean`, `low` and `high` (the 95 % band).
 pub const ENSEMBLE_ENERGY: &str = "ensemble/energy";
+/// Origin of the 3D view of a scene in space (x₃ up).
+pub const SPACE: &str = "space";
+/// The walls of a scene in space, as a wireframe of meridians and parallels (or, for an
+/// extrusion, of cross-sections and lines along x₃).
+pub const SPACE_WALLS: &str = "space/walls";
+/// All particles of a scene in space as one `Points3D`.
+pub const SPACE_PARTICLES: &str = "space/particles";
+/// Halos behind the particles on ∂Ω in space.
+pub const SPACE_CONTACTS: &str = "space/contacts";
+/// Origin of the 2D view of a slab through a scene in space.
+pub const SLAB: &str = "slab";
+/// The slab's plane, with its second coordinate pointing up.
+pub const SLAB_PLANE: &str = "slab/plane";
+/// The walls' cut by the slab's plane: the section of the outer solid and the obstacles.
+pub const SLAB_WALLS: &str = "slab/plane/walls";
+/// The particles within the slab, in the slab's coordinates.
+pub const SLAB_PARTICLES: &str = "slab/plane/particles";

@@ -5,14 +5,13 @@
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
 use super::ensemble::log_ensemble;
 use super::palette::{
-    class_id, rerun_colour, species_class, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB,
-    DETACHING_CLASS, DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, FORCE_ARROW_RGB,
-    MAX_PUSH_RGB, RED_CLASS, RED_RGB, REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB,
-    STEP_OVER_CLOSEST_RGB, TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
+    class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
+    TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
 };
 use super::paths;
+use super::step_log::{legend, log_series_styles, log_step};
 use super::trajectory::Trajectory;
-use crate::physics::contact::{ContactState, EventKind, DETACH_ANGLE_WARNING_DEGREES};
+use crate::physics::contact::ContactState;
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::physics::simulation::EnsembleStatistics;
@@ -220,49 +219,12 @@ impl RerunRecorder {
 
 impl Observer for RerunRecorder {
     fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
-        let colour = |c: [u8; 3]| rerun::Rgba32::from_rgb(c[0], c[1], c[2]);
         self.rec.log_static(
             paths::DOMAIN,
             &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)),
         )?;
-        let halos = [
-            (
-                SLIDING_CLASS,
-                "on ∂Ω, pushed outward (F·ν > 0): sliding".to_string(),
-                colour(SLIDING_RGB),
-            ),
-            (
-                DETACHING_CLASS,
-                "on ∂Ω, not pushed (F·ν ≤ 0): free to leave".to_string(),
-                colour(DETACHING_RGB),
-            ),
-        ];
-        let classes: Vec<(u16, String, rerun::Rgba32)> = match &self.colours {
-            Colouring::Rule(rule) => {
-                let (red, blue) = rule.legend();
-                [
-                    (RED_CLASS, red, colour(RED_RGB)),
-                    (BLUE_CLASS, blue, colour(BLUE_RGB)),
-                ]
-                .into_iter()
-                .chain(halos)
-                .collect()
-            }
-            Colouring::Species(species) => species
-                .iter()
-                .enumerate()
-                .map(|(k, s)| (species_class(k), s.name.clone(), colour(s.rgb)))
-                .chain(halos)
-                .collect(),
-        };
-        self.rec.log_static(
-            paths::WORLD,
-            &rerun::AnnotationContext::new(
-                classes
-                    .iter()
-                    .map(|(id, label, rgb)| (*id, label.as_str(), *rgb)),
-            ),
-        )?;
+        self.rec
+            .log_static(paths::WORLD, &legend(&self.colours))?;
         self.log_boundary(self.drawn_x_range)?;
         for &id in &self.options.track {
             let base = format!("{}/{id}", paths::TRACKS_SERIES);
@@ -295,38 +257,7 @@ impl Observer for RerunRecorder {
                 .with_show_labels(false)
                 .with_draw_order(30.0),
         )?;
-        self.rec.log_static(
-            paths::ENERGY,
-            &rerun::SeriesLines::new()
-                .with_names(["E(X)"])
-                .with_colors([rerun_colour(ENERGY_RGB)]),
-        )?;
-        for (path, name, rgb) in [
-            (paths::ON_BOUNDARY, "on ∂Ω", SLIDING_RGB),
-            (paths::ATTACHED, "attached in the step", ATTACHED_RGB),
-            (paths::DETACHED, "detached in the step", DETACHING_RGB),
-            (
-                paths::MAX_PUSH,
-                "max F·ν of sliding particles",
-                MAX_PUSH_RGB,
-            ),
-            (paths::ENERGY_CHANGE, "ΔE per step", ENERGY_CHANGE_RGB),
-            (paths::CLOSEST, "closest pair distance", CLOSEST_RGB),
-            (paths::DT, "Δt", DT_RGB),
-            (paths::REJECTED, "rejected attempts", REJECTED_RGB),
-            (
-                paths::STEP_OVER_CLOSEST,
-                "largest step / closest distance",
-                STEP_OVER_CLOSEST_RGB,
-            ),
-        ] {
-            self.rec.log_static(
-                path,
-                &rerun::SeriesLines::new()
-                    .with_names([name])
-                    .with_colors([rerun_colour(rgb)]),
-            )?;
-        }
+        log_series_styles(&self.rec)?;
         Ok(())
     }
 
@@ -334,114 +265,14 @@ impl Observer for RerunRecorder {
         self.rec.set_time_sequence("step", frame.step as i64);
         self.watcher.check(&self.rec, paths::EVENTS, frame.step)?;
         self.rec.set_duration_secs("sim_time", frame.time);
-        self.rec
-            .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
+        log_step(
+            &self.rec,
+            frame,
+            self.noise.as_deref(),
+            &self.options.track,
+            self.options.ensemble,
+        )?;
         let contacts = frame.contacts;
-        for (path, value) in [
-            (paths::ON_BOUNDARY, frame.on_boundary as f64),
-            (paths::ATTACHED, contacts.attached() as f64),
-            (paths::DETACHED, contacts.detached() as f64),
-            (paths::MAX_PUSH, contacts.max_push()),
-            (paths::CLOSEST, frame.closest_distance),
-            (
-                paths::STEP_OVER_CLOSEST,
-                frame.max_displacement / frame.closest_distance,
-            ),
-            (paths::DT, frame.step_taken),
-            (paths::REJECTED, frame.rejected as f64),
-        ] {
-            self.rec.log(path, &rerun::Scalars::single(value))?;
-        }
-        if let Some(change) = frame.energy_change {
-            self.rec
-                .log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
-            if frame.energy_rose {
-                self.rec.log(
-                    paths::EVENTS,
-                    &rerun::TextLog::new(format!(
-                        "step {}: E rose by {:.3e} (relative {:.1e}) to {:.9}; the exact flow never increases E (Prop. 3.2), so the time step is too large here",
-                        frame.step,
-                        change,
-                        change / frame.energy.abs(),
-                        frame.energy
-                    ))
-                    .with_level(rerun::TextLogLevel::WARN),
-                )?;
-            }
-        }
-        if let (0, Some(temperatures)) = (frame.step, &self.noise) {
-            let listed = temperatures
-                .iter()
-                .map(|t| format!("{t}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            self.rec.log(
-                paths::EVENTS,
-                &rerun::TextLog::new(format!(
-                    "noise at T = {listed}: particles meet the wall in most steps, so wall events are counted per step (contacts/attached, contacts/detached) and listed here only for --track'ed particles; E fluctuates, so there is no alarm for a rise{}",
-                    if self.options.ensemble {
-                        " (the ensemble's mean E and its 95 % band are under ensemble/energy)"
-                    } else {
-                        " (--ensemble K gives the mean E with its 95 % band)"
-                    }
-                ))
-                .with_level(rerun::TextLogLevel::INFO),
-            )?;
-        }
-        if let Some(warning) = frame.warning {
-            self.rec.log(
-                paths::EVENTS,
-                &rerun::TextLog::new(format!("step {}: {warning}", frame.step))
-                    .with_level(rerun::TextLogLevel::WARN),
-            )?;
-        }
-        let listed =
-            |particle: &usize| self.noise.is_none() || self.options.track.contains(particle);
-        for event in contacts.events().iter().filter(|e| listed(&e.particle)) {
-            let p = event.position;
-            let (text, level) = match event.kind {
-                EventKind::Attach => (
-                    format!(
-                        "step {}: particle {} attached to ∂Ω at ({:.5}, {:.5}), t = {}",
-                        frame.step, event.particle, p.x, p.y, frame.time
-                    ),
-                    rerun::TextLogLevel::INFO,
-                ),
-                EventKind::Detach {
-                    angle_degrees,
-                    blames_the_step,
-                } => {
-                    // With noise a particle leaves the wall at any angle: Prop. 2.5 is about
-                    // the deterministic flow.
-                    let warn = self.noise.is_none()
-                        && blames_the_step
-                        && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
-                    (
-                        format!(
-                            "step {}: particle {} left ∂Ω from ({:.5}, {:.5}) by t = {}, at {:.2}° to the wall{}",
-                            frame.step,
-                            event.particle,
-                            p.x,
-                            p.y,
-                            frame.time,
-                            angle_degrees,
-                            if warn {
-                                " — not tangential (Prop. 2.5): Δt is large for the forces here"
-                            } else {
-                                ""
-                            }
-                        ),
-                        if warn {
-                            rerun::TextLogLevel::WARN
-                        } else {
-                            rerun::TextLogLevel::INFO
-                        },
-                    )
-                }
-            };
-            self.rec
-                .log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
-        }
         if !self.options.track.is_empty() {
             self.log_tracks(frame)?;
         }

@@ -50,6 +50,15 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "aggregation-dumbbell",
         include_str!("../../scenes/aggregation-dumbbell.toml"),
     ),
+    ("ball-case1", include_str!("../../scenes/ball-case1.toml")),
+    ("ball-case2", include_str!("../../scenes/ball-case2.toml")),
+    (
+        "dumbbell-revolution",
+        include_str!("../../scenes/dumbbell-revolution.toml"),
+    ),
+    ("pipe", include_str!("../../scenes/pipe.toml")),
+    ("pipe-bump", include_str!("../../scenes/pipe-bump.toml")),
+    ("pipe-cup", include_str!("../../scenes/pipe-cup.toml")),
 ];
 
 /// Short names users already type.

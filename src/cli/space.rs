@@ -1,0 +1,81 @@
+//! A single run of a scene in space: the scene read and checked, its sinks opened, the run
+//! recorded in 3D with its slab, and the files finished as for the plane.
+
+use super::outputs;
+use super::request::RunRequest;
+use super::run::{conclude, Concluded};
+use super::signals::STOP;
+use super::terminal::Progress;
+use anyhow::{bail, Context, Result};
+use confine::output::{
+    self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder,
+};
+use confine::physics::simulation;
+use confine::scene::SceneFile;
+use std::io::IsTerminal;
+use std::time::Instant;
+
+/// The flags that are planar so far, refused by name for a scene in space rather than ignored.
+fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
+    let planar = [
+        (!request.recorder.track.is_empty(), "--track"),
+        (request.recorder.arrows, "--arrows"),
+        (request.ensemble.is_some(), "--ensemble"),
+        (request.outputs.table.is_some(), "--table"),
+    ];
+    if let Some((_, flag)) = planar.iter().find(|(given, _)| *given) {
+        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series and events, without {flag}");
+    }
+    Ok(())
+}
+
+/// A single run of the scene in space `file`, recorded to the sinks the request names.
+pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Result<bool> {
+    let scene = file
+        .into_space_scene(&request.overrides)
+        .with_context(|| context.to_string())?;
+    let initial = scene
+        .setup
+        .initial_positions()
+        .with_context(|| context.to_string())?;
+    simulation::check_start(&scene.setup, &initial).with_context(|| context.to_string())?;
+    refuse_planar_flags(request)?;
+    let run = scene.setup.run;
+    let sinks = outputs::sinks(&request.outputs, &scene.name)?;
+    if !run.method.chooses_its_steps() {
+        // Three coordinates instead of two, and the slab's particles once more: about twice
+        // the plane's bytes per particle and frame.
+        let estimate = estimated_bytes(run.steps(), run.log_every, 2 * run.n, &request.recorder);
+        outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
+    }
+    let follow = request.follow || request.outputs.live();
+    let slab = Slab::for_scene(&scene);
+    let output = output::open(
+        &scene.name,
+        &sinks,
+        &space_blueprint(&scene, &slab, follow),
+        run_progress(),
+    )
+    .context("opening the recording")?;
+    outputs::announce_serving(&output);
+    let visible = !request.quiet && std::io::stderr().is_terminal();
+    let mut progress = Progress::new(visible);
+    let mut recorder = SpaceRecorder::new(output.rec.clone(), &scene)
+        .watching(output.watch.clone(), progress.warnings());
+    let started = Instant::now();
+    let result = simulation::run_until(&scene.setup, (&mut recorder, &mut progress), &STOP);
+    let wall = started.elapsed().as_secs_f64();
+    drop(recorder);
+    conclude(
+        &Concluded {
+            name: &scene.name,
+            run,
+            wall,
+            ensemble_asked: None,
+        },
+        &output,
+        None,
+        result,
+        None,
+    )
+}
