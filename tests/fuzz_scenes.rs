@@ -2,13 +2,12 @@
 //! text, the answer is a scene whose particles lie in Ω or an error with a message, never a
 //! panic. The cases are mutations of the shipped scenes (lines deleted, duplicated or truncated,
 //! values swapped, numbers replaced by NaN, infinities, huge, tiny, negative or random values,
-//! keys added); `CONFINE_FUZZ_CASES` sets how many (default 500, under a second here).
+//! keys added), in the plane and in space; `CONFINE_FUZZ_CASES` sets how many (default 500, under a second here).
 
 use crate::common::persisted_failures;
-use confine::physics::geometry::BoundaryQuery;
 use confine::physics::Initial;
 use confine::scene::catalog;
-use confine::scene::{InitialSpec, Overrides, SceneFile};
+use confine::scene::{AnySceneFile, InitialSpec, Overrides, RunSpec, Scene, SceneFile, SceneWalls};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 
@@ -235,25 +234,50 @@ fn apply(text: &str, mutations: &[Mutation]) -> String {
 
 /// Parse, validate and place: every outcome is a valid scene or an error that says something.
 fn check(text: &str) -> Result<(), TestCaseError> {
-    let file = match SceneFile::parse(text, "fuzz.toml") {
+    let file = match AnySceneFile::parse(text, "fuzz.toml") {
         Ok(file) => file,
         Err(err) => {
             prop_assert!(!err.to_string().trim().is_empty());
             return Ok(());
         }
     };
-    let explicit = matches!(file.initial, Some(InitialSpec::Points { .. }));
-    let overrides = Overrides {
-        n: file.run.n.filter(|_| !explicit).map(|n| n.min(MAX_FUZZ_N)),
-        ..Default::default()
-    };
-    let mut scene = match file.into_scene(&overrides) {
-        Ok(scene) => scene,
-        Err(err) => {
-            prop_assert!(!err.to_string().trim().is_empty());
-            return Ok(());
+    match file {
+        AnySceneFile::Plane(file) => {
+            let overrides = fuzz_overrides(&file.run, &file.initial);
+            match file.into_scene(&overrides) {
+                Ok(scene) => check_scene(scene),
+                Err(err) => {
+                    prop_assert!(!err.to_string().trim().is_empty());
+                    Ok(())
+                }
+            }
         }
-    };
+        AnySceneFile::Space(file) => {
+            let overrides = fuzz_overrides(&file.run, &file.initial);
+            match file.into_space_scene(&overrides) {
+                Ok(scene) => check_scene(scene),
+                Err(err) => {
+                    prop_assert!(!err.to_string().trim().is_empty());
+                    Ok(())
+                }
+            }
+        }
+    }
+}
+
+/// At most [`MAX_FUZZ_N`] particles, unless the file lists them one by one.
+fn fuzz_overrides<const D: usize>(run: &RunSpec, initial: &Option<InitialSpec<D>>) -> Overrides {
+    let explicit = matches!(initial, Some(InitialSpec::Points { .. }));
+    Overrides {
+        n: run.n.filter(|_| !explicit).map(|n| n.min(MAX_FUZZ_N)),
+        ..Default::default()
+    }
+}
+
+/// A validated scene of either dimension places its particles in Ω̄, or says why not.
+fn check_scene<W: SceneWalls<D>, const D: usize>(
+    mut scene: Scene<W, D>,
+) -> Result<(), TestCaseError> {
     if let Initial::Uniform { max_attempts, .. } = &mut scene.setup.initial {
         *max_attempts = (*max_attempts).min(MAX_FUZZ_ATTEMPTS);
     }
@@ -449,6 +473,7 @@ fn mutated_scene_files_give_a_scene_or_an_error_never_a_panic() {
     });
     let scenes: Vec<&str> = catalog::BUILTIN
         .iter()
+        .chain(catalog::BUILTIN_IN_SPACE)
         .map(|(_, text)| *text)
         .chain(WRONG_WALLS.iter().map(|(_, text, _)| *text))
         .chain(NOISY)
@@ -472,6 +497,13 @@ fn the_shipped_scenes_pass_the_same_checks_unmutated() {
         SceneFile::parse(text, name)
             .unwrap()
             .into_scene(&Overrides::default())
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    for (name, text) in catalog::BUILTIN_IN_SPACE {
+        check(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+        SceneFile::parse_space(text, name)
+            .unwrap()
+            .into_space_scene(&Overrides::default())
             .unwrap_or_else(|e| panic!("{name}: {e}"));
     }
 }

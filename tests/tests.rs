@@ -38,6 +38,8 @@ mod physics;
 mod reproduce;
 /// The tree code against the direct sum, and a run at n = 10⁵.
 mod scale;
+/// Scenes in space through the binary: runs, recordings, slabs and refusals.
+mod space;
 /// `--table`: full-precision data for pandas, polars and pyarrow, equal to the library's run.
 mod table;
 /// Against the theory: a closed-form solution through a contact, the penalty approximation

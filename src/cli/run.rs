@@ -5,19 +5,19 @@ use super::files::{failure_message, finish_files, written_note, FileProblem};
 use super::outputs::{self, keep_serving};
 use super::request::RunRequest;
 use super::signals::STOP;
+use super::space::space_run;
 use super::terminal::{say, tell, Progress, Realisations};
 use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
 use confine::output::Output;
-use confine::physics::observer::Summary;
-use confine::physics::RunParams;
 use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Approx, Energy9, Num};
+use confine::physics::observer::Summary;
 use confine::physics::simulation::{self, EnsembleStatistics, SimError};
-use super::space::space_run;
+use confine::physics::RunParams;
 use confine::scene::{catalog, clipped, AnySceneFile, Overrides, Scene, SceneFile};
 use std::io::IsTerminal;
 use std::time::Instant;

@@ -7,9 +7,7 @@ use super::run::{conclude, Concluded};
 use super::signals::STOP;
 use super::terminal::Progress;
 use anyhow::{bail, Context, Result};
-use confine::output::{
-    self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder,
-};
+use confine::output::{self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder};
 use confine::physics::simulation;
 use confine::scene::SceneFile;
 use std::io::IsTerminal;

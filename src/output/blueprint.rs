@@ -4,10 +4,10 @@
 
 use super::defaults::APP_ID;
 use super::paths;
-use crate::output::RecorderOptions;
-use crate::physics::simulation::Profile;
 use super::space::Slab;
+use crate::output::RecorderOptions;
 use crate::physics::num::Approx;
+use crate::physics::simulation::Profile;
 use crate::physics::vectors::Vec3;
 use crate::scene::{Scene, SpaceScene};
 use rerun::blueprint::components::{
@@ -17,8 +17,8 @@ use rerun::blueprint::components::{
 use rerun::blueprint::datatypes::{self as blueprint_data, TextLogColumnKind};
 use rerun::external::re_log_types::{BlueprintActivationCommand, LogMsg, RecordingId};
 use rerun::external::re_sdk_types::blueprint::archetypes::{
-    ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TextLogColumns, TimePanelBlueprint,
-    ViewBlueprint, ViewContents, ViewportBlueprint,
+    ContainerBlueprint, EyeControls3D, PanelBlueprint, PlotLegend, TextLogColumns,
+    TimePanelBlueprint, ViewBlueprint, ViewContents, ViewportBlueprint,
 };
 use rerun::external::re_sdk_types::blueprint::components::{AutoViews, ColumnShare, RowShare};
 use rerun::external::re_sdk_types::components::Name;

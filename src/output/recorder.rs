@@ -223,8 +223,7 @@ impl Observer for RerunRecorder {
             paths::DOMAIN,
             &rerun::Transform3D::from_scale((1.0, -1.0, 1.0)),
         )?;
-        self.rec
-            .log_static(paths::WORLD, &legend(&self.colours))?;
+        self.rec.log_static(paths::WORLD, &legend(&self.colours))?;
         self.log_boundary(self.drawn_x_range)?;
         for &id in &self.options.track {
             let base = format!("{}/{id}", paths::TRACKS_SERIES);

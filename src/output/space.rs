@@ -3,7 +3,9 @@
 //! so that the inside can be seen; the series and the event log are the plane's.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
-use super::palette::{class_id, rerun_colour, species_class, DETACHING_CLASS, SLIDING_CLASS, WALL_RGB};
+use super::palette::{
+    class_id, rerun_colour, species_class, DETACHING_CLASS, SLIDING_CLASS, WALL_RGB,
+};
 use super::paths;
 use super::step_log::{legend, log_series_styles, log_step};
 use crate::physics::contact::ContactState;

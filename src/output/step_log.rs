@@ -2,9 +2,9 @@
 //! classes, the per-step series of energy, contacts and step diagnostics, and the event log.
 
 use super::palette::{
-    rerun_colour, species_class, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB,
-    DETACHING_CLASS, DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, MAX_PUSH_RGB,
-    RED_CLASS, RED_RGB, REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB, STEP_OVER_CLOSEST_RGB,
+    rerun_colour, species_class, ATTACHED_RGB, BLUE_CLASS, BLUE_RGB, CLOSEST_RGB, DETACHING_CLASS,
+    DETACHING_RGB, DT_RGB, ENERGY_CHANGE_RGB, ENERGY_RGB, MAX_PUSH_RGB, RED_CLASS, RED_RGB,
+    REJECTED_RGB, SLIDING_CLASS, SLIDING_RGB, STEP_OVER_CLOSEST_RGB,
 };
 use super::paths;
 use crate::physics::contact::{EventKind, DETACH_ANGLE_WARNING_DEGREES};
@@ -16,36 +16,36 @@ use rerun::RecordingStream;
 /// The legend: the colour groups (red and blue, or the species) and the contact halos.
 pub(super) fn legend<const D: usize>(colours: &Colouring<D>) -> rerun::AnnotationContext {
     let colour = |c: [u8; 3]| rerun::Rgba32::from_rgb(c[0], c[1], c[2]);
-        let halos = [
-            (
-                SLIDING_CLASS,
-                "on ∂Ω, pushed outward (F·ν > 0): sliding".to_string(),
-                colour(SLIDING_RGB),
-            ),
-            (
-                DETACHING_CLASS,
-                "on ∂Ω, not pushed (F·ν ≤ 0): free to leave".to_string(),
-                colour(DETACHING_RGB),
-            ),
-        ];
-        let classes: Vec<(u16, String, rerun::Rgba32)> = match colours {
-            Colouring::Rule(rule) => {
-                let (red, blue) = rule.legend();
-                [
-                    (RED_CLASS, red, colour(RED_RGB)),
-                    (BLUE_CLASS, blue, colour(BLUE_RGB)),
-                ]
-                .into_iter()
-                .chain(halos)
-                .collect()
-            }
-            Colouring::Species(species) => species
-                .iter()
-                .enumerate()
-                .map(|(k, s)| (species_class(k), s.name.clone(), colour(s.rgb)))
-                .chain(halos)
-                .collect(),
-        };
+    let halos = [
+        (
+            SLIDING_CLASS,
+            "on ∂Ω, pushed outward (F·ν > 0): sliding".to_string(),
+            colour(SLIDING_RGB),
+        ),
+        (
+            DETACHING_CLASS,
+            "on ∂Ω, not pushed (F·ν ≤ 0): free to leave".to_string(),
+            colour(DETACHING_RGB),
+        ),
+    ];
+    let classes: Vec<(u16, String, rerun::Rgba32)> = match colours {
+        Colouring::Rule(rule) => {
+            let (red, blue) = rule.legend();
+            [
+                (RED_CLASS, red, colour(RED_RGB)),
+                (BLUE_CLASS, blue, colour(BLUE_RGB)),
+            ]
+            .into_iter()
+            .chain(halos)
+            .collect()
+        }
+        Colouring::Species(species) => species
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (species_class(k), s.name.clone(), colour(s.rgb)))
+            .chain(halos)
+            .collect(),
+    };
     rerun::AnnotationContext::new(
         classes
             .iter()
@@ -55,38 +55,38 @@ pub(super) fn legend<const D: usize>(colours: &Colouring<D>) -> rerun::Annotatio
 
 /// The names and colours of the per-step series.
 pub(super) fn log_series_styles(rec: &RecordingStream) -> Result<(), ObserverError> {
+    rec.log_static(
+        paths::ENERGY,
+        &rerun::SeriesLines::new()
+            .with_names(["E(X)"])
+            .with_colors([rerun_colour(ENERGY_RGB)]),
+    )?;
+    for (path, name, rgb) in [
+        (paths::ON_BOUNDARY, "on ∂Ω", SLIDING_RGB),
+        (paths::ATTACHED, "attached in the step", ATTACHED_RGB),
+        (paths::DETACHED, "detached in the step", DETACHING_RGB),
+        (
+            paths::MAX_PUSH,
+            "max F·ν of sliding particles",
+            MAX_PUSH_RGB,
+        ),
+        (paths::ENERGY_CHANGE, "ΔE per step", ENERGY_CHANGE_RGB),
+        (paths::CLOSEST, "closest pair distance", CLOSEST_RGB),
+        (paths::DT, "Δt", DT_RGB),
+        (paths::REJECTED, "rejected attempts", REJECTED_RGB),
+        (
+            paths::STEP_OVER_CLOSEST,
+            "largest step / closest distance",
+            STEP_OVER_CLOSEST_RGB,
+        ),
+    ] {
         rec.log_static(
-            paths::ENERGY,
+            path,
             &rerun::SeriesLines::new()
-                .with_names(["E(X)"])
-                .with_colors([rerun_colour(ENERGY_RGB)]),
+                .with_names([name])
+                .with_colors([rerun_colour(rgb)]),
         )?;
-        for (path, name, rgb) in [
-            (paths::ON_BOUNDARY, "on ∂Ω", SLIDING_RGB),
-            (paths::ATTACHED, "attached in the step", ATTACHED_RGB),
-            (paths::DETACHED, "detached in the step", DETACHING_RGB),
-            (
-                paths::MAX_PUSH,
-                "max F·ν of sliding particles",
-                MAX_PUSH_RGB,
-            ),
-            (paths::ENERGY_CHANGE, "ΔE per step", ENERGY_CHANGE_RGB),
-            (paths::CLOSEST, "closest pair distance", CLOSEST_RGB),
-            (paths::DT, "Δt", DT_RGB),
-            (paths::REJECTED, "rejected attempts", REJECTED_RGB),
-            (
-                paths::STEP_OVER_CLOSEST,
-                "largest step / closest distance",
-                STEP_OVER_CLOSEST_RGB,
-            ),
-        ] {
-            rec.log_static(
-                path,
-                &rerun::SeriesLines::new()
-                    .with_names([name])
-                    .with_colors([rerun_colour(rgb)]),
-            )?;
-        }
+    }
     Ok(())
 }
 
@@ -106,29 +106,27 @@ pub(super) fn log_step<const D: usize>(
     track: &[usize],
     ensemble: bool,
 ) -> Result<(), ObserverError> {
-        rec
-            .log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
-        let contacts = frame.contacts;
-        for (path, value) in [
-            (paths::ON_BOUNDARY, frame.on_boundary as f64),
-            (paths::ATTACHED, contacts.attached() as f64),
-            (paths::DETACHED, contacts.detached() as f64),
-            (paths::MAX_PUSH, contacts.max_push()),
-            (paths::CLOSEST, frame.closest_distance),
-            (
-                paths::STEP_OVER_CLOSEST,
-                frame.max_displacement / frame.closest_distance,
-            ),
-            (paths::DT, frame.step_taken),
-            (paths::REJECTED, frame.rejected as f64),
-        ] {
-            rec.log(path, &rerun::Scalars::single(value))?;
-        }
-        if let Some(change) = frame.energy_change {
-            rec
-                .log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
-            if frame.energy_rose {
-                rec.log(
+    rec.log(paths::ENERGY, &rerun::Scalars::single(frame.energy))?;
+    let contacts = frame.contacts;
+    for (path, value) in [
+        (paths::ON_BOUNDARY, frame.on_boundary as f64),
+        (paths::ATTACHED, contacts.attached() as f64),
+        (paths::DETACHED, contacts.detached() as f64),
+        (paths::MAX_PUSH, contacts.max_push()),
+        (paths::CLOSEST, frame.closest_distance),
+        (
+            paths::STEP_OVER_CLOSEST,
+            frame.max_displacement / frame.closest_distance,
+        ),
+        (paths::DT, frame.step_taken),
+        (paths::REJECTED, frame.rejected as f64),
+    ] {
+        rec.log(path, &rerun::Scalars::single(value))?;
+    }
+    if let Some(change) = frame.energy_change {
+        rec.log(paths::ENERGY_CHANGE, &rerun::Scalars::single(change))?;
+        if frame.energy_rose {
+            rec.log(
                     paths::EVENTS,
                     &rerun::TextLog::new(format!(
                         "step {}: E rose by {:.3e} (relative {:.1e}) to {:.9}; the exact flow never increases E (Prop. 3.2), so the time step is too large here",
@@ -139,15 +137,15 @@ pub(super) fn log_step<const D: usize>(
                     ))
                     .with_level(rerun::TextLogLevel::WARN),
                 )?;
-            }
         }
-        if let (0, Some(temperatures)) = (frame.step, noise) {
-            let listed = temperatures
-                .iter()
-                .map(|t| format!("{t}"))
-                .collect::<Vec<_>>()
-                .join(", ");
-            rec.log(
+    }
+    if let (0, Some(temperatures)) = (frame.step, noise) {
+        let listed = temperatures
+            .iter()
+            .map(|t| format!("{t}"))
+            .collect::<Vec<_>>()
+            .join(", ");
+        rec.log(
                 paths::EVENTS,
                 &rerun::TextLog::new(format!(
                     "noise at T = {listed}: particles meet the wall in most steps, so wall events are counted per step (contacts/attached, contacts/detached) and listed here only for --track'ed particles; E fluctuates, so there is no alarm for a rise{}",
@@ -159,62 +157,60 @@ pub(super) fn log_step<const D: usize>(
                 ))
                 .with_level(rerun::TextLogLevel::INFO),
             )?;
-        }
-        if let Some(warning) = frame.warning {
-            rec.log(
-                paths::EVENTS,
-                &rerun::TextLog::new(format!("step {}: {warning}", frame.step))
-                    .with_level(rerun::TextLogLevel::WARN),
-            )?;
-        }
-        let listed =
-            |particle: &usize| noise.is_none() || track.contains(particle);
-        for event in contacts.events().iter().filter(|e| listed(&e.particle)) {
-            let p = event.position;
-            let (text, level) = match event.kind {
-                EventKind::Attach => (
+    }
+    if let Some(warning) = frame.warning {
+        rec.log(
+            paths::EVENTS,
+            &rerun::TextLog::new(format!("step {}: {warning}", frame.step))
+                .with_level(rerun::TextLogLevel::WARN),
+        )?;
+    }
+    let listed = |particle: &usize| noise.is_none() || track.contains(particle);
+    for event in contacts.events().iter().filter(|e| listed(&e.particle)) {
+        let p = event.position;
+        let (text, level) = match event.kind {
+            EventKind::Attach => (
+                format!(
+                    "step {}: particle {} attached to ∂Ω at {}, t = {}",
+                    frame.step,
+                    event.particle,
+                    coordinates(p),
+                    frame.time
+                ),
+                rerun::TextLogLevel::INFO,
+            ),
+            EventKind::Detach {
+                angle_degrees,
+                blames_the_step,
+            } => {
+                // With noise a particle leaves the wall at any angle: Prop. 2.5 is about
+                // the deterministic flow.
+                let warn = noise.is_none()
+                    && blames_the_step
+                    && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
+                (
                     format!(
-                        "step {}: particle {} attached to ∂Ω at {}, t = {}",
+                        "step {}: particle {} left ∂Ω from {} by t = {}, at {:.2}° to the wall{}",
                         frame.step,
                         event.particle,
                         coordinates(p),
-                        frame.time
-                    ),
-                    rerun::TextLogLevel::INFO,
-                ),
-                EventKind::Detach {
-                    angle_degrees,
-                    blames_the_step,
-                } => {
-                    // With noise a particle leaves the wall at any angle: Prop. 2.5 is about
-                    // the deterministic flow.
-                    let warn = noise.is_none()
-                        && blames_the_step
-                        && angle_degrees > DETACH_ANGLE_WARNING_DEGREES;
-                    (
-                        format!(
-                            "step {}: particle {} left ∂Ω from {} by t = {}, at {:.2}° to the wall{}",
-                            frame.step,
-                            event.particle,
-                            coordinates(p),
-                            frame.time,
-                            angle_degrees,
-                            if warn {
-                                " — not tangential (Prop. 2.5): Δt is large for the forces here"
-                            } else {
-                                ""
-                            }
-                        ),
+                        frame.time,
+                        angle_degrees,
                         if warn {
-                            rerun::TextLogLevel::WARN
+                            " — not tangential (Prop. 2.5): Δt is large for the forces here"
                         } else {
-                            rerun::TextLogLevel::INFO
-                        },
-                    )
-                }
-            };
-            rec
-                .log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
-        }
+                            ""
+                        }
+                    ),
+                    if warn {
+                        rerun::TextLogLevel::WARN
+                    } else {
+                        rerun::TextLogLevel::INFO
+                    },
+                )
+            }
+        };
+        rec.log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
+    }
     Ok(())
 }

@@ -50,6 +50,10 @@ pub const BUILTIN: &[(&str, &str)] = &[
         "aggregation-dumbbell",
         include_str!("../../scenes/aggregation-dumbbell.toml"),
     ),
+];
+
+/// The six experiments of the paper's Section 4 in space, built in like [`BUILTIN`].
+pub const BUILTIN_IN_SPACE: &[(&str, &str)] = &[
     ("ball-case1", include_str!("../../scenes/ball-case1.toml")),
     ("ball-case2", include_str!("../../scenes/ball-case2.toml")),
     (
@@ -154,7 +158,11 @@ fn resolve(arg: &str) -> Result<Source, CatalogError> {
     if local.is_file() {
         return Ok(Source::File(local));
     }
-    match BUILTIN.iter().find(|(builtin, _)| *builtin == name) {
+    match BUILTIN
+        .iter()
+        .chain(BUILTIN_IN_SPACE)
+        .find(|(builtin, _)| *builtin == name)
+    {
         Some(&(builtin, text)) => Ok(Source::Builtin(builtin, text)),
         None => Err(CatalogError::UnknownName {
             name: clipped(arg, 200),
@@ -198,6 +206,7 @@ pub fn load_any(arg: &str) -> Result<AnySceneFile, CatalogError> {
 pub fn list() -> Vec<Listing> {
     let mut listings: Vec<Listing> = BUILTIN
         .iter()
+        .chain(BUILTIN_IN_SPACE)
         .map(|(name, text)| Listing {
             name: name.to_string(),
             description: AnySceneFile::parse(text, name)
@@ -251,6 +260,26 @@ mod tests {
             for p in &points {
                 assert!(scene.setup.domain.signed_distance(*p) < 0.0, "{name}: {p}");
             }
+        }
+    }
+
+    #[test]
+    fn every_builtin_scene_in_space_validates_and_places_its_particles_inside() {
+        for (name, _) in BUILTIN_IN_SPACE {
+            let AnySceneFile::Space(file) = load_any(name).unwrap() else {
+                panic!("{name} is not in space");
+            };
+            let scene = file
+                .into_space_scene(&Overrides::default())
+                .unwrap_or_else(|e| panic!("{name}: {e}"));
+            let points = scene.setup.initial_positions().unwrap();
+            assert_eq!(points.len(), scene.setup.run.n, "{name}");
+            for p in &points {
+                assert!(scene.setup.domain.signed_distance(*p) < 0.0, "{name}: {p}");
+            }
+            // The planar modes refuse it by its dimension.
+            let refused = load(name).unwrap_err().to_string();
+            assert!(refused.contains("dimension = 3"), "{name}: {refused}");
         }
     }
 

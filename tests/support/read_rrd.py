@@ -3,7 +3,7 @@
 Usage: python read_rrd.py FILE.rrd
 Output: for every entity, its static and temporal row counts; every scalar series as
 (step, value), or (time, value) where there is no step; every bar chart as (step, values); the logged particle frames (step and
-positions); the static components (class ids, radii, boundary strips, the y-up transform); the
+positions; in space also the 3D frames and the slab's); the static components (class ids, radii, boundary strips, the y-up transform); the
 text log lines.
 """
 
@@ -35,6 +35,8 @@ def main(path):
     entities = {}
     series = {}
     frames = []
+    frames3d = []
+    slab = []
     static = {}
     timelines = set()
     texts = {}
@@ -74,18 +76,27 @@ def main(path):
                 entry.append([step, value[0]["buffer"]])
         if "TextLog:text" in names:
             texts.setdefault(entity, []).extend(column(batch, "TextLog:text"))
+        if "Points3D:positions" in names and entity == "/space/particles":
+            for step, positions in zip(steps, column(batch, "Points3D:positions")):
+                frames3d.append({"step": step, "positions": positions})
+        if "Points2D:positions" in names and entity == "/slab/plane/particles":
+            for step, positions in zip(steps, column(batch, "Points2D:positions")):
+                slab.append({"step": step, "positions": positions})
         if "Points2D:positions" in names and entity == "/world/domain/particles":
             for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
                 frames.append({"step": step, "sim_time": time, "positions": positions})
     for entry in series.values():
         entry.sort(key=lambda row: row[0])
-    frames.sort(key=lambda frame: frame["step"])
+    for logged in (frames, frames3d, slab):
+        logged.sort(key=lambda frame: frame["step"])
     json.dump(
         {
             "entities": entities,
             "series": series,
             "bars": bars,
             "frames": frames,
+            "frames3d": frames3d,
+            "slab": slab,
             "static": static,
             "timelines": sorted(timelines),
             "texts": texts,

@@ -1,0 +1,303 @@
+//! Scenes in space through the binary: each of the six runs by name, its recording verifies and
+//! reads back with every particle inside Ω, the energy falling, the walls drawn and the slab
+//! holding exactly the particles within it; the recorded positions are the library's own run; the
+//! planar-only flags and modes, and scene files wrong in space, are one clear error each.
+
+use crate::common::*;
+use confine::output::Slab;
+use confine::physics::geometry::BoundaryQuery;
+use confine::physics::observer::{Frame, Observer, ObserverError};
+use confine::physics::simulation;
+use confine::physics::vectors::Vec3;
+use confine::scene::{catalog, AnySceneFile, Overrides, SpaceScene};
+use std::path::Path;
+
+/// Positions are recorded in f32: at |x| ≤ 10 their rounding is below 1e-6.
+const F32_SLACK: f64 = 1e-6;
+
+fn space_scene(name: &str, overrides: &Overrides) -> SpaceScene {
+    match catalog::load_any(name).unwrap() {
+        AnySceneFile::Space(file) => file.into_space_scene(overrides).unwrap(),
+        AnySceneFile::Plane(_) => panic!("{name} is planar"),
+    }
+}
+
+/// The 3D frames of a recording as (step, points).
+fn frames3d(
+    recording: &serde_json::Value,
+    key: &str,
+    dimension: usize,
+) -> Vec<(u64, Vec<Vec<f64>>)> {
+    recording[key]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|frame| {
+            let points = frame["positions"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| (0..dimension).map(|k| p[k].as_f64().unwrap()).collect())
+                .collect();
+            (frame["step"].as_u64().unwrap(), points)
+        })
+        .collect()
+}
+
+const SHORT: [&str; 6] = ["--quiet", "--n", "200", "--log-every", "5", "--t-end"];
+
+#[test]
+fn every_scene_in_space_runs_by_name_inside_its_walls_with_falling_energy_and_its_slab() {
+    let dir = scratch("space-scenes");
+    for (name, _) in catalog::BUILTIN_IN_SPACE {
+        let scene = space_scene(
+            name,
+            &Overrides {
+                n: Some(200),
+                ..Default::default()
+            },
+        );
+        let t_end = (40.0 * scene.setup.run.dt).to_string();
+        let file = dir.join(format!("{name}.rrd"));
+        let mut args = SHORT.to_vec();
+        args.extend([
+            t_end.as_str(),
+            "--scene",
+            name,
+            "--save",
+            file.to_str().unwrap(),
+        ]);
+        let out = confine_ok(&args, &dir);
+        assert!(
+            out.contains("40 rk4 steps") && out.contains("E rose in no step"),
+            "{name}: {out}"
+        );
+        assert_verifies(&file);
+        let recording = read_recording(&file);
+        let frames = frames3d(&recording, "frames3d", 3);
+        let logged: Vec<u64> = frames.iter().map(|f| f.0).collect();
+        assert_eq!(logged, (0..=40).step_by(5).collect::<Vec<u64>>(), "{name}");
+        let slab = Slab::for_scene(&scene);
+        let slab_frames = frames3d(&recording, "slab", 2);
+        assert_eq!(slab_frames.len(), frames.len(), "{name}");
+        for ((step, points), (_, flat)) in frames.iter().zip(&slab_frames) {
+            assert_eq!(points.len(), 200, "{name} step {step}");
+            let mut within = 0;
+            for p in points {
+                let p = Vec3::new(p[0], p[1], p[2]);
+                let outside = scene.setup.domain.signed_distance(p);
+                assert!(
+                    outside <= F32_SLACK,
+                    "{name} step {step}: {p} is {outside:e} outside Ω"
+                );
+                within += usize::from(slab.coordinates(p).is_some());
+            }
+            // The slab view holds the particles within the slab, none else (up to the few
+            // whose distance to its plane f32 rounding moves across its faces).
+            assert!(
+                within.abs_diff(flat.len()) <= 2,
+                "{name} step {step}: {within} vs {}",
+                flat.len()
+            );
+            assert!(!flat.is_empty(), "{name} step {step}: an empty slab");
+        }
+        let energy = series(&recording, "/energy");
+        assert_eq!(energy.len(), 41, "{name}");
+        assert!(
+            energy
+                .windows(2)
+                .all(|w| w[1].1 <= w[0].1 + 1e-12 * w[0].1.abs()),
+            "{name}: E rose"
+        );
+        assert!(energy[40].1 < energy[0].1, "{name}: E did not fall");
+        // The walls as a wireframe in space and as their cut in the slab, x₃ up in space.
+        let statics = &recording["static"];
+        assert!(
+            statics["/space/walls"]["LineStrips3D:strips"]
+                .as_array()
+                .is_some_and(|s| s.len() >= 16),
+            "{name}: {}",
+            statics["/space/walls"]
+        );
+        assert!(
+            statics["/slab/plane/walls"]["LineStrips2D:strips"]
+                .as_array()
+                .is_some_and(|s| !s.is_empty()),
+            "{name}"
+        );
+        assert!(
+            statics["/space"].to_string().contains("ViewCoordinates"),
+            "{name}: {}",
+            statics["/space"]
+        );
+    }
+}
+
+/// Records the library's own run, frame by frame.
+#[derive(Default)]
+struct Positions3(Vec<(u64, Vec<Vec3>)>);
+
+impl Observer<3> for &mut Positions3 {
+    fn frame(&mut self, frame: &Frame<'_, 3>) -> Result<(), ObserverError> {
+        if let Some(pos) = frame.positions {
+            self.0.push((frame.step, pos.iter().collect()));
+        }
+        Ok(())
+    }
+}
+
+#[test]
+fn a_recorded_run_in_space_is_the_library_run_of_its_scene() {
+    let dir = scratch("space-library");
+    let file = dir.join("pipe-cup.rrd");
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "10",
+        "--scene",
+        "pipe-cup",
+        "--save",
+        file.to_str().unwrap(),
+    ]);
+    confine_ok(&args, &dir);
+    let recorded = frames3d(&read_recording(&file), "frames3d", 3);
+    let scene = space_scene(
+        "pipe-cup",
+        &Overrides {
+            n: Some(200),
+            t_end: Some(10.0),
+            log_every: Some(5),
+            ..Default::default()
+        },
+    );
+    let mut library = Positions3::default();
+    simulation::run(&scene.setup, &mut library).unwrap();
+    assert_eq!(recorded.len(), library.0.len());
+    for ((step, points), (own_step, own)) in recorded.iter().zip(&library.0) {
+        assert_eq!(step, own_step);
+        for (p, q) in points.iter().zip(own) {
+            // The f32 of the recording, read back through JSON: within its rounding.
+            for k in 0..3 {
+                let rounding = 1e-7 * q[k].abs().max(1e-3);
+                assert!((p[k] - q[k]).abs() <= rounding, "step {step}: {p:?} vs {q}");
+            }
+        }
+    }
+}
+
+/// One `error:` line naming each of `expected`, exit status 1, and no recording.
+fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
+    let file = dir.join("refused.rrd");
+    let mut all = args.to_vec();
+    all.extend(["--quiet", "--save", file.to_str().unwrap()]);
+    let output = confine(&all, dir);
+    let message = text(&output);
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {message}");
+    assert_eq!(message.matches("error:").count(), 1, "{args:?}: {message}");
+    assert!(!message.contains("panicked"), "{args:?}: {message}");
+    for words in expected {
+        assert!(
+            message.contains(words),
+            "{args:?}: no {words:?} in {message}"
+        );
+    }
+    assert!(!file.exists(), "{args:?} wrote a recording");
+}
+
+#[test]
+fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
+    let dir = scratch("space-refused");
+    let ball = ["--scene", "ball-case1", "--n", "50", "--t-end", "1"];
+    let table = dir.join("t.arrow");
+    for (extra, flag) in [
+        (vec!["--track", "3"], "--track"),
+        (vec!["--arrows"], "--arrows"),
+        (
+            vec!["--temperature", "0.01", "--ensemble", "4"],
+            "--ensemble",
+        ),
+        (vec!["--table", table.to_str().unwrap()], "--table"),
+    ] {
+        let mut args = ball.to_vec();
+        args.extend(extra);
+        refused(&dir, &args, &[flag, "planar so far", "dimension = 3"]);
+    }
+    assert!(!table.exists());
+    for forces in ["tree", "cells"] {
+        let mut args = ball.to_vec();
+        args.extend(["--forces", forces]);
+        refused(
+            &dir,
+            &args,
+            &["--forces", "summed directly", "planar so far"],
+        );
+    }
+    let mut args = ball.to_vec();
+    args.extend(["--compare", "n=50,100"]);
+    refused(&dir, &args, &["dimension = 3", "plane only"]);
+}
+
+/// A scene file in space with `walls` for its `[[surface]]`s.
+fn ball_with(walls: &str) -> String {
+    format!(
+        "description = \"test\"\ndimension = 3\n[run]\nn = 20\ndt = 0.1\nt_end = 1.0\n{walls}\n[initial]\nkind = \"uniform\"\nregion = {{ shape = \"ball\", center = [0.0, 0.0, 0.0], radius = 0.3 }}\nseparation = 0.01\n[colour]\nrule = \"above\"\nheight = 0.0\n"
+    )
+}
+
+const UNIT_SPHERE: &str = "[[surface]]\nsweep = \"revolution\"\n[[surface.section]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0\n";
+
+#[test]
+fn scene_files_wrong_in_space_are_one_error_naming_the_surface_and_the_problem() {
+    let dir = scratch("space-files");
+    let cases: Vec<(String, Vec<&str>)> = vec![
+        // A section off the axis that reaches it: no mirror image there.
+        (
+            ball_with(&UNIT_SPHERE.replace("center = [0.0, 0.0]", "center = [0.0, 0.5]")),
+            vec!["surface #1", "not symmetric"],
+        ),
+        (
+            ball_with(&UNIT_SPHERE.replace(
+                "sweep = \"revolution\"",
+                "sweep = \"revolution\"\naxis = [0.0, 0.0, 0.0]",
+            )),
+            vec!["surface #1.axis", "non-zero"],
+        ),
+        (
+            ball_with(&UNIT_SPHERE.replace("[[surface]]", "[[surface]]\nrole = \"hole\"")),
+            vec!["surface #1.role", "outer"],
+        ),
+        (
+            ball_with(&format!(
+                "{UNIT_SPHERE}{}",
+                UNIT_SPHERE.replace("radius = 1.0", "radius = 0.2")
+            )),
+            vec!["surface #2.role", "hole"],
+        ),
+        (
+            ball_with(&format!(
+                "{UNIT_SPHERE}{}",
+                UNIT_SPHERE
+                    .replace("[[surface]]", "[[surface]]\nrole = \"hole\"")
+                    .replace("radius = 1.0", "radius = 0.2")
+                    .replace("center = [0.0, 0.0]", "center = [0.9, 0.0]")
+            )),
+            vec!["surface #2 comes within", "of surface #1"],
+        ),
+        (
+            ball_with("[[boundary]]\nshape = \"circle\"\ncenter = [0.0, 0.0]\nradius = 1.0\n"),
+            vec!["boundary", "[[surface]]"],
+        ),
+        (
+            ball_with(UNIT_SPHERE).replace("dimension = 3", "dimension = 4"),
+            vec!["dimension", "2 (the plane) or 3 (space)"],
+        ),
+        (
+            ball_with(UNIT_SPHERE).replace("center = [0.0, 0.0, 0.0]", "center = [0.0, 0.0]"),
+            vec!["invalid length 2", "3 elements"],
+        ),
+    ];
+    for (k, (text, expected)) in cases.iter().enumerate() {
+        let path = dir.join(format!("case{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        refused(&dir, &["--scene", path.to_str().unwrap()], expected);
+    }
+}
