@@ -13,7 +13,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
-mod space;
+pub mod space;
 
 pub use space::uniform_ball;
 

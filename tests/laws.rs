@@ -2,6 +2,7 @@
 //! its derivatives and the closed forms of potential theory; the new scenes, `--compare` over a
 //! law's parameter and the scene keys' errors through the binary; the laws in space (`space`).
 
+mod octree;
 mod space;
 
 use crate::common::{assert_verifies, confine, confine_ok, read_recording, scratch, text, DISK};

@@ -184,6 +184,45 @@ fn a_recorded_run_in_space_is_the_library_run_of_its_scene() {
     }
 }
 
+/// The octree sums a scene in space to the direct sum's energies within its accuracy (an rms
+/// force error of 1e-7 at its defaults, `laws::octree`), and `auto` takes the direct sum below
+/// 20 000 particles.
+#[test]
+fn the_octree_runs_a_scene_in_space_to_the_direct_sums_energies() {
+    let dir = scratch("space-octree");
+    let energies = |forces: &str| {
+        let file = dir.join(format!("{forces}.rrd"));
+        let mut args = vec!["--quiet", "--n", "3000", "--log-every", "5", "--t-end"];
+        args.extend([
+            "10",
+            "--scene",
+            "ball-case2",
+            "--forces",
+            forces,
+            "--save",
+            file.to_str().unwrap(),
+        ]);
+        confine_ok(&args, &dir);
+        series(&read_recording(&file), "/energy")
+    };
+    let (direct, tree, auto) = (energies("direct"), energies("tree"), energies("auto"));
+    assert_eq!(direct.len(), 21);
+    for ((step, d), (_, t)) in direct.iter().zip(&tree) {
+        assert!(
+            (t - d).abs() <= 1e-7 * d.abs(),
+            "step {step}: octree {t} vs direct {d}"
+        );
+    }
+    // Far clusters acted through their proxies: more than round-off apart.
+    let gap = direct
+        .iter()
+        .zip(&tree)
+        .map(|(d, t)| (t.1 - d.1).abs() / d.1.abs())
+        .fold(0.0, f64::max);
+    assert!(gap > 1e-13, "the octree was not used: {gap:e}");
+    assert_eq!(auto, direct);
+}
+
 /// One `error:` line naming each of `expected`, exit status 1, and no recording.
 fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
     let file = dir.join("refused.rrd");
@@ -222,15 +261,13 @@ fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
         refused(&dir, &args, &[flag, "planar so far", "dimension = 3"]);
     }
     assert!(!table.exists());
-    for forces in ["tree", "cells"] {
-        let mut args = ball.to_vec();
-        args.extend(["--forces", forces]);
-        refused(
-            &dir,
-            &args,
-            &["--forces", "summed directly", "planar so far"],
-        );
-    }
+    let mut args = ball.to_vec();
+    args.extend(["--forces", "cells"]);
+    refused(
+        &dir,
+        &args,
+        &["--forces", "cell list is planar so far", "octree"],
+    );
     let mut args = ball.to_vec();
     args.extend(["--compare", "n=50,100"]);
     refused(&dir, &args, &["dimension = 3", "plane only"]);

@@ -1,12 +1,15 @@
 //! The pair sums in space for `confine bench`: its naive double loop and its direct sum, in the
-//! rows of the planar kernels' table.
+//! rows of the planar kernels' table, and the octree against the direct sum.
 
-use super::{best_time, relative_error, Row};
+use super::{best_time, relative_error, sample_targets, Row, TreeRow, DIRECT_MEASURED_UP_TO};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
-use crate::physics::pairs::Kernel;
+use crate::physics::interaction::{Interaction, COULOMB};
+use crate::physics::pairs::tree::TreeParams;
+use crate::physics::pairs::{pair_sums, Kernel, KernelChoice, PairPlan, PairSums, Summation};
 use crate::physics::vectors::{Positions, Vec3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use std::time::Duration;
 
 /// n points uniform in the unit ball.
@@ -62,4 +65,75 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
             max_relative_error: error,
         },
     ]
+}
+
+/// The octree at each n and θ on a uniform ball, for the paper's law 1/|x| (in space the Coulomb
+/// law): forces alone, as in three of the four RK4 stages, against the direct sum on 2000
+/// sampled targets (timed in full up to [`DIRECT_MEASURED_UP_TO`] particles, above that on the
+/// targets and scaled to all n).
+pub fn octree(sizes: &[usize], thetas: &[f64], budget: Duration) -> Vec<TreeRow> {
+    let kernel = Kernel::best();
+    let plan = PairPlan::new(&Interaction::single(COULOMB), 2);
+    let terms = plan.term(0, 0).terms;
+    let mut rows = Vec::new();
+    for &n in sizes {
+        let pos = uniform_ball(n, 2);
+        let targets = sample_targets(n, 2000);
+        let sources: [&[f64]; 3] = [&pos.x, &pos.y, &pos.z];
+        let reference_of = || -> Vec<[f64; 3]> {
+            targets
+                .par_iter()
+                .map(|&i| {
+                    let target = [pos.x[i], pos.y[i], pos.z[i]];
+                    kernel
+                        .law_sums_in::<3>(&terms, target, sources, None, false)
+                        .0
+                })
+                .collect()
+        };
+        let mut reference = reference_of();
+        let plan = PairPlan::new(&Interaction::single(COULOMB), n);
+        let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
+            best_time(budget, || {
+                pair_sums(&plan, Summation::Direct, KernelChoice::Best, &pos, false);
+            })
+        } else {
+            let sampled = best_time(budget / 4, || reference = reference_of());
+            sampled * n as f64 / targets.len() as f64
+        };
+        for &theta in thetas {
+            let params = TreeParams {
+                theta,
+                ..TreeParams::interpolation()
+            };
+            let mut sums = PairSums::<3>::zeros(0);
+            let seconds = best_time(budget, || {
+                sums = pair_sums(
+                    &plan,
+                    Summation::Tree(params),
+                    KernelChoice::Best,
+                    &pos,
+                    false,
+                )
+            });
+            let (mut error, mut norm, mut max_error) = (0.0, 0.0, 0.0f64);
+            for (&i, r) in targets.iter().zip(&reference) {
+                let exact = Vec3::from(*r);
+                let difference = (sums.force(i) - exact).norm();
+                error += difference * difference;
+                norm += exact.norm_squared();
+                max_error = max_error.max(difference / exact.norm());
+            }
+            rows.push(TreeRow {
+                n,
+                theta,
+                seconds,
+                particles_per_second: n as f64 / seconds,
+                direct_seconds,
+                rms_error: (error / norm).sqrt(),
+                max_error,
+            });
+        }
+    }
+    rows
 }

@@ -176,6 +176,10 @@ pub enum Command {
         /// Particle counts for the tree code (uniform disk), comma separated; empty skips it.
         #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "10000,100000,1000000")]
         tree_sizes: Vec<usize>,
+        /// Particle counts for the octree in space (uniform ball, the Coulomb law 1/|x|), comma
+        /// separated; empty skips it.
+        #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "100000,1000000")]
+        octree_sizes: Vec<usize>,
         /// Opening angles θ of the tree code to measure.
         #[arg(long, value_delimiter = ',', default_value = "0.4,0.6,0.8")]
         thetas: Vec<f64>,

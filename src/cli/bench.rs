@@ -25,6 +25,12 @@ pub fn run(request: &BenchRequest) -> Result<()> {
         say("")?;
         say(bench::tree_table(&rows).trim_end())?;
     }
+    if !request.octree_sizes.is_empty() {
+        let rows = bench::space::octree(&request.octree_sizes, &request.thetas, request.budget);
+        say("")?;
+        say("space: the octree (interpolation treecode, degree 6) for 1/|x| on a uniform ball")?;
+        say(bench::tree_table(&rows).trim_end())?;
+    }
     if !request.law_sizes.is_empty() {
         let rows = bench::law_kernels(&request.law_sizes, request.budget);
         say("")?;

@@ -34,6 +34,8 @@ pub struct BenchRequest {
     pub budget: Duration,
     /// Empty: no tree table.
     pub tree_sizes: Vec<usize>,
+    /// `--octree-sizes`: the octree in space.
+    pub octree_sizes: Vec<usize>,
     pub thetas: Vec<f64>,
     pub leaf_size: usize,
     /// Empty: no law table.
@@ -143,7 +145,7 @@ fn parse_size(text: &str) -> Result<f64> {
 fn bench(
     sizes: Vec<usize>,
     seconds: f64,
-    (tree_sizes, thetas, leaf_size): (Vec<usize>, Vec<f64>, usize),
+    (tree_sizes, octree_sizes, thetas, leaf_size): (Vec<usize>, Vec<usize>, Vec<f64>, usize),
     law_sizes: Vec<usize>,
     fast_sizes: Vec<usize>,
 ) -> Result<BenchRequest> {
@@ -161,21 +163,23 @@ fn bench(
         .chain(&law_sizes)
         .chain(&fast_sizes)
         .chain(&tree_sizes)
+        .chain(&octree_sizes)
         .find(|&&n| n > MAX_PARTICLES)
     {
-        bail!("bench sizes (--sizes, --law-sizes, --fast-sizes, --tree-sizes) are at most {MAX_PARTICLES} particles, got {n}");
+        bail!("bench sizes (--sizes, --law-sizes, --fast-sizes, --tree-sizes, --octree-sizes) are at most {MAX_PARTICLES} particles, got {n}");
     }
-    if !tree_sizes.is_empty()
-        && (tree_sizes.iter().any(|&n| n < 2)
+    if !(tree_sizes.is_empty() && octree_sizes.is_empty())
+        && (tree_sizes.iter().chain(&octree_sizes).any(|&n| n < 2)
             || thetas.iter().any(|t| !(0.0..1.0).contains(t))
             || leaf_size == 0)
     {
-        bail!("bench needs tree sizes of at least 2 particles, opening angles θ in [0, 1) and a leaf size of at least 1");
+        bail!("bench needs tree and octree sizes of at least 2 particles, opening angles θ in [0, 1) and a leaf size of at least 1");
     }
     Ok(BenchRequest {
         sizes,
         budget: Duration::from_secs_f64(seconds),
         tree_sizes,
+        octree_sizes,
         thetas,
         leaf_size,
         law_sizes,
@@ -193,6 +197,7 @@ impl Request {
                 sizes,
                 seconds,
                 tree_sizes,
+                octree_sizes,
                 thetas,
                 leaf_size,
                 law_sizes,
@@ -201,7 +206,7 @@ impl Request {
                 return bench(
                     sizes,
                     seconds,
-                    (tree_sizes, thetas, leaf_size),
+                    (tree_sizes, octree_sizes, thetas, leaf_size),
                     law_sizes,
                     fast_sizes,
                 )

@@ -192,7 +192,7 @@ pub fn space_blueprint(scene: &SpaceScene, slab: &Slab, follow: bool) -> Layout 
         Vec3::new(hi.x.min(x_hi), hi.y, hi.z),
     );
     let target = 0.5 * (lo + hi);
-    let position = target + 0.95 * (hi - lo).norm() * Vec3::new(0.35, -0.85, 0.4).normalize();
+    let position = target + 0.7 * (hi - lo).norm() * Vec3::new(0.35, -0.85, 0.4).normalize();
     let f32s = |p: Vec3| [p.x as f32, p.y as f32, p.z as f32];
     let space_view = Pane::View(View {
         class: "3D",

@@ -251,10 +251,17 @@ impl SpaceRecorder {
             .filter(|(_, s)| s.on_wall())
             .map(|(i, s)| (i, *s))
             .collect();
+        // A sphere about the particle would hide it in 3D: the halo is a dot on its outer
+        // side, just outside the wall, so that the particle's own colour shows around it.
+        let outside = 1.1 * self.point_radius;
         self.rec.log(
             paths::SPACE_CONTACTS,
             &rerun::Points3D::update_fields()
-                .with_positions(on_wall.iter().map(|&(i, _)| as_f32(pos.get(i))))
+                .with_positions(
+                    on_wall
+                        .iter()
+                        .map(|&(i, _)| as_f32(pos.get(i) + outside * frame.contacts.normal(i))),
+                )
                 .with_class_ids(on_wall.iter().map(|&(_, s)| {
                     rerun::components::ClassId::from(if s == ContactState::Sliding {
                         SLIDING_CLASS
@@ -315,7 +322,7 @@ impl Observer<3> for SpaceRecorder {
         self.rec.log_static(
             paths::SPACE_CONTACTS,
             &rerun::Points3D::update_fields()
-                .with_radii([1.6 * self.point_radius as f32])
+                .with_radii([0.55 * self.point_radius as f32])
                 .with_show_labels(false),
         )?;
         self.rec.log_static(

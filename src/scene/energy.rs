@@ -86,34 +86,6 @@ fn well<const D: usize>(
     })
 }
 
-/// In space the pairs are summed directly: the tree code and the cell list are planar so far, so
-/// a scene that asks for them, or for their parameters, is refused rather than summed otherwise.
-fn in_space(spec: &RunSpec, forces: ForcesChoice, overrides: &Overrides) -> Result<(), SceneError> {
-    let field = if overrides.forces.is_some() {
-        "--forces"
-    } else {
-        "forces"
-    };
-    if matches!(forces, ForcesChoice::Tree | ForcesChoice::Cells) {
-        return Err(invalid(
-            field,
-            "in space (dimension = 3) the pairs are summed directly; the tree code and the cell list are planar so far: use forces = \"direct\" or \"auto\"",
-        ));
-    }
-    for (given, key) in [
-        (overrides.theta.or(spec.theta).is_some(), "theta"),
-        (spec.degree.is_some(), "degree"),
-    ] {
-        if given {
-            return Err(invalid(
-                key,
-                "applies to the tree code, which is planar so far; in space (dimension = 3) the pairs are summed directly",
-            ));
-        }
-    }
-    Ok(())
-}
-
 /// The energy: the interaction, the fields, and the pair sums the file or the command line asks
 /// for, checked against the laws (the tree for long-range ones, cells for short-range ones).
 pub(super) fn energy<const D: usize>(
@@ -124,17 +96,22 @@ pub(super) fn energy<const D: usize>(
     n: usize,
 ) -> Result<Energy<D>, SceneError> {
     let forces = overrides.forces.unwrap_or(spec.forces);
-    if D == 3 {
-        in_space(spec, forces, overrides)?;
-    }
     let theta = overrides.theta.or(spec.theta);
-    let short_range = interaction.is_short_range();
+    // In space the octree sums every law, short-range ones too: the cell list is planar.
+    let space = D == 3;
+    let short_range = interaction.is_short_range() && !space;
     let forces_field = if overrides.forces.is_some() {
         "--forces"
     } else {
         "forces"
     };
     match forces {
+        ForcesChoice::Cells if space => {
+            return Err(invalid(
+                forces_field,
+                "the cell list is planar so far; in space (dimension = 3) sum the pairs with \"direct\" or \"tree\" (the octree)",
+            ))
+        }
         ForcesChoice::Tree if short_range => {
             return Err(invalid(
                 forces_field,
@@ -170,7 +147,9 @@ pub(super) fn energy<const D: usize>(
         }
     }
     if let Some(degree) = spec.degree {
-        if interaction.is_paper() {
+        // The plane has a Cartesian tree code of fixed order for the paper's law; space sums
+        // every law with the interpolation treecode.
+        if interaction.is_paper() && !space {
             return Err(invalid(
                 "degree",
                 "the interpolation degree applies to the treecode of laws other than the paper's 1/|x|, whose tree code has a fixed order",
@@ -192,7 +171,7 @@ pub(super) fn energy<const D: usize>(
             ));
         }
     }
-    let default_theta = if interaction.is_paper() {
+    let default_theta = if interaction.is_paper() && !space {
         tree::DEFAULT_THETA
     } else {
         tree::DEFAULT_INTERPOLATION_THETA
@@ -202,13 +181,7 @@ pub(super) fn energy<const D: usize>(
         degree: spec.degree.unwrap_or(tree::DEFAULT_DEGREE),
         ..Default::default()
     };
-    // In space every pair is summed directly until the octree exists (`in_space` refused the
-    // other choices).
-    let summation = if D == 3 {
-        ForcesChoice::Direct.resolve(n, params, short_range)
-    } else {
-        forces.resolve(n, params, short_range)
-    };
+    let summation = forces.resolve(n, params, short_range);
     let (drive_spec, well_spec) = fields;
     let mut terms = Vec::new();
     if let Some(d) = drive_spec {

@@ -98,7 +98,7 @@ fn sources<const D: usize>(
     // In the plane the third components are not read; any slice of the right length stands in.
     let z = if D == 3 { &pos.z[range] } else { x };
     let (force, potential, nearest_inverse) =
-        kernel.law_sums_in::<D>(terms, target, [x, y, z], stats);
+        kernel.law_sums_in::<D>(terms, target, [x, y, z], None, stats);
     Sums {
         force: Vector::<D>::from_fn(|k, _| force[k]),
         potential,

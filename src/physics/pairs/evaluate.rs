@@ -21,8 +21,9 @@ const BLOCK: usize = 64;
 
 /// The per-target sums of `plan` over the particles at `pos`, strengths included; `stats` adds
 /// the potential and the nearest neighbour. The plane has its specialised kernels, trees and
-/// cell list; space has the direct sum written for any dimension ([`direct_sums`]) whatever the
-/// summation, which the scene therefore sets to the direct sum there.
+/// cell list; space has the direct sum written for any dimension ([`direct_sums`]) and the
+/// interpolation treecode over an octree for every law (the cell list is planar, and the scene
+/// refuses it in space; here it falls back to the direct sum).
 pub fn pair_sums<const D: usize>(
     plan: &PairPlan,
     summation: Summation,
@@ -38,7 +39,12 @@ pub fn pair_sums<const D: usize>(
     match pos.planar() {
         Some(plane) => same_type(planar_sums(plan, summation, choice, plane, stats))
             .expect("with D = 2 the plane's sums are the caller's"),
-        None => direct_sums(plan, choice.kernel(), pos, stats),
+        None => match summation {
+            Summation::Tree(params) => {
+                interpolation::sums(plan, pos, params, choice.kernel(), stats)
+            }
+            Summation::Direct | Summation::Cells => direct_sums(plan, choice.kernel(), pos, stats),
+        },
     }
 }
 

@@ -1,10 +1,17 @@
 //! The Morton (Z-order) curve: particles sorted by interleaving the bits of their quantised
-//! coordinates, so that every node of a quadtree is a contiguous range of the sorted order.
+//! coordinates, so that every node of a quadtree (in space, an octree) is a contiguous range of
+//! the sorted order.
 
 use rayon::prelude::*;
 
 /// Deepest level of a quadtree: 31 bits per axis in the Morton code.
 pub const MAX_LEVEL: u32 = 31;
+
+/// Deepest level of a tree in dimension D: 31 bits per axis in the plane, 21 in space (63 bits
+/// of the code either way).
+pub const fn max_level<const D: usize>() -> u32 {
+    63 / D as u32
+}
 
 /// Spreads the low 32 bits of v to the even bits of a u64.
 fn spread_bits(v: u64) -> u64 {
@@ -17,8 +24,19 @@ fn spread_bits(v: u64) -> u64 {
     v
 }
 
+/// Spreads the low 21 bits of v to every third bit of a u64.
+fn spread_bits_by_three(v: u64) -> u64 {
+    let mut v = v & 0x1F_FFFF;
+    v = (v | (v << 32)) & 0x001F_0000_0000_FFFF;
+    v = (v | (v << 16)) & 0x001F_0000_FF00_00FF;
+    v = (v | (v << 8)) & 0x100F_00F0_0F00_F00F;
+    v = (v | (v << 4)) & 0x10C3_0C30_C30C_30C3;
+    v = (v | (v << 2)) & 0x1249_2492_4924_9249;
+    v
+}
+
 /// Points in Morton order: sorted position k is point `order[k]`, with Morton code `codes[k]`
-/// and coordinates (`x[k]`, `y[k]`).
+/// and coordinates (`x[k]`, `y[k]`, and in space `z[k]`).
 pub struct MortonOrder {
     /// The codes, ascending.
     pub codes: Vec<u64>,
@@ -28,55 +46,83 @@ pub struct MortonOrder {
     pub x: Vec<f64>,
     /// The y coordinates in sorted order.
     pub y: Vec<f64>,
+    /// The z coordinates in sorted order, in space; empty in the plane.
+    pub z: Vec<f64>,
 }
 
-/// The points sorted along the Morton curve. The codes quantise the points' bounding square to
-/// 2³¹ cells per side; ties are broken by the index, so the order is the same for any thread
-/// count.
+/// The points of the plane sorted along the Morton curve.
 pub fn morton_order(x: &[f64], y: &[f64]) -> MortonOrder {
-    let n = x.len();
-    let (mut xmin, mut xmax, mut ymin, mut ymax) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for (&x, &y) in x.iter().zip(y) {
-        xmin = xmin.min(x);
-        xmax = xmax.max(x);
-        ymin = ymin.min(y);
-        ymax = ymax.max(y);
-    }
-    let side = (xmax - xmin).max(ymax - ymin);
-    let cells = (1u64 << MAX_LEVEL) as f64;
+    morton_sorted([x, y])
+}
+
+/// The points sorted along the Morton curve. The codes quantise the points' bounding square (in
+/// space, cube) to 2^[`max_level`] cells per side; ties are broken by the index, so the order is
+/// the same for any thread count.
+pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
+    let n = coordinates[0].len();
+    let bounds = coordinates.map(|c| {
+        c.iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                (lo.min(v), hi.max(v))
+            })
+    });
+    let side = bounds.iter().map(|(lo, hi)| hi - lo).fold(0.0, f64::max);
+    let cells = (1u64 << max_level::<D>()) as f64;
     let scale = if side > 0.0 { cells / side } else { 0.0 };
     let quantise = |v: f64, low: f64| ((v - low) * scale).clamp(0.0, cells - 1.0) as u64;
+    let spread = if D == 3 {
+        spread_bits_by_three
+    } else {
+        spread_bits
+    };
     let mut keyed: Vec<(u64, usize)> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let code = spread_bits(quantise(x[i], xmin)) | (spread_bits(quantise(y[i], ymin)) << 1);
+            let code = (0..D).fold(0u64, |code, k| {
+                code | (spread(quantise(coordinates[k][i], bounds[k].0)) << k)
+            });
             (code, i)
         })
         .collect();
     keyed.par_sort_unstable();
     let (codes, order): (Vec<u64>, Vec<usize>) = keyed.into_iter().unzip();
+    let sorted = |k: usize| -> Vec<f64> {
+        if k < D {
+            order.iter().map(|&i| coordinates[k][i]).collect()
+        } else {
+            Vec::new()
+        }
+    };
     MortonOrder {
-        x: order.iter().map(|&i| x[i]).collect(),
-        y: order.iter().map(|&i| y[i]).collect(),
+        x: sorted(0),
+        y: sorted(1),
+        z: sorted(2),
         codes,
         order,
     }
 }
 
-/// The children of the node sorted[start..end] at `level`: the ranges of its particles that
-/// share the next Morton digit, in order (within the node every higher digit is equal, so the
-/// codes are sorted by this one).
+/// The children of the quadtree node sorted[start..end] at `level`.
 pub fn child_ranges(codes: &[u64], start: usize, end: usize, level: u32) -> Vec<(usize, usize)> {
-    let shift = 2 * (MAX_LEVEL - 1 - level);
-    let mut children = Vec::with_capacity(4);
+    child_ranges_in::<2>(codes, start, end, level)
+}
+
+/// The children of the node sorted[start..end] at `level` of a tree in dimension D: the ranges
+/// of its particles that share the next Morton digit (D bits), in order (within the node every
+/// higher digit is equal, so the codes are sorted by this one).
+pub fn child_ranges_in<const D: usize>(
+    codes: &[u64],
+    start: usize,
+    end: usize,
+    level: u32,
+) -> Vec<(usize, usize)> {
+    let shift = D as u32 * (max_level::<D>() - 1 - level);
+    let digits = 1u64 << D;
+    let mask = digits - 1;
+    let mut children = Vec::with_capacity(digits as usize);
     let mut from = start;
-    for d in 0..4u64 {
-        let to = from + codes[from..end].partition_point(|&c| (c >> shift) & 3 <= d);
+    for d in 0..digits {
+        let to = from + codes[from..end].partition_point(|&c| (c >> shift) & mask <= d);
         if to > from {
             children.push((from, to));
         }
@@ -93,5 +139,22 @@ mod tests {
     fn spread_bits_interleaves() {
         assert_eq!(spread_bits(0b1011), 0b1000101);
         assert_eq!(spread_bits(u32::MAX as u64), 0x5555_5555_5555_5555);
+        assert_eq!(spread_bits_by_three(0b1011), 0b1_000_001_001);
+        assert_eq!(spread_bits_by_three(0x1F_FFFF), 0x1249_2492_4924_9249);
+    }
+
+    #[test]
+    fn the_octree_children_split_a_node_by_octant_in_order() {
+        // The eight corners of a cube, listed out of order: one child each, in Morton order.
+        let corners: Vec<[f64; 3]> = (0..8)
+            .rev()
+            .map(|c| [(c & 1) as f64, ((c >> 1) & 1) as f64, ((c >> 2) & 1) as f64])
+            .collect();
+        let column = |k: usize| corners.iter().map(|p| p[k]).collect::<Vec<f64>>();
+        let (x, y, z) = (column(0), column(1), column(2));
+        let sorted = morton_sorted([&x[..], &y[..], &z[..]]);
+        assert_eq!(sorted.order, [7, 6, 5, 4, 3, 2, 1, 0]);
+        let children = child_ranges_in::<3>(&sorted.codes, 0, 8, 0);
+        assert_eq!(children, (0..8).map(|k| (k, k + 1)).collect::<Vec<_>>());
     }
 }

@@ -10,25 +10,45 @@
 //! near particles are gathered into two contiguous buffers, and each target sums over them with
 //! the law's SIMD kernel. The interpolation error falls geometrically with the degree p and with
 //! θ (for 1/|x|, about θ^p); θ = 0 is the direct sum. Every target's sum is taken in a fixed
-//! order, so the result does not depend on the number of threads.
+//! order, so the result does not depend on the number of threads. The same code sums in space
+//! over an octree, with (p+1)³ proxies per cluster.
 
 use super::clusters::ClusterTree;
 use super::proxies::Chebyshev;
 use crate::physics::pairs::kernel::Kernel;
 use crate::physics::pairs::plan::{PairPlan, PlannedTerm};
-use crate::physics::pairs::sums::{PairSums, TargetSums};
+use crate::physics::pairs::sums::PairSums;
 use crate::physics::pairs::tree::TreeParams;
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
 
-/// The far clusters and near leaves of target batch `batch` in the source tree.
-fn interaction_lists(
-    batch: (f64, f64, f64),
-    sources: &ClusterTree,
+/// One target's sums: the force's components, the potential and the inverse distance of its
+/// nearest source.
+#[derive(Debug, Clone, Copy)]
+struct Sums<const D: usize> {
+    force: [f64; D],
+    potential: f64,
+    nearest_inverse: f64,
+}
+
+impl<const D: usize> Default for Sums<D> {
+    fn default() -> Self {
+        Sums {
+            force: [0.0; D],
+            potential: 0.0,
+            nearest_inverse: 0.0,
+        }
+    }
+}
+
+/// The far clusters and near leaves of the target batch with centre `centre` and radius
+/// `radius` in the source tree.
+fn interaction_lists<const D: usize>(
+    (centre, radius): ([f64; D], f64),
+    sources: &ClusterTree<D>,
     theta2: f64,
     proxy_count: usize,
 ) -> (Vec<u32>, Vec<u32>) {
-    let (cx, cy, radius) = batch;
     let (mut far, mut near) = (Vec::new(), Vec::new());
     if sources.nodes.is_empty() {
         return (far, near);
@@ -36,9 +56,12 @@ fn interaction_lists(
     let mut stack = vec![0u32];
     while let Some(id) = stack.pop() {
         let node = sources.node(id);
-        let (dx, dy) = (cx - node.centre.0, cy - node.centre.1);
+        let distance2 = (1..D).fold(
+            (centre[0] - node.centre[0]) * (centre[0] - node.centre[0]),
+            |sum, k| sum + (centre[k] - node.centre[k]) * (centre[k] - node.centre[k]),
+        );
         let reach = radius + node.radius;
-        if reach * reach < theta2 * (dx * dx + dy * dy) && node.len() > proxy_count {
+        if reach * reach < theta2 * distance2 && node.len() > proxy_count {
             far.push(id);
         } else if node.is_leaf() {
             near.push(id);
@@ -51,16 +74,16 @@ fn interaction_lists(
 
 /// What one source species adds to the targets of one batch.
 #[allow(clippy::too_many_arguments)]
-fn add_species(
-    targets: &ClusterTree,
+fn add_species<const D: usize>(
+    targets: &ClusterTree<D>,
     leaf: u32,
-    sources: &ClusterTree,
+    sources: &ClusterTree<D>,
     term: &PlannedTerm,
     theta2: f64,
     proxy_count: usize,
     kernel: Kernel,
     stats: bool,
-    out: &mut [TargetSums],
+    out: &mut [Sums<D>],
 ) {
     let batch = targets.node(leaf);
     // Within one species every target is among its own near sources; a law finite at r = 0
@@ -71,63 +94,85 @@ fn add_species(
         } else {
             0.0
         };
-    let (far, near) = interaction_lists(
-        (batch.centre.0, batch.centre.1, batch.radius),
-        sources,
-        theta2,
-        proxy_count,
-    );
-    let (mut far_x, mut far_y, mut far_w) = (Vec::new(), Vec::new(), Vec::new());
+    let (far, near) = interaction_lists((batch.centre, batch.radius), sources, theta2, proxy_count);
+    let mut far_points: [Vec<f64>; 3] = Default::default();
+    let mut far_w = Vec::new();
     for &id in &far {
         let proxies = sources.proxies[id as usize]
             .as_ref()
             .expect("far clusters have proxies");
-        far_x.extend_from_slice(&proxies.x);
-        far_y.extend_from_slice(&proxies.y);
+        for (column, points) in far_points.iter_mut().zip(proxies.points()) {
+            column.extend_from_slice(points);
+        }
         far_w.extend_from_slice(&proxies.weight);
     }
-    let (mut near_x, mut near_y) = (Vec::new(), Vec::new());
+    let mut near_points: [Vec<f64>; 3] = Default::default();
     for &id in &near {
         let node = sources.node(id);
-        near_x.extend_from_slice(&sources.x[node.start..node.end]);
-        near_y.extend_from_slice(&sources.y[node.start..node.end]);
+        for (column, points) in near_points
+            .iter_mut()
+            .zip(sources.points(node.start, node.end))
+        {
+            column.extend_from_slice(points);
+        }
     }
+    // The kernels read the first D columns; in the plane the third is given as the first, as
+    // the planar kernels do.
+    fn columns<const D: usize>(points: &[Vec<f64>; 3]) -> [&[f64]; 3] {
+        std::array::from_fn(|k| {
+            if k < D {
+                &points[k][..]
+            } else {
+                &points[0][..]
+            }
+        })
+    }
+    let (near_columns, far_columns) = (columns::<D>(&near_points), columns::<D>(&far_points));
     let c = term.strength;
     for (k, o) in (batch.start..batch.end).zip(out.iter_mut()) {
-        let (xi, yi) = (targets.x[k], targets.y[k]);
-        let near_sums = kernel.law_sums(&term.terms, xi, yi, &near_x, &near_y, None, stats);
-        let far_sums = if far_x.is_empty() {
-            TargetSums::default()
+        let target: [f64; 3] = std::array::from_fn(|axis| {
+            if axis < D {
+                targets.coordinates[axis][k]
+            } else {
+                0.0
+            }
+        });
+        let (near_force, near_potential, near_inverse) =
+            kernel.law_sums_in::<D>(&term.terms, target, near_columns, None, stats);
+        let (far_force, far_potential) = if far_w.is_empty() {
+            ([0.0; 3], 0.0)
         } else {
-            kernel.law_sums(&term.terms, xi, yi, &far_x, &far_y, Some(&far_w), stats)
+            let (force, potential, _) =
+                kernel.law_sums_in::<D>(&term.terms, target, far_columns, Some(&far_w), stats);
+            (force, potential)
         };
-        o.fx += c * (near_sums.fx + far_sums.fx);
-        o.fy += c * (near_sums.fy + far_sums.fy);
-        o.potential += c * (near_sums.potential - self_potential + far_sums.potential);
-        o.nearest_inverse = o.nearest_inverse.max(near_sums.nearest_inverse);
+        for axis in 0..D {
+            o.force[axis] += c * (near_force[axis] + far_force[axis]);
+        }
+        o.potential += c * (near_potential - self_potential + far_potential);
+        o.nearest_inverse = o.nearest_inverse.max(near_inverse);
     }
 }
 
 /// The per-target sums of every species pair of `plan` by the interpolation treecode, with θ,
 /// the degree and the leaf size of `params`; the nearest neighbour comes from the near field.
-pub fn sums(
+pub fn sums<const D: usize>(
     plan: &PairPlan,
-    pos: &Positions,
+    pos: &Positions<D>,
     params: TreeParams,
     kernel: Kernel,
     stats: bool,
-) -> PairSums {
+) -> PairSums<D> {
     let n = pos.len();
     let chebyshev = Chebyshev::new(params.degree);
-    let proxy_count = chebyshev.points();
+    let proxy_count = chebyshev.points::<D>();
     let theta2 = params.theta * params.theta;
-    let trees: Vec<ClusterTree> = plan
+    let trees: Vec<ClusterTree<D>> = plan
         .ranges
         .iter()
         .map(|r| {
             ClusterTree::build(
-                &pos.x[r.clone()],
-                &pos.y[r.clone()],
+                std::array::from_fn(|k| &pos.component(k)[r.clone()]),
                 params.leaf_size,
                 &chebyshev,
             )
@@ -136,11 +181,11 @@ pub fn sums(
     let mut result = PairSums::zeros(n);
     for (a, range) in plan.ranges.iter().enumerate() {
         let targets = &trees[a];
-        let batches: Vec<Vec<TargetSums>> = targets
+        let batches: Vec<Vec<Sums<D>>> = targets
             .leaves
             .par_iter()
             .map(|&leaf| {
-                let mut out = vec![TargetSums::default(); targets.node(leaf).len()];
+                let mut out = vec![Sums::default(); targets.node(leaf).len()];
                 for (b, sources) in trees.iter().enumerate() {
                     let term = plan.term(a, b);
                     if term.strength != 0.0 {
@@ -164,8 +209,11 @@ pub fn sums(
             let batch = targets.node(leaf);
             for (k, s) in (batch.start..batch.end).zip(out) {
                 let i = range.start + targets.order[k];
-                result.x[i] = s.fx;
-                result.y[i] = s.fy;
+                result.x[i] = s.force[0];
+                result.y[i] = s.force[1];
+                if D == 3 {
+                    result.z[i] = s.force[2];
+                }
                 if stats {
                     result.potential[i] = s.potential;
                     result.nearest_inverse[i] = s.nearest_inverse;

@@ -164,33 +164,39 @@ impl Kernel {
 }
 
 impl Kernel {
-    /// [`Kernel::law_sums`] in the plane or in space, unweighted: the first D of `target` and
-    /// `sources` are read. Returns Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the
+    /// [`Kernel::law_sums`] in the plane or in space: the first D of `target` and `sources` are
+    /// read, and every source counts `weights[j]` times (once without). Returns Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the
     /// AVX-512 kernel where the CPU has it and the portable loop otherwise.
     pub fn law_sums_in<const D: usize>(
         &self,
         terms: &LawTerms,
         target: [f64; 3],
         sources: [&[f64]; 3],
+        weights: Option<&[f64]>,
         stats: bool,
     ) -> ([f64; 3], f64, f64) {
         assert!(sources[..D].iter().all(|s| s.len() == sources[0].len()));
+        if let Some(w) = weights {
+            assert_eq!(w.len(), sources[0].len());
+        }
         #[cfg(target_arch = "x86_64")]
         if *self == Kernel::Avx512 && self.is_supported() {
+            let w = weights.unwrap_or(&[]);
             // SAFETY: `supported` checked that the CPU has AVX-512F; the sources have one
-            // length.
+            // length, and `w` theirs when weighted.
             return with_terms!(*terms, t => unsafe {
-                if stats {
-                    super::simd::avx512_law_sums_in::<_, D, true, false>(&t, target, sources, &[])
-                } else {
-                    super::simd::avx512_law_sums_in::<_, D, false, false>(&t, target, sources, &[])
+                match (stats, weights.is_some()) {
+                    (true, true) => super::simd::avx512_law_sums_in::<_, D, true, true>(&t, target, sources, w),
+                    (true, false) => super::simd::avx512_law_sums_in::<_, D, true, false>(&t, target, sources, w),
+                    (false, true) => super::simd::avx512_law_sums_in::<_, D, false, true>(&t, target, sources, w),
+                    (false, false) => super::simd::avx512_law_sums_in::<_, D, false, false>(&t, target, sources, w),
                 }
             });
         }
         with_terms!(*terms, t => if stats {
-            law_sums_in::<_, D, true>(&t, target, sources, None)
+            law_sums_in::<_, D, true>(&t, target, sources, weights)
         } else {
-            law_sums_in::<_, D, false>(&t, target, sources, None)
+            law_sums_in::<_, D, false>(&t, target, sources, weights)
         })
     }
 }

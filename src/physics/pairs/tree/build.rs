@@ -42,7 +42,9 @@ pub(super) struct Tree {
 impl Tree {
     pub(super) fn build(pos: &Positions, leaf_size: usize) -> Tree {
         let n = pos.len();
-        let MortonOrder { codes, order, x, y } = morton_order(&pos.x, &pos.y);
+        let MortonOrder {
+            codes, order, x, y, ..
+        } = morton_order(&pos.x, &pos.y);
         let mut tree = Tree {
             order,
             x,
