@@ -1,7 +1,8 @@
 //! Scenes in space through the binary: each of the six runs by name, its recording verifies and
 //! reads back with every particle inside Ω, the energy falling, the walls drawn and the slab
-//! holding exactly the particles within it; the recorded positions are the library's own run; the
-//! planar-only flags and modes, and scene files wrong in space, are one clear error each.
+//! holding exactly the particles within it; the recorded positions are the library's own run;
+//! `--track`, `--arrows` and the octree through the binary; the planar-only flags and modes, and
+//! scene files wrong in space, are one clear error each.
 
 use crate::common::*;
 use confine::output::Slab;
@@ -184,6 +185,74 @@ fn a_recorded_run_in_space_is_the_library_run_of_its_scene() {
     }
 }
 
+/// `--track` and `--arrows` in space: every step the tracked particles' distance to ∂Ω (that of
+/// their recorded positions) and F·ν, their trajectories and the arrows with every frame.
+#[test]
+fn track_and_arrows_record_in_space() {
+    let dir = scratch("space-track");
+    let file = dir.join("tracked.rrd");
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "10",
+        "--scene",
+        "ball-case2",
+        "--track",
+        "0,5",
+        "--arrows",
+        "--save",
+        file.to_str().unwrap(),
+    ]);
+    confine_ok(&args, &dir);
+    let recording = read_recording(&file);
+    let scene = space_scene(
+        "ball-case2",
+        &Overrides {
+            n: Some(200),
+            ..Default::default()
+        },
+    );
+    let frames = frames3d(&recording, "frames3d", 3);
+    assert_eq!(frames.len(), 5);
+    for id in [0usize, 5] {
+        let distance = series(&recording, &format!("/tracks/{id}/distance_to_wall"));
+        let push = series(&recording, &format!("/tracks/{id}/f_dot_nu"));
+        assert_eq!((distance.len(), push.len()), (21, 21), "particle {id}");
+        assert!(
+            distance.iter().all(|d| d.1 >= -1e-12),
+            "particle {id}: {distance:?}"
+        );
+        for (step, points) in &frames {
+            let p = &points[id];
+            let recorded = -scene
+                .setup
+                .domain
+                .signed_distance(Vec3::new(p[0], p[1], p[2]));
+            let logged = distance[*step as usize].1;
+            assert!(
+                (recorded - logged).abs() < 1e-6,
+                "particle {id} step {step}: {logged} logged, {recorded} at its recorded position"
+            );
+        }
+        for entity in [
+            format!("/space/tracks/{id}"),
+            format!("/space/tracks/{id}/now"),
+        ] {
+            assert_eq!(
+                recording["entities"][&entity]["temporal_rows"],
+                serde_json::json!(5),
+                "{entity}"
+            );
+        }
+    }
+    for entity in ["/space/arrows/force", "/space/arrows/velocity"] {
+        assert_eq!(
+            recording["entities"][entity]["temporal_rows"],
+            serde_json::json!(5),
+            "{entity}"
+        );
+    }
+}
+
 /// The octree sums a scene in space to the direct sum's energies within its accuracy (an rms
 /// force error of 1e-7 at its defaults, `laws::octree`), and `auto` takes the direct sum below
 /// 20 000 particles.
@@ -248,8 +317,6 @@ fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
     let ball = ["--scene", "ball-case1", "--n", "50", "--t-end", "1"];
     let table = dir.join("t.arrow");
     for (extra, flag) in [
-        (vec!["--track", "3"], "--track"),
-        (vec!["--arrows"], "--arrows"),
         (
             vec!["--temperature", "0.01", "--ensemble", "4"],
             "--ensemble",
@@ -268,6 +335,9 @@ fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
         &args,
         &["--forces", "cell list is planar so far", "octree"],
     );
+    let mut args = ball.to_vec();
+    args.extend(["--track", "50"]);
+    refused(&dir, &args, &["--track 50", "particles 0 to 49"]);
     let mut args = ball.to_vec();
     args.extend(["--compare", "n=50,100"]);
     refused(&dir, &args, &["dimension = 3", "plane only"]);

@@ -16,13 +16,11 @@ use std::time::Instant;
 /// The flags that are planar so far, refused by name for a scene in space rather than ignored.
 fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
     let planar = [
-        (!request.recorder.track.is_empty(), "--track"),
-        (request.recorder.arrows, "--arrows"),
         (request.ensemble.is_some(), "--ensemble"),
         (request.outputs.table.is_some(), "--table"),
     ];
     if let Some((_, flag)) = planar.iter().find(|(given, _)| *given) {
-        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series and events, without {flag}");
+        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track and --arrows, without {flag}");
     }
     Ok(())
 }
@@ -39,6 +37,12 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     simulation::check_start(&scene.setup, &initial).with_context(|| context.to_string())?;
     refuse_planar_flags(request)?;
     let run = scene.setup.run;
+    if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
+        bail!(
+            "--track {id}: the scene has particles 0 to {} only",
+            run.n - 1
+        );
+    }
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
     if !run.method.chooses_its_steps() {
         // Three coordinates instead of two, and the slab's particles once more: about twice
@@ -51,14 +55,14 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     let output = output::open(
         &scene.name,
         &sinks,
-        &space_blueprint(&scene, &slab, follow),
+        &space_blueprint(&scene, &slab, follow, &request.recorder),
         run_progress(),
     )
     .context("opening the recording")?;
     outputs::announce_serving(&output);
     let visible = !request.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
-    let mut recorder = SpaceRecorder::new(output.rec.clone(), &scene)
+    let mut recorder = SpaceRecorder::new(output.rec.clone(), &scene, request.recorder.clone())
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
     let result = simulation::run_until(&scene.setup, (&mut recorder, &mut progress), &STOP);

@@ -79,20 +79,9 @@ fn series_without_legend(name: &str, origin: &str) -> Pane {
     })
 }
 
-/// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
-/// domains such as channels, above) the energy, the wall contacts and the event log over time,
-/// and with `--track` the followed particles' own series, on the `step` timeline. With `follow`
-/// the viewer jumps to the newest step and stays there (the natural choice for a live stream);
-/// otherwise it plays the run from the start.
-pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layout {
-    let domain_view = view("2D", "Domain Ω", paths::WORLD);
-    let mut series = vec![
-        series_without_legend("Energy E(X)", paths::ENERGY),
-        series_without_legend(
-            "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
-            "contacts",
-        ),
-    ];
+/// With `--track`, the followed particles' distance to ∂Ω and F·ν, each in a view of its own.
+fn track_views(options: &RecorderOptions) -> Vec<Pane> {
+    let mut series = Vec::new();
     if !options.track.is_empty() {
         // Distances and forces have their own scales: one view each.
         for (name, series_name) in [
@@ -114,6 +103,24 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
             }));
         }
     }
+    series
+}
+
+/// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
+/// domains such as channels, above) the energy, the wall contacts and the event log over time,
+/// and with `--track` the followed particles' own series, on the `step` timeline. With `follow`
+/// the viewer jumps to the newest step and stays there (the natural choice for a live stream);
+/// otherwise it plays the run from the start.
+pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layout {
+    let domain_view = view("2D", "Domain Ω", paths::WORLD);
+    let mut series = vec![
+        series_without_legend("Energy E(X)", paths::ENERGY),
+        series_without_legend(
+            "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
+            "contacts",
+        ),
+    ];
+    series.extend(track_views(options));
     if options.ensemble {
         series.push(view(
             "BarChart",
@@ -184,7 +191,12 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
 /// The layout of a run in space: the 3D view of Ω above the flat view of the slab through it,
 /// next to the energy, the wall contacts and the event log. The camera looks at Ω's middle from
 /// the front, a little from the side and above, far enough back to see all of it.
-pub fn space_blueprint(scene: &SpaceScene, slab: &Slab, follow: bool) -> Layout {
+pub fn space_blueprint(
+    scene: &SpaceScene,
+    slab: &Slab,
+    follow: bool,
+    options: &RecorderOptions,
+) -> Layout {
     let (lo, hi) = scene.setup.domain.finite_bounding_box();
     let (x_lo, x_hi) = scene.view.wall_x_range;
     let (lo, hi) = (
@@ -213,17 +225,17 @@ pub fn space_blueprint(scene: &SpaceScene, slab: &Slab, follow: bool) -> Layout 
         ),
         paths::SLAB,
     );
-    let series = Pane::Column(
-        vec![
-            series_without_legend("Energy E(X)", paths::ENERGY),
-            series_without_legend(
-                "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
-                "contacts",
-            ),
-            view("TextLog", "Contact events", paths::EVENTS),
-        ],
-        vec![1.0, 1.0, 1.0],
-    );
+    let mut panes = vec![
+        series_without_legend("Energy E(X)", paths::ENERGY),
+        series_without_legend(
+            "Wall contacts: on ∂Ω (yellow), attached (blue), detached (green)",
+            "contacts",
+        ),
+    ];
+    panes.extend(track_views(options));
+    panes.push(view("TextLog", "Contact events", paths::EVENTS));
+    let shares = vec![1.0; panes.len()];
+    let series = Pane::Column(panes, shares);
     Layout {
         root: Pane::Row(
             vec![

@@ -73,3 +73,9 @@ pub const SLAB_PLANE: &str = "slab/plane";
 pub const SLAB_WALLS: &str = "slab/plane/walls";
 /// The particles within the slab, in the slab's coordinates.
 pub const SLAB_PARTICLES: &str = "slab/plane/particles";
+/// `--arrows` in space: the force F near the wall.
+pub const SPACE_FORCE_ARROWS: &str = "space/arrows/force";
+/// `--arrows` in space: the projected velocity P(x, F) near the wall.
+pub const SPACE_VELOCITY_ARROWS: &str = "space/arrows/velocity";
+/// `--track` in space: trajectories, `space/tracks/<id>`.
+pub const SPACE_TRACKS: &str = "space/tracks";

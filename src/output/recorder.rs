@@ -9,7 +9,7 @@ use super::palette::{
     TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
 };
 use super::paths;
-use super::step_log::{legend, log_series_styles, log_step};
+use super::step_log::{legend, log_series_styles, log_step, log_track_series, log_track_styles};
 use super::trajectory::Trajectory;
 use crate::physics::contact::ContactState;
 use crate::physics::geometry::{BoundaryQuery, Domain};
@@ -163,16 +163,7 @@ impl RerunRecorder {
         for (k, &id) in self.options.track.iter().enumerate() {
             let p = current.get(id);
             self.tracks[k].push([p.x as f32, p.y as f32]);
-            let b = domain.nearest(p);
-            let base = format!("{}/{id}", paths::TRACKS_SERIES);
-            self.rec.log(
-                format!("{base}/distance_to_wall"),
-                &rerun::Scalars::single(-b.signed_distance),
-            )?;
-            self.rec.log(
-                format!("{base}/f_dot_nu"),
-                &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
-            )?;
+            log_track_series(&self.rec, domain, frame, id)?;
             if frame.positions.is_some() {
                 let strip = self.tracks[k].strip([p.x as f32, p.y as f32]);
                 let path = format!("{}/{id}", paths::TRACKS);
@@ -225,16 +216,7 @@ impl Observer for RerunRecorder {
         )?;
         self.rec.log_static(paths::WORLD, &legend(&self.colours))?;
         self.log_boundary(self.drawn_x_range)?;
-        for &id in &self.options.track {
-            let base = format!("{}/{id}", paths::TRACKS_SERIES);
-            for (series, what) in [("distance_to_wall", "distance to ∂Ω"), ("f_dot_nu", "F·ν")]
-            {
-                self.rec.log_static(
-                    format!("{base}/{series}"),
-                    &rerun::SeriesLines::new().with_names([format!("particle {id}: {what}")]),
-                )?;
-            }
-        }
+        log_track_styles(&self.rec, &self.options.track)?;
         // Colour classes and radius never change: logged once, the per-step data is positions.
         self.rec.log_static(
             paths::PARTICLES,

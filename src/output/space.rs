@@ -4,12 +4,15 @@
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
 use super::palette::{
-    class_id, rerun_colour, species_class, DETACHING_CLASS, SLIDING_CLASS, WALL_RGB,
+    class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
+    TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
 };
 use super::paths;
-use super::step_log::{legend, log_series_styles, log_step};
+use super::recorder::RecorderOptions;
+use super::step_log::{legend, log_series_styles, log_step, log_track_series, log_track_styles};
+use super::trajectory::Trajectory;
 use crate::physics::contact::ContactState;
-use crate::physics::geometry::{Domain3, Solid, Sweep};
+use crate::physics::geometry::{BoundaryQuery, Domain3, Solid, Sweep};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::physics::vectors::{Positions, Vec2, Vec3};
 use crate::scene::{Colouring, SpaceScene};
@@ -171,16 +174,28 @@ pub struct SpaceRecorder {
     point_radius: f64,
     /// Every particle's legend class, fixed by where it starts.
     classes: Vec<u16>,
+    options: RecorderOptions,
+    /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
+    arrow_scale: Option<f64>,
+    /// The trajectory of every tracked particle, thinned to a bounded number of points.
+    tracks: Vec<Trajectory<[f32; 3]>>,
     flush_timeout: Duration,
     watcher: Watcher,
     noise: Option<Vec<f64>>,
 }
 
 impl SpaceRecorder {
-    /// A recorder of runs of `scene` into `rec`.
-    pub fn new(rec: RecordingStream, scene: &SpaceScene) -> SpaceRecorder {
+    /// A recorder of runs of `scene` into `rec`, with the arrows and tracks `options` ask for.
+    pub fn new(
+        rec: RecordingStream,
+        scene: &SpaceScene,
+        options: RecorderOptions,
+    ) -> SpaceRecorder {
         let point_radius = scene.view.point_radius;
         SpaceRecorder {
+            tracks: vec![Trajectory::default(); options.track.len()],
+            options,
+            arrow_scale: None,
             rec,
             domain: scene.setup.domain.clone(),
             colours: scene.colours.clone(),
@@ -235,6 +250,84 @@ impl SpaceRecorder {
                 .with_colors([rerun_colour(WALL_RGB)])
                 .with_radii([self.line_radius]),
         )?;
+        Ok(())
+    }
+
+    /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω, drawn as
+    /// in the plane: the velocity inside the wider force arrow.
+    fn log_arrows(
+        &mut self,
+        frame: &Frame<'_, 3>,
+        pos: &Positions<3>,
+    ) -> Result<(), ObserverError> {
+        let forces = frame.forces;
+        let point_radius = self.point_radius;
+        let scale = *self.arrow_scale.get_or_insert_with(|| {
+            let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
+            magnitudes.sort_by(f64::total_cmp);
+            let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
+            6.0 * point_radius / median
+        });
+        let near = 4.0 * point_radius;
+        let (mut origins, mut force_vectors, mut velocity_vectors) =
+            (Vec::new(), Vec::new(), Vec::new());
+        for (i, p) in pos.iter().enumerate() {
+            if self.domain.signed_distance(p) < -near {
+                continue;
+            }
+            let f = forces.get(i);
+            let velocity = if frame.contacts.states()[i].on_wall() {
+                let normal = frame.contacts.normal(i);
+                f - f.dot(&normal).max(0.0) * normal
+            } else {
+                f
+            };
+            origins.push(as_f32(p));
+            force_vectors.push(as_f32(scale * f));
+            velocity_vectors.push(as_f32(scale * velocity));
+        }
+        let radius = (0.25 * point_radius) as f32;
+        self.rec.log(
+            paths::SPACE_FORCE_ARROWS,
+            &rerun::Arrows3D::from_vectors(force_vectors)
+                .with_origins(origins.clone())
+                .with_radii([1.8 * radius])
+                .with_colors([rerun_colour(FORCE_ARROW_RGB)]),
+        )?;
+        self.rec.log(
+            paths::SPACE_VELOCITY_ARROWS,
+            &rerun::Arrows3D::from_vectors(velocity_vectors)
+                .with_origins(origins)
+                .with_radii([radius])
+                .with_colors([rerun_colour(VELOCITY_ARROW_RGB)]),
+        )?;
+        Ok(())
+    }
+
+    /// The tracked particles' series every step, and their trajectories with the positions.
+    fn log_tracks(&mut self, frame: &Frame<'_, 3>) -> Result<(), ObserverError> {
+        for (k, &id) in self.options.track.iter().enumerate() {
+            let p = as_f32(frame.current.get(id));
+            self.tracks[k].push(p);
+            log_track_series(&self.rec, &self.domain, frame, id)?;
+            if frame.positions.is_some() {
+                let path = format!("{}/{id}", paths::SPACE_TRACKS);
+                self.rec.log(
+                    path.as_str(),
+                    &rerun::LineStrips3D::new([self.tracks[k].strip(p)])
+                        .with_radii([(0.3 * self.point_radius) as f32])
+                        .with_colors([rerun_colour(TRACK_RGB)]),
+                )?;
+                self.rec.log(
+                    format!("{path}/now"),
+                    &rerun::Points3D::new([p])
+                        .with_radii([(1.4 * self.point_radius) as f32])
+                        .with_colors([rerun_colour(TRACK_RGB)])
+                        .with_labels([format!("{id}")])
+                        .with_show_labels(true),
+                )?;
+            }
+        }
         Ok(())
     }
 
@@ -331,6 +424,7 @@ impl Observer<3> for SpaceRecorder {
                 .with_radii([self.point_radius as f32])
                 .with_draw_order(31.0),
         )?;
+        log_track_styles(&self.rec, &self.options.track)?;
         log_series_styles(&self.rec)
     }
 
@@ -338,7 +432,19 @@ impl Observer<3> for SpaceRecorder {
         self.rec.set_time_sequence("step", frame.step as i64);
         self.watcher.check(&self.rec, paths::EVENTS, frame.step)?;
         self.rec.set_duration_secs("sim_time", frame.time);
-        log_step(&self.rec, frame, self.noise.as_deref(), &[], false)?;
+        log_step(
+            &self.rec,
+            frame,
+            self.noise.as_deref(),
+            &self.options.track,
+            false,
+        )?;
+        if !self.options.track.is_empty() {
+            self.log_tracks(frame)?;
+        }
+        if let (true, Some(pos)) = (self.options.arrows, frame.positions) {
+            self.log_arrows(frame, pos)?;
+        }
         if let Some(pos) = frame.positions {
             self.log_positions(frame, pos)?;
         }

@@ -8,6 +8,7 @@ use super::palette::{
 };
 use super::paths;
 use crate::physics::contact::{EventKind, DETACH_ANGLE_WARNING_DEGREES};
+use crate::physics::geometry::BoundaryQuery;
 use crate::physics::observer::{Frame, ObserverError};
 use crate::physics::vectors::Vector;
 use crate::scene::Colouring;
@@ -212,5 +213,43 @@ pub(super) fn log_step<const D: usize>(
         };
         rec.log(paths::EVENTS, &rerun::TextLog::new(text).with_level(level))?;
     }
+    Ok(())
+}
+
+/// The names of the `track`ed particles' series.
+pub(super) fn log_track_styles(
+    rec: &RecordingStream,
+    track: &[usize],
+) -> Result<(), ObserverError> {
+    for &id in track {
+        let base = format!("{}/{id}", paths::TRACKS_SERIES);
+        for (series, what) in [("distance_to_wall", "distance to ∂Ω"), ("f_dot_nu", "F·ν")] {
+            rec.log_static(
+                format!("{base}/{series}"),
+                &rerun::SeriesLines::new().with_names([format!("particle {id}: {what}")]),
+            )?;
+        }
+    }
+    Ok(())
+}
+
+/// A tracked particle's distance to ∂Ω and the outward push F·ν at its nearest wall point, this
+/// step.
+pub(super) fn log_track_series<const D: usize>(
+    rec: &RecordingStream,
+    domain: &impl BoundaryQuery<D>,
+    frame: &Frame<'_, D>,
+    id: usize,
+) -> Result<(), ObserverError> {
+    let b = domain.nearest(frame.current.get(id));
+    let base = format!("{}/{id}", paths::TRACKS_SERIES);
+    rec.log(
+        format!("{base}/distance_to_wall"),
+        &rerun::Scalars::single(-b.signed_distance),
+    )?;
+    rec.log(
+        format!("{base}/f_dot_nu"),
+        &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
+    )?;
     Ok(())
 }

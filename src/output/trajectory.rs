@@ -1,4 +1,5 @@
-//! A tracked particle's path, thinned evenly so that a run of any length draws a bounded line.
+//! A tracked particle's path, thinned evenly so that a run of any length draws a bounded line
+//! (in the plane or in space).
 
 /// Tracks are drawn from between this many and twice this many points (the whole history,
 /// thinned evenly).
@@ -8,17 +9,17 @@ pub const TRACK_POINTS: usize = 512;
 /// `2 × TRACK_POINTS` points per track: once full, every other point goes and only every
 /// second later step is kept.
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Trajectory {
-    points: Vec<[f32; 2]>,
+pub struct Trajectory<P = [f32; 2]> {
+    points: Vec<P>,
     /// Steps between kept points.
     stride: usize,
     /// Steps seen.
     seen: usize,
 }
 
-impl Trajectory {
+impl<P: Copy + PartialEq> Trajectory<P> {
     /// The particle's position at the next step.
-    pub fn push(&mut self, p: [f32; 2]) {
+    pub fn push(&mut self, p: P) {
         let stride = self.stride.max(1);
         if self.seen.is_multiple_of(stride) {
             self.points.push(p);
@@ -31,7 +32,7 @@ impl Trajectory {
     }
 
     /// The kept points, ending at `current` (the particle's position now).
-    pub fn strip(&self, current: [f32; 2]) -> Vec<[f32; 2]> {
+    pub fn strip(&self, current: P) -> Vec<P> {
         let mut strip = self.points.clone();
         if strip.last() != Some(&current) {
             strip.push(current);
