@@ -253,6 +253,81 @@ fn track_and_arrows_record_in_space() {
     }
 }
 
+/// `--table` in space: pyarrow reads the rows with a third coordinate and force component, every
+/// position exactly the library run's and every wall distance that of its position.
+#[test]
+fn the_table_of_a_run_in_space_holds_the_library_run_exactly() {
+    let dir = scratch("space-table");
+    let (table, recording) = (dir.join("run.arrow"), dir.join("run.rrd"));
+    let mut args = SHORT.to_vec();
+    args.extend([
+        "10",
+        "--scene",
+        "pipe-bump",
+        "--table",
+        table.to_str().unwrap(),
+        "--save",
+        recording.to_str().unwrap(),
+    ]);
+    confine_ok(&args, &dir);
+    let output = std::process::Command::new(python())
+        .arg("-c")
+        .arg(
+            "import pyarrow.feather as f\nt = f.read_table('run.arrow')\nprint(','.join(t.column_names))\nfor r in t.to_pylist():\n    print(r['step'], r['particle'], repr(r['x']), repr(r['y']), repr(r['z']), repr(r['wall_distance']), repr(r['fz']))",
+        )
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert!(output.status.success(), "{}", text(&output));
+    let printed = String::from_utf8(output.stdout).unwrap();
+    let mut lines = printed.lines();
+    assert_eq!(
+        lines.next(),
+        Some("step,time,particle,x,y,z,group,state,on_wall,wall_distance,f_dot_nu,fx,fy,fz,energy")
+    );
+    let scene = space_scene(
+        "pipe-bump",
+        &Overrides {
+            n: Some(200),
+            t_end: Some(10.0),
+            log_every: Some(5),
+            ..Default::default()
+        },
+    );
+    let mut library = Positions3::default();
+    simulation::run(&scene.setup, &mut library).unwrap();
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(' ').collect()).collect();
+    assert_eq!(rows.len(), 200 * library.0.len());
+    for (row, (step, i)) in rows.iter().zip(
+        library
+            .0
+            .iter()
+            .flat_map(|(step, points)| (0..points.len()).map(move |i| (*step, i))),
+    ) {
+        assert_eq!(
+            (
+                row[0].parse::<u64>().unwrap(),
+                row[1].parse::<usize>().unwrap()
+            ),
+            (step, i)
+        );
+        let own = library.0.iter().find(|f| f.0 == step).unwrap().1[i];
+        let p = Vec3::new(
+            row[2].parse().unwrap(),
+            row[3].parse().unwrap(),
+            row[4].parse().unwrap(),
+        );
+        assert_eq!(p, own, "step {step}, particle {i}");
+        let distance: f64 = row[5].parse().unwrap();
+        assert_eq!(
+            distance,
+            -scene.setup.domain.signed_distance(p),
+            "step {step}, particle {i}"
+        );
+        assert!(row[6].parse::<f64>().unwrap().is_finite());
+    }
+}
+
 /// The octree sums a scene in space to the direct sum's energies within its accuracy (an rms
 /// force error of 1e-7 at its defaults, `laws::octree`), and `auto` takes the direct sum below
 /// 20 000 particles.
@@ -315,19 +390,9 @@ fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
 fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
     let dir = scratch("space-refused");
     let ball = ["--scene", "ball-case1", "--n", "50", "--t-end", "1"];
-    let table = dir.join("t.arrow");
-    for (extra, flag) in [
-        (
-            vec!["--temperature", "0.01", "--ensemble", "4"],
-            "--ensemble",
-        ),
-        (vec!["--table", table.to_str().unwrap()], "--table"),
-    ] {
-        let mut args = ball.to_vec();
-        args.extend(extra);
-        refused(&dir, &args, &[flag, "planar so far", "dimension = 3"]);
-    }
-    assert!(!table.exists());
+    let mut args = ball.to_vec();
+    args.extend(["--temperature", "0.01", "--ensemble", "4"]);
+    refused(&dir, &args, &["--ensemble", "planar so far", "dimension = 3"]);
     let mut args = ball.to_vec();
     args.extend(["--forces", "cells"]);
     refused(

@@ -68,7 +68,7 @@ pub fn finish_files(output: &Output) -> (Vec<PathBuf>, Vec<FileProblem>) {
 
 impl FileProblem {
     /// The table's problem: a write that failed leaves its whole frames in the partial file.
-    pub fn of_table(error: &FileError, table: &TableFile) -> FileProblem {
+    pub fn of_table<W, const D: usize>(error: &FileError, table: &TableFile<W, D>) -> FileProblem {
         let note = match error {
             FileError::Write { .. } if !table.is_empty() => format!(
                 "the table, {}, is kept in {}; free space, then run `confine recover {}` to complete it",

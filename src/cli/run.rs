@@ -13,6 +13,7 @@ use confine::output::Output;
 use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
+use confine::physics::geometry::BoundaryQuery;
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Approx, Energy9, Num};
 use confine::physics::observer::Summary;
@@ -66,11 +67,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
         let estimate = estimated_bytes(run.steps(), run.log_every, run.n, &options);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
-    if let Some((path, replace)) = &request.outputs.table {
-        let frames =
-            (!run.method.chooses_its_steps()).then(|| (run.steps() / run.log_every + 2) as f64);
-        outputs::check_table(&request.outputs, path, *replace, frames, run.n)?;
-    }
+    check_table_fits(request, &run)?;
     let output = output::open(
         &scene.name,
         &sinks,
@@ -85,16 +82,7 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     outputs::announce_serving(&output);
     let visible = !request.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
-    let mut table = match &request.outputs.table {
-        Some((path, replace)) => match TableFile::create(path, *replace, &scene) {
-            Ok(table) => Some(table),
-            Err(error) => {
-                output.discard_files();
-                return Err(error).context("opening the table");
-            }
-        },
-        None => None,
-    };
+    let mut table = open_table(request, &scene, &output)?;
     let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
@@ -144,6 +132,35 @@ pub fn single_run(request: &RunRequest) -> Result<bool> {
     )
 }
 
+/// Refuses a `--table` that cannot be written or would not fit, before any sink is touched.
+pub fn check_table_fits(request: &RunRequest, run: &RunParams) -> Result<()> {
+    if let Some((path, replace)) = &request.outputs.table {
+        let frames =
+            (!run.method.chooses_its_steps()).then(|| (run.steps() / run.log_every + 2) as f64);
+        outputs::check_table(&request.outputs, path, *replace, frames, run.n)?;
+    }
+    Ok(())
+}
+
+/// The table `--table` asks for, opened once the recording is; if it cannot be, the recording's
+/// files are discarded, so that a failed start leaves nothing behind.
+pub fn open_table<W: BoundaryQuery<D> + Clone + Sync, const D: usize>(
+    request: &RunRequest,
+    scene: &Scene<W, D>,
+    output: &Output,
+) -> Result<Option<TableFile<W, D>>> {
+    match &request.outputs.table {
+        Some((path, replace)) => match TableFile::create(path, *replace, scene) {
+            Ok(table) => Ok(Some(table)),
+            Err(error) => {
+                output.discard_files();
+                Err(error).context("opening the table")
+            }
+        },
+        None => Ok(None),
+    }
+}
+
 /// What [`conclude`] reports a run by.
 pub struct Concluded<'a> {
     /// The scene's name.
@@ -159,10 +176,10 @@ pub struct Concluded<'a> {
 /// The end of a recorded run, in the plane or in space: the files finished (or the problems with
 /// them), the run's failure or its summary line, and the served stream kept up until Ctrl-C.
 /// Returns whether the run was interrupted.
-pub fn conclude(
+pub fn conclude<W, const D: usize>(
     about: &Concluded<'_>,
     output: &Output,
-    table: Option<&mut TableFile>,
+    table: Option<&mut TableFile<W, D>>,
     result: Result<Summary, SimError>,
     ensemble: Option<EnsembleStatistics>,
 ) -> Result<bool> {

@@ -3,10 +3,11 @@
 
 use super::outputs;
 use super::request::RunRequest;
-use super::run::{conclude, Concluded};
+use super::run::{check_table_fits, conclude, open_table, Concluded};
 use super::signals::STOP;
 use super::terminal::Progress;
 use anyhow::{bail, Context, Result};
+use confine::output::file::TableRecorder;
 use confine::output::{self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder};
 use confine::physics::simulation;
 use confine::scene::SceneFile;
@@ -15,12 +16,9 @@ use std::time::Instant;
 
 /// The flags that are planar so far, refused by name for a scene in space rather than ignored.
 fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
-    let planar = [
-        (request.ensemble.is_some(), "--ensemble"),
-        (request.outputs.table.is_some(), "--table"),
-    ];
+    let planar = [(request.ensemble.is_some(), "--ensemble")];
     if let Some((_, flag)) = planar.iter().find(|(given, _)| *given) {
-        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track and --arrows, without {flag}");
+        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track, --arrows and --table, without {flag}");
     }
     Ok(())
 }
@@ -50,6 +48,7 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
         let estimate = estimated_bytes(run.steps(), run.log_every, 2 * run.n, &request.recorder);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
+    check_table_fits(request, &run)?;
     let follow = request.follow || request.outputs.live();
     let slab = Slab::for_scene(&scene);
     let output = output::open(
@@ -62,10 +61,15 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     outputs::announce_serving(&output);
     let visible = !request.quiet && std::io::stderr().is_terminal();
     let mut progress = Progress::new(visible);
+    let mut table = open_table(request, &scene, &output)?;
     let mut recorder = SpaceRecorder::new(output.rec.clone(), &scene, request.recorder.clone())
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
-    let result = simulation::run_until(&scene.setup, (&mut recorder, &mut progress), &STOP);
+    let observers = (
+        &mut recorder,
+        (&mut progress, table.as_mut().map(TableRecorder)),
+    );
+    let result = simulation::run_until(&scene.setup, observers, &STOP);
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
     conclude(
@@ -76,7 +80,7 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
             ensemble_asked: None,
         },
         &output,
-        None,
+        table.as_mut(),
         result,
         None,
     )

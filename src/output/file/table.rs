@@ -1,6 +1,7 @@
 //! The full-precision table of a run (`--table FILE.arrow`): one row per particle and logged
 //! step, in f64, as an Arrow IPC file that pandas, polars and pyarrow read without this tool.
-//! The recording's `Points2D` are f32 and cannot show a wall distance of 1e-10; this can.
+//! The recording's `Points2D` are f32 and cannot show a wall distance of 1e-10; this can. In
+//! space the rows have a third coordinate `z` and a third force component `fz`.
 //!
 //! Like a recording it is written under its partial name and renamed into place when complete;
 //! every frame is one record batch written whole, so the partial file of a killed run holds whole
@@ -14,6 +15,7 @@ use super::partial::{partial_path, FileError};
 use crate::physics::contact::ContactState;
 use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo};
+use crate::physics::vectors::Vector;
 use crate::scene::{Colouring, Scene};
 use rayon::prelude::*;
 use rerun::external::arrow::array::{
@@ -47,36 +49,41 @@ pub fn estimated_table_bytes(frames: f64, n: usize) -> f64 {
     frames * (BYTES_PER_FRAME + BYTES_PER_ROW * n as f64)
 }
 
+/// The coordinates' and the force components' column names in dimension D.
+const COORDINATES: [&str; 3] = ["x", "y", "z"];
+const FORCES: [&str; 3] = ["fx", "fy", "fz"];
+
 /// The columns, in order: what a reader gets.
-fn schema() -> Schema {
+fn schema<const D: usize>() -> Schema {
     let text = |key: DataType| DataType::Dictionary(Box::new(key), Box::new(DataType::Utf8));
     let f64_column = |name: &str| Field::new(name, DataType::Float64, false);
-    Schema::new(vec![
+    let mut fields = vec![
         Field::new("step", DataType::UInt64, false),
         f64_column("time"),
         Field::new("particle", DataType::UInt32, false),
-        f64_column("x"),
-        f64_column("y"),
+    ];
+    fields.extend(COORDINATES[..D].iter().map(|name| f64_column(name)));
+    fields.extend([
         Field::new("group", text(DataType::UInt16), false),
         Field::new("state", text(DataType::UInt8), false),
         Field::new("on_wall", DataType::Boolean, false),
         f64_column("wall_distance"),
         f64_column("f_dot_nu"),
-        f64_column("fx"),
-        f64_column("fy"),
-        f64_column("energy"),
-    ])
+    ]);
+    fields.extend(FORCES[..D].iter().map(|name| f64_column(name)));
+    fields.push(f64_column("energy"));
+    Schema::new(fields)
 }
 
-/// The table of one run being written.
-pub struct TableFile {
+/// The table of one run being written, in the plane (the default) or in space.
+pub struct TableFile<W = Domain, const D: usize = 2> {
     target: PathBuf,
     partial: PathBuf,
     replace: bool,
     writer: Option<FileWriter<File>>,
     schema: SchemaRef,
-    domain: Domain,
-    colours: Colouring,
+    domain: W,
+    colours: Colouring<D>,
     /// Every particle's group (index into `group_names`), set when the run starts.
     groups: UInt16Array,
     group_names: ArrayRef,
@@ -105,14 +112,18 @@ fn write_error(target: &Path, error: &ArrowError) -> FileError {
     }
 }
 
-impl TableFile {
+impl<W: BoundaryQuery<D> + Clone + Sync, const D: usize> TableFile<W, D> {
     /// Starts the table of a run of `scene`; each particle's group (its species, or the red or
     /// blue of the scene's colouring rule) is known from the run's start.
-    pub fn create(target: &Path, replace: bool, scene: &Scene) -> Result<TableFile, FileError> {
+    pub fn create(
+        target: &Path,
+        replace: bool,
+        scene: &Scene<W, D>,
+    ) -> Result<TableFile<W, D>, FileError> {
         check_table(target, replace)?;
         let partial = partial_path(target);
         let file = open_locked(target, &partial)?;
-        let schema = Arc::new(schema());
+        let schema = Arc::new(schema::<D>());
         let writer = FileWriter::try_new(file, &schema).map_err(|e| write_error(target, &e))?;
         Ok(TableFile {
             target: target.to_path_buf(),
@@ -131,7 +142,9 @@ impl TableFile {
             failure: None,
         })
     }
+}
 
+impl<W, const D: usize> TableFile<W, D> {
     /// Where the table goes when complete.
     pub fn target(&self) -> &Path {
         &self.target
@@ -158,8 +171,10 @@ impl TableFile {
             _ => "no frame".to_string(),
         }
     }
+}
 
-    fn batch(&self, frame: &Frame<'_>) -> Result<RecordBatch, ArrowError> {
+impl<W: BoundaryQuery<D> + Clone + Sync, const D: usize> TableFile<W, D> {
+    fn batch(&self, frame: &Frame<'_, D>) -> Result<RecordBatch, ArrowError> {
         let pos = frame.current;
         let n = pos.len();
         let states = frame.contacts.states();
@@ -178,12 +193,15 @@ impl TableFile {
             ContactState::Sliding => 1,
             ContactState::Detaching => 2,
         };
-        let columns: Vec<ArrayRef> = vec![
+        let mut columns: Vec<ArrayRef> = vec![
             Arc::new(UInt64Array::from(vec![frame.step; n])),
             Arc::new(Float64Array::from(vec![frame.time; n])),
             Arc::new(UInt32Array::from_iter_values(0..n as u32)),
-            Arc::new(Float64Array::from(pos.x.clone())),
-            Arc::new(Float64Array::from(pos.y.clone())),
+        ];
+        for k in 0..D {
+            columns.push(Arc::new(Float64Array::from(pos.component(k).to_vec())));
+        }
+        columns.extend::<[ArrayRef; 5]>([
             Arc::new(DictionaryArray::<UInt16Type>::try_new(
                 self.groups.clone(),
                 Arc::clone(&self.group_names),
@@ -197,19 +215,22 @@ impl TableFile {
             )),
             Arc::new(Float64Array::from_iter_values(walls.iter().map(|w| w.0))),
             Arc::new(Float64Array::from_iter_values(walls.iter().map(|w| w.1))),
-            Arc::new(Float64Array::from_iter_values(
-                (0..n).map(|i| frame.forces.get(i).x),
-            )),
-            Arc::new(Float64Array::from_iter_values(
-                (0..n).map(|i| frame.forces.get(i).y),
-            )),
-            Arc::new(Float64Array::from(vec![frame.energy; n])),
-        ];
+        ]);
+        for k in 0..D {
+            let component = |i: usize| -> f64 {
+                let force: Vector<D> = frame.forces.get(i);
+                force[k]
+            };
+            columns.push(Arc::new(Float64Array::from_iter_values(
+                (0..n).map(component),
+            )));
+        }
+        columns.push(Arc::new(Float64Array::from(vec![frame.energy; n])));
         RecordBatch::try_new(Arc::clone(&self.schema), columns)
     }
 
     /// Writes the rows of a logged step, whole, to the disk.
-    pub fn write_frame(&mut self, frame: &Frame<'_>) -> Result<(), FileError> {
+    pub fn write_frame(&mut self, frame: &Frame<'_, D>) -> Result<(), FileError> {
         let batch = self
             .batch(frame)
             .map_err(|e| write_error(&self.target, &e))?;
@@ -229,7 +250,9 @@ impl TableFile {
         self.last_step = Some(frame.step);
         Ok(())
     }
+}
 
+impl<W, const D: usize> TableFile<W, D> {
     /// Writes the footer and renames the table into place (never over a file that appeared
     /// meanwhile unless replacing was allowed). After a failed write the partial file stays,
     /// with every whole frame, for `confine recover`.
@@ -259,10 +282,10 @@ impl TableFile {
 }
 
 /// The table as an observer of the run: the rows of every logged step.
-pub struct TableRecorder<'a>(pub &'a mut TableFile);
+pub struct TableRecorder<'a, W = Domain, const D: usize = 2>(pub &'a mut TableFile<W, D>);
 
-impl Observer for TableRecorder<'_> {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<W: BoundaryQuery<D> + Clone + Sync, const D: usize> Observer<D> for TableRecorder<'_, W, D> {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         let colours = &self.0.colours;
         self.0.groups = run
             .initial
@@ -273,7 +296,7 @@ impl Observer for TableRecorder<'_> {
         Ok(())
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         if frame.positions.is_some() {
             self.0.write_frame(frame)?;
         }
