@@ -1,8 +1,8 @@
 //! Scenes in space through the binary: each of the six runs by name, its recording verifies and
 //! reads back with every particle inside Ω, the energy falling, the walls drawn and the slab
 //! holding exactly the particles within it; the recorded positions are the library's own run;
-//! `--track`, `--arrows` and the octree through the binary; the planar-only flags and modes, and
-//! scene files wrong in space, are one clear error each.
+//! `--track`, `--arrows`, `--table`, `--compare` and the octree through the binary; the
+//! planar-only flags, and scene files wrong in space, are one clear error each.
 
 use crate::common::*;
 use confine::output::Slab;
@@ -328,6 +328,42 @@ fn the_table_of_a_run_in_space_holds_the_library_run_exactly() {
     }
 }
 
+/// `--compare` in space: one energy curve per value on the simulated time axis, the curve at the
+/// scene's own Δt the single run's energies.
+#[test]
+fn compare_runs_a_scene_in_space_once_per_value() {
+    let dir = scratch("space-compare");
+    let base = [
+        "--quiet",
+        "--scene",
+        "ball-case1",
+        "--n",
+        "100",
+        "--t-end",
+        "5",
+    ];
+    let run = |file: &str, extra: &[&str]| {
+        let path = dir.join(file);
+        let mut args = base.to_vec();
+        args.extend(extra);
+        args.extend(["--save", path.to_str().unwrap()]);
+        confine_ok(&args, &dir);
+        read_recording(&path)
+    };
+    let compared = run("compare.rrd", &["--compare", "dt=0.5,0.25"]);
+    let single = series(&run("single.rrd", &[]), "/energy");
+    let coarse = timed_series(&compared, "/compare/dt_0.5");
+    let fine = timed_series(&compared, "/compare/dt_0.25");
+    assert_eq!((coarse.len(), fine.len()), (11, 21));
+    assert_eq!(
+        coarse.iter().map(|e| e.1).collect::<Vec<_>>(),
+        single.iter().map(|e| e.1).collect::<Vec<_>>()
+    );
+    assert_eq!(coarse[10].0, 5.0);
+    assert_eq!(fine[20].0, 5.0);
+    assert_eq!(coarse[0].1, fine[0].1, "both start from the same X°");
+}
+
 /// The octree sums a scene in space to the direct sum's energies within its accuracy (an rms
 /// force error of 1e-7 at its defaults, `laws::octree`), and `auto` takes the direct sum below
 /// 20 000 particles.
@@ -387,12 +423,16 @@ fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
 }
 
 #[test]
-fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
+fn planar_only_flags_are_refused_for_a_scene_in_space_by_name() {
     let dir = scratch("space-refused");
     let ball = ["--scene", "ball-case1", "--n", "50", "--t-end", "1"];
     let mut args = ball.to_vec();
     args.extend(["--temperature", "0.01", "--ensemble", "4"]);
-    refused(&dir, &args, &["--ensemble", "planar so far", "dimension = 3"]);
+    refused(
+        &dir,
+        &args,
+        &["--ensemble", "planar so far", "dimension = 3"],
+    );
     let mut args = ball.to_vec();
     args.extend(["--forces", "cells"]);
     refused(
@@ -403,9 +443,6 @@ fn planar_only_flags_and_modes_are_refused_for_a_scene_in_space_by_name() {
     let mut args = ball.to_vec();
     args.extend(["--track", "50"]);
     refused(&dir, &args, &["--track 50", "particles 0 to 49"]);
-    let mut args = ball.to_vec();
-    args.extend(["--compare", "n=50,100"]);
-    refused(&dir, &args, &["dimension = 3", "plane only"]);
 }
 
 /// A scene file in space with `walls` for its `[[surface]]`s.

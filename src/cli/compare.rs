@@ -5,23 +5,47 @@ use super::outputs::{self, keep_serving};
 use super::request::{CompareRequest, RunRequest};
 use super::run::{ready_scene, scene_context};
 use super::signals::STOP;
+use super::space::ready_space_scene;
 use super::terminal::{say, Progress};
 use anyhow::{bail, Context, Result};
 use confine::output::file::ProgressEntities;
 use confine::output::palette::COMPARE_COLOURS;
 use confine::output::{self, compare_blueprint, rises_in_words, CompareRecorder};
+use confine::physics::geometry::Walls;
 use confine::physics::num::{counted, Energy9, Num};
 use confine::physics::simulation;
-use confine::scene::{self, catalog};
+use confine::scene::{self, catalog, AnySceneFile, Overrides, Scene};
 use std::io::IsTerminal;
 use std::time::Instant;
 
-/// `--compare`: the scene once per value, every energy curve in one recording.
+/// `--compare`: the scene once per value, every energy curve in one recording, in the plane or
+/// in space.
 pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bool> {
-    let overrides = request.overrides;
     let context = scene_context(&request.scene);
-    let file = catalog::load(&request.scene).with_context(|| context.clone())?;
-    let scene = ready_scene(file.clone(), &overrides, &context)?;
+    match catalog::load_any(&request.scene).with_context(|| context.clone())? {
+        AnySceneFile::Plane(file) => {
+            compare_scenes(request, compare, &context, |overrides, about| {
+                ready_scene(file.clone(), overrides, about)
+            })
+        }
+        AnySceneFile::Space(file) => {
+            compare_scenes(request, compare, &context, |overrides, about| {
+                ready_space_scene(file.clone(), overrides, about)
+            })
+        }
+    }
+}
+
+/// The comparison of the scene `ready` validates for given overrides (`about` names it in
+/// errors).
+fn compare_scenes<W: Walls<D>, const D: usize>(
+    request: &RunRequest,
+    compare: &CompareRequest,
+    context: &str,
+    ready: impl Fn(&Overrides, &str) -> Result<Scene<W, D>>,
+) -> Result<bool> {
+    let overrides = request.overrides;
+    let scene = ready(&overrides, context)?;
     let comparison = scene::compare::parse(
         &compare.spec,
         &overrides,
@@ -36,8 +60,7 @@ pub fn compare_runs(request: &RunRequest, compare: &CompareRequest) -> Result<bo
         .variants
         .iter()
         .map(|variant| {
-            ready_scene(
-                file.clone(),
+            ready(
                 &variant.overrides,
                 &format!("{context} with {}", variant.label),
             )

@@ -10,7 +10,7 @@ use anyhow::{bail, Context, Result};
 use confine::output::file::TableRecorder;
 use confine::output::{self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder};
 use confine::physics::simulation;
-use confine::scene::SceneFile;
+use confine::scene::{Overrides, SceneFile, SpaceScene};
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -23,16 +23,27 @@ fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
     Ok(())
 }
 
-/// A single run of the scene in space `file`, recorded to the sinks the request names.
-pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Result<bool> {
+/// A scene in space validated, its initial data placed and its first step checked, before any
+/// sink is touched, as [`super::run::ready_scene`] does in the plane.
+pub fn ready_space_scene(
+    file: SceneFile<3>,
+    overrides: &Overrides,
+    context: &str,
+) -> Result<SpaceScene> {
     let scene = file
-        .into_space_scene(&request.overrides)
+        .into_space_scene(overrides)
         .with_context(|| context.to_string())?;
     let initial = scene
         .setup
         .initial_positions()
         .with_context(|| context.to_string())?;
     simulation::check_start(&scene.setup, &initial).with_context(|| context.to_string())?;
+    Ok(scene)
+}
+
+/// A single run of the scene in space `file`, recorded to the sinks the request names.
+pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Result<bool> {
+    let scene = ready_space_scene(file, &request.overrides, context)?;
     refuse_planar_flags(request)?;
     let run = scene.setup.run;
     if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {

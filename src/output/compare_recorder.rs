@@ -51,8 +51,8 @@ impl CompareRecorder {
     }
 }
 
-impl Observer for CompareRecorder {
-    fn start(&mut self, _run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for CompareRecorder {
+    fn start(&mut self, _run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         let c = self.colour;
         self.rec.log_static(
             self.entity(),
@@ -63,7 +63,7 @@ impl Observer for CompareRecorder {
         Ok(())
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.watcher
             .check(&self.rec, paths::COMPARE_LOG, frame.step)?;
         self.rec

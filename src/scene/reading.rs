@@ -90,7 +90,7 @@ where
         return Err(invalid(
             "dimension",
             if dimension == 3 {
-                "this scene is in space (dimension = 3), and this mode runs scenes in the plane only; single runs (`confine --scene …` with --save, --connect or --serve-web) run it"
+                "this scene is in space (dimension = 3), and what reads it here takes scenes in the plane only"
             } else {
                 "this scene is in the plane, not in space"
             },
