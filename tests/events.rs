@@ -13,7 +13,7 @@ use confine::physics::interaction::{Drive, Field, Oscillation};
 use confine::physics::observer::{Frame, Observer, ObserverError, Summary};
 use confine::physics::simulation;
 use confine::physics::Vec2;
-use confine::scene::{catalog, Overrides, Scene};
+use confine::scene::{catalog, AnySceneFile, Overrides, Scene};
 
 /// The end of a run, the times of the steps in which the integrator located an attach or a
 /// detach (each such step ends at the event), and the force and contact state there.
@@ -299,7 +299,11 @@ fn in_every_scene_the_event_method_keeps_particles_in_the_domain_lowers_e_and_le
     for entry in std::fs::read_dir(crate::common::repo().join("scenes")).unwrap() {
         let path = entry.unwrap().path();
         let name = path.file_stem().unwrap().to_str().unwrap().to_string();
-        let file = catalog::load(path.to_str().unwrap()).unwrap();
+        // The scenes in space run in tests/space.rs; the event method in space is checked on
+        // its closed form (verification::space).
+        let AnySceneFile::Plane(file) = catalog::load_any(path.to_str().unwrap()).unwrap() else {
+            continue;
+        };
         let full = file.clone().into_scene(&Overrides::default()).unwrap();
         // A fifth of each scene's horizon at n = 150: every scene reaches its walls by then.
         let scene = file

@@ -923,6 +923,7 @@ fn bench_reports_every_law_and_every_fast_summation() {
             "--seconds",
             "0.02",
             "--tree-sizes",
+            "--octree-sizes",
             "--law-sizes",
             "500",
             "--fast-sizes",

@@ -359,26 +359,6 @@ fn auto_forces_switch_from_the_direct_sum_to_the_tree_at_its_threshold() {
     assert_eq!(below, run(AUTO_TREE_FROM - 1, "direct"));
 }
 
-/// One `error:` line naming what is wrong, exit status 1, no panic and no recording.
-fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
-    let file = dir.join("refused.rrd");
-    let mut all = args.to_vec();
-    all.extend(["--quiet", "--save", file.to_str().unwrap()]);
-    let output = confine(&all, dir);
-    let message = text(&output);
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {message}");
-    assert!(message.starts_with("error: "), "{args:?}: {message}");
-    assert_eq!(message.matches("error:").count(), 1, "{args:?}: {message}");
-    assert!(!message.contains("panicked"), "{args:?}: {message}");
-    for words in expected {
-        assert!(
-            message.contains(words),
-            "{args:?}: no {words:?} in {message}"
-        );
-    }
-    assert!(!file.exists(), "{args:?} wrote a recording");
-}
-
 #[test]
 fn an_opening_angle_outside_zero_to_one_or_without_the_tree_is_one_clear_error() {
     let dir = scratch("modes-theta");

@@ -11,7 +11,6 @@ use confine::physics::observer::{Frame, Observer, ObserverError};
 use confine::physics::simulation;
 use confine::physics::vectors::Vec3;
 use confine::scene::{catalog, AnySceneFile, Overrides, SpaceScene};
-use std::path::Path;
 
 /// Positions are recorded in f32: at |x| ≤ 10 their rounding is below 1e-6.
 const F32_SLACK: f64 = 1e-6;
@@ -21,28 +20,6 @@ fn space_scene(name: &str, overrides: &Overrides) -> SpaceScene {
         AnySceneFile::Space(file) => file.into_space_scene(overrides).unwrap(),
         AnySceneFile::Plane(_) => panic!("{name} is planar"),
     }
-}
-
-/// The 3D frames of a recording as (step, points).
-fn frames3d(
-    recording: &serde_json::Value,
-    key: &str,
-    dimension: usize,
-) -> Vec<(u64, Vec<Vec<f64>>)> {
-    recording[key]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|frame| {
-            let points = frame["positions"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|p| (0..dimension).map(|k| p[k].as_f64().unwrap()).collect())
-                .collect();
-            (frame["step"].as_u64().unwrap(), points)
-        })
-        .collect()
 }
 
 const SHORT: [&str; 6] = ["--quiet", "--n", "200", "--log-every", "5", "--t-end"];
@@ -75,11 +52,11 @@ fn every_scene_in_space_runs_by_name_inside_its_walls_with_falling_energy_and_it
         );
         assert_verifies(&file);
         let recording = read_recording(&file);
-        let frames = frames3d(&recording, "frames3d", 3);
+        let frames = logged_points(&recording, "frames3d", 3);
         let logged: Vec<u64> = frames.iter().map(|f| f.0).collect();
         assert_eq!(logged, (0..=40).step_by(5).collect::<Vec<u64>>(), "{name}");
         let slab = Slab::for_scene(&scene);
-        let slab_frames = frames3d(&recording, "slab", 2);
+        let slab_frames = logged_points(&recording, "slab", 2);
         assert_eq!(slab_frames.len(), frames.len(), "{name}");
         for ((step, points), (_, flat)) in frames.iter().zip(&slab_frames) {
             assert_eq!(points.len(), 200, "{name} step {step}");
@@ -160,7 +137,7 @@ fn a_recorded_run_in_space_is_the_library_run_of_its_scene() {
         file.to_str().unwrap(),
     ]);
     confine_ok(&args, &dir);
-    let recorded = frames3d(&read_recording(&file), "frames3d", 3);
+    let recorded = logged_points(&read_recording(&file), "frames3d", 3);
     let scene = space_scene(
         "pipe-cup",
         &Overrides {
@@ -211,7 +188,7 @@ fn track_and_arrows_record_in_space() {
             ..Default::default()
         },
     );
-    let frames = frames3d(&recording, "frames3d", 3);
+    let frames = logged_points(&recording, "frames3d", 3);
     assert_eq!(frames.len(), 5);
     for id in [0usize, 5] {
         let distance = series(&recording, &format!("/tracks/{id}/distance_to_wall"));
@@ -401,25 +378,6 @@ fn the_octree_runs_a_scene_in_space_to_the_direct_sums_energies() {
         .fold(0.0, f64::max);
     assert!(gap > 1e-13, "the octree was not used: {gap:e}");
     assert_eq!(auto, direct);
-}
-
-/// One `error:` line naming each of `expected`, exit status 1, and no recording.
-fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
-    let file = dir.join("refused.rrd");
-    let mut all = args.to_vec();
-    all.extend(["--quiet", "--save", file.to_str().unwrap()]);
-    let output = confine(&all, dir);
-    let message = text(&output);
-    assert_eq!(output.status.code(), Some(1), "{args:?}: {message}");
-    assert_eq!(message.matches("error:").count(), 1, "{args:?}: {message}");
-    assert!(!message.contains("panicked"), "{args:?}: {message}");
-    for words in expected {
-        assert!(
-            message.contains(words),
-            "{args:?}: no {words:?} in {message}"
-        );
-    }
-    assert!(!file.exists(), "{args:?} wrote a recording");
 }
 
 #[test]

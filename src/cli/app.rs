@@ -4,7 +4,7 @@ use super::args::Args;
 use super::request::Request;
 use super::signals::{on_signal, STOP};
 use super::terminal::tell;
-use super::{bench, compare, recover, reproduce, run, scenes};
+use super::{bench, compare, recover, reproduce, scenes, single};
 use anyhow::Result;
 use clap::Parser;
 use std::process::ExitCode;
@@ -22,7 +22,7 @@ fn dispatch(request: Request) -> Result<bool> {
         } => recover::recover(&partial, save.as_deref(), force).map(|()| false),
         Request::Run(run) => match &run.compare {
             Some(spec) => compare::compare_runs(&run, spec),
-            None => run::single_run(&run),
+            None => single::single_run(&run),
         },
     }
 }

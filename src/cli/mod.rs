@@ -13,6 +13,7 @@ mod request;
 mod run;
 mod scenes;
 mod signals;
+mod single;
 mod space;
 mod terminal;
 

@@ -5,7 +5,6 @@ use super::files::{failure_message, finish_files, written_note, FileProblem};
 use super::outputs::{self, keep_serving};
 use super::request::RunRequest;
 use super::signals::STOP;
-use super::space::space_run;
 use super::terminal::{say, tell, Progress, Realisations};
 use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
@@ -13,13 +12,13 @@ use confine::output::Output;
 use confine::output::{
     self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
 };
-use confine::physics::geometry::BoundaryQuery;
+use confine::physics::geometry::{BoundaryQuery, Walls};
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Approx, Energy9, Num};
 use confine::physics::observer::Summary;
 use confine::physics::simulation::{self, EnsembleStatistics, SimError};
 use confine::physics::RunParams;
-use confine::scene::{catalog, clipped, AnySceneFile, Overrides, Scene, SceneFile};
+use confine::scene::{clipped, Overrides, Scene, SceneError, SceneFile};
 use std::io::IsTerminal;
 use std::time::Instant;
 
@@ -28,12 +27,19 @@ pub fn scene_context(arg: &str) -> String {
     format!("scene {:?}", clipped(arg, 200))
 }
 
-/// A scene validated, its initial data placed and its first step checked, before any sink is
-/// touched: a scene that cannot run leaves nothing behind.
+/// A scene in the plane validated, its initial data placed and its first step checked, before
+/// any sink is touched: a scene that cannot run leaves nothing behind.
 pub fn ready_scene(file: SceneFile, overrides: &Overrides, context: &str) -> Result<Scene> {
-    let scene = file
-        .into_scene(overrides)
-        .with_context(|| context.to_string())?;
+    ready(file.into_scene(overrides), context)
+}
+
+/// The `validated` scene of either dimension with its initial data placed and its first step
+/// checked.
+pub fn ready<W: Walls<D>, const D: usize>(
+    validated: Result<Scene<W, D>, SceneError>,
+    context: &str,
+) -> Result<Scene<W, D>> {
+    let scene = validated.with_context(|| context.to_string())?;
     let initial = scene
         .setup
         .initial_positions()
@@ -43,14 +49,9 @@ pub fn ready_scene(file: SceneFile, overrides: &Overrides, context: &str) -> Res
     Ok(scene)
 }
 
-/// A single run of a scene, recorded to the sinks the request names.
-pub fn single_run(request: &RunRequest) -> Result<bool> {
-    let context = scene_context(&request.scene);
-    let file = match catalog::load_any(&request.scene).with_context(|| context.clone())? {
-        AnySceneFile::Plane(file) => file,
-        AnySceneFile::Space(file) => return space_run(request, file, &context),
-    };
-    let scene = ready_scene(file, &request.overrides, &context)?;
+/// A single run of the scene in the plane `file`, recorded to the sinks the request names.
+pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result<bool> {
+    let scene = ready_scene(file, &request.overrides, context)?;
     let run = scene.setup.run;
     if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
         bail!(

@@ -3,7 +3,7 @@
 
 use super::outputs;
 use super::request::RunRequest;
-use super::run::{check_table_fits, conclude, open_table, Concluded};
+use super::run::{check_table_fits, conclude, open_table, ready, Concluded};
 use super::signals::STOP;
 use super::terminal::Progress;
 use anyhow::{bail, Context, Result};
@@ -30,15 +30,7 @@ pub fn ready_space_scene(
     overrides: &Overrides,
     context: &str,
 ) -> Result<SpaceScene> {
-    let scene = file
-        .into_space_scene(overrides)
-        .with_context(|| context.to_string())?;
-    let initial = scene
-        .setup
-        .initial_positions()
-        .with_context(|| context.to_string())?;
-    simulation::check_start(&scene.setup, &initial).with_context(|| context.to_string())?;
-    Ok(scene)
+    ready(file.into_space_scene(overrides), context)
 }
 
 /// A single run of the scene in space `file`, recorded to the sinks the request names.

@@ -9,13 +9,16 @@ use super::palette::{
     TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
 };
 use super::paths;
-use super::step_log::{legend, log_series_styles, log_step, log_track_series, log_track_styles};
+use super::step_log::{
+    legend, log_series_styles, log_step, log_track_series, log_track_styles, wall_arrows,
+    WallArrows,
+};
 use super::trajectory::Trajectory;
 use crate::physics::contact::ContactState;
-use crate::physics::geometry::{BoundaryQuery, Domain};
+use crate::physics::geometry::Domain;
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::physics::simulation::EnsembleStatistics;
-use crate::physics::vectors::{Positions, Vec2};
+use crate::physics::vectors::Positions;
 use crate::scene::{Colouring, Scene};
 use rerun::RecordingStream;
 use std::time::Duration;
@@ -106,34 +109,17 @@ impl RerunRecorder {
 
     /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
     fn log_arrows(&mut self, frame: &Frame<'_>, pos: &Positions) -> Result<(), ObserverError> {
-        let domain = &self.domain;
-        let forces = frame.forces;
-        let scale = *self.arrow_scale.get_or_insert_with(|| {
-            let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
-            magnitudes.sort_by(f64::total_cmp);
-            let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
-            6.0 * self.point_radius / median
-        });
-        let near = 4.0 * self.point_radius;
-        let mut origins = Vec::new();
-        let mut force_vectors = Vec::new();
-        let mut velocity_vectors = Vec::new();
-        for (i, p) in pos.iter().enumerate() {
-            if domain.signed_distance(p) < -near {
-                continue;
-            }
-            let f = forces.get(i);
-            let velocity = if frame.contacts.states()[i].on_wall() {
-                let normal = frame.contacts.normal(i);
-                f - f.dot(&normal).max(0.0) * normal
-            } else {
-                f
-            };
-            let arrow = |v: Vec2| [(scale * v.x) as f32, (scale * v.y) as f32];
-            origins.push([p.x as f32, p.y as f32]);
-            force_vectors.push(arrow(f));
-            velocity_vectors.push(arrow(velocity));
-        }
+        let WallArrows {
+            origins,
+            forces: force_vectors,
+            velocities: velocity_vectors,
+        } = wall_arrows(
+            &self.domain,
+            frame,
+            pos,
+            self.point_radius,
+            &mut self.arrow_scale,
+        );
         // Where the wall removes nothing the two arrows coincide: the force is drawn wider and
         // below, so that the velocity shows as a cyan core inside a white rim.
         let radius = (0.25 * self.point_radius) as f32;

@@ -9,10 +9,13 @@ use super::palette::{
 };
 use super::paths;
 use super::recorder::RecorderOptions;
-use super::step_log::{legend, log_series_styles, log_step, log_track_series, log_track_styles};
+use super::step_log::{
+    legend, log_series_styles, log_step, log_track_series, log_track_styles, wall_arrows,
+    WallArrows,
+};
 use super::trajectory::Trajectory;
 use crate::physics::contact::ContactState;
-use crate::physics::geometry::{BoundaryQuery, Domain3, Solid, Sweep};
+use crate::physics::geometry::{Domain3, Solid, Sweep};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
 use crate::physics::vectors::{Positions, Vec2, Vec3};
 use crate::scene::{Colouring, SpaceScene};
@@ -260,32 +263,18 @@ impl SpaceRecorder {
         frame: &Frame<'_, 3>,
         pos: &Positions<3>,
     ) -> Result<(), ObserverError> {
-        let forces = frame.forces;
+        let WallArrows {
+            origins,
+            forces: force_vectors,
+            velocities: velocity_vectors,
+        } = wall_arrows(
+            &self.domain,
+            frame,
+            pos,
+            self.point_radius,
+            &mut self.arrow_scale,
+        );
         let point_radius = self.point_radius;
-        let scale = *self.arrow_scale.get_or_insert_with(|| {
-            let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
-            magnitudes.sort_by(f64::total_cmp);
-            let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
-            6.0 * point_radius / median
-        });
-        let near = 4.0 * point_radius;
-        let (mut origins, mut force_vectors, mut velocity_vectors) =
-            (Vec::new(), Vec::new(), Vec::new());
-        for (i, p) in pos.iter().enumerate() {
-            if self.domain.signed_distance(p) < -near {
-                continue;
-            }
-            let f = forces.get(i);
-            let velocity = if frame.contacts.states()[i].on_wall() {
-                let normal = frame.contacts.normal(i);
-                f - f.dot(&normal).max(0.0) * normal
-            } else {
-                f
-            };
-            origins.push(as_f32(p));
-            force_vectors.push(as_f32(scale * f));
-            velocity_vectors.push(as_f32(scale * velocity));
-        }
         let radius = (0.25 * point_radius) as f32;
         self.rec.log(
             paths::SPACE_FORCE_ARROWS,

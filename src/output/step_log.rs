@@ -10,7 +10,7 @@ use super::paths;
 use crate::physics::contact::{EventKind, DETACH_ANGLE_WARNING_DEGREES};
 use crate::physics::geometry::BoundaryQuery;
 use crate::physics::observer::{Frame, ObserverError};
-use crate::physics::vectors::Vector;
+use crate::physics::vectors::{Positions, Vector};
 use crate::scene::Colouring;
 use rerun::RecordingStream;
 
@@ -252,4 +252,53 @@ pub(super) fn log_track_series<const D: usize>(
         &rerun::Scalars::single(frame.forces.get(id).dot(&b.normal)),
     )?;
     Ok(())
+}
+
+/// The force F and the projected velocity P(x, F) of the particles within four drawn radii of
+/// ∂Ω, each as `[f32; D]` arrows from the particle, at `scale` × the force: the scale is fixed
+/// at the first frame (six radii for the median force), so that lengths compare across steps.
+pub(super) struct WallArrows<const D: usize> {
+    pub(super) origins: Vec<[f32; D]>,
+    pub(super) forces: Vec<[f32; D]>,
+    pub(super) velocities: Vec<[f32; D]>,
+}
+
+/// The [`WallArrows`] of a frame whose positions are `pos`.
+pub(super) fn wall_arrows<const D: usize>(
+    domain: &impl BoundaryQuery<D>,
+    frame: &Frame<'_, D>,
+    pos: &Positions<D>,
+    point_radius: f64,
+    scale: &mut Option<f64>,
+) -> WallArrows<D> {
+    let forces = frame.forces;
+    let scale = *scale.get_or_insert_with(|| {
+        let mut magnitudes: Vec<f64> = forces.iter().map(|f| f.norm()).collect();
+        magnitudes.sort_by(f64::total_cmp);
+        let median = magnitudes[magnitudes.len() / 2].max(f64::MIN_POSITIVE);
+        6.0 * point_radius / median
+    });
+    let near = 4.0 * point_radius;
+    let as_f32 = |v: Vector<D>| -> [f32; D] { std::array::from_fn(|k| v[k] as f32) };
+    let mut arrows = WallArrows {
+        origins: Vec::new(),
+        forces: Vec::new(),
+        velocities: Vec::new(),
+    };
+    for (i, p) in pos.iter().enumerate() {
+        if domain.signed_distance(p) < -near {
+            continue;
+        }
+        let f = forces.get(i);
+        let velocity = if frame.contacts.states()[i].on_wall() {
+            let normal = frame.contacts.normal(i);
+            f - f.dot(&normal).max(0.0) * normal
+        } else {
+            f
+        };
+        arrows.origins.push(as_f32(p));
+        arrows.forces.push(as_f32(scale * f));
+        arrows.velocities.push(as_f32(scale * velocity));
+    }
+    arrows
 }

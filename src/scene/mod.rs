@@ -26,7 +26,7 @@ pub use error::SceneError;
 pub use file::{
     BoundarySpec, ColourSpec, DriveSpec, EdgeSpec, EndsSpec, InitialSpec, InteractionSpec, LawName,
     LawSpec, NoiseSpec, Normalisation, PairLawSpec, RegionSpec, RoleSpec, RunSpec, SceneFile,
-    SideSpec, SpeciesSpec, ViewSpec, WellSpec,
+    SideSpec, SpeciesSpec, SurfaceSpec, SweepSpec, ViewSpec, WellSpec,
 };
 pub use reading::{AnySceneFile, MAX_SCENE_FILE_BYTES};
 pub use run::{ModelParameter, Overrides, MAX_PARTICLES};
@@ -35,4 +35,4 @@ pub use text::{clipped, is_safe_name};
 pub use validated::{Scene, SpaceScene};
 pub use values::{MAX_COORDINATE, MIN_WALL_LENGTH};
 pub use view::ViewSettings;
-pub use walls::{SceneWalls, SurfaceSpec, SweepSpec};
+pub use walls::SceneWalls;

@@ -3,39 +3,9 @@
 
 use super::boundary;
 use super::error::{invalid, SceneError};
-use super::file::{BoundarySpec, RoleSpec};
+use super::file::{BoundarySpec, RoleSpec, SurfaceSpec, SweepSpec};
 use super::values::finite_vector;
 use crate::physics::geometry::{Domain, Domain3, Solid, Sweep, Walls};
-use serde::Deserialize;
-
-/// How a `[[surface]]`'s section fills space.
-#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
-#[serde(rename_all = "kebab-case")]
-pub enum SweepSpec {
-    /// Turned about `axis` through `origin`: the section is drawn in the (u, v) plane of the
-    /// distance along the axis and the distance from it, and must be mirror-symmetric about
-    /// v = 0 wherever it reaches the axis.
-    Revolution,
-    /// Moved along x₃ without end: the section is the cut x₃ = 0, in the (x₁, x₂) plane.
-    Extrusion,
-}
-
-/// `[[surface]]`: one wall of Ω in space, a planar section swept through space.
-#[derive(Debug, Clone, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SurfaceSpec {
-    /// Revolution or extrusion.
-    pub sweep: SweepSpec,
-    /// A revolution's axis direction (default x₁); any non-zero length.
-    pub axis: Option<[f64; 3]>,
-    /// A point of a revolution's axis (default the origin).
-    pub origin: Option<[f64; 3]>,
-    /// Outer (the first surface, Ω inside) or hole (an obstacle, bounded).
-    #[serde(default)]
-    pub role: RoleSpec,
-    /// `[[surface.section]]`: the section's curves, written as `[[boundary]]` curves are.
-    pub section: Vec<BoundarySpec>,
-}
 
 /// What a scene needs of its walls beyond the integrators' [`Walls`]: how they are read from the
 /// file, and their width and measure for the checks and the view.

@@ -271,7 +271,20 @@ pub fn read_recording(path: &Path) -> serde_json::Value {
 
 /// Positions of every logged frame, as (step, points).
 pub fn frames(recording: &serde_json::Value) -> Vec<(u64, Vec<[f64; 2]>)> {
-    recording["frames"]
+    logged_points(recording, "frames", 2)
+        .into_iter()
+        .map(|(step, points)| (step, points.into_iter().map(|p| [p[0], p[1]]).collect()))
+        .collect()
+}
+
+/// The points the reader lists under `key` ("frames", "frames3d", "slab"), `dimension`
+/// coordinates each, as (step, points).
+pub fn logged_points(
+    recording: &serde_json::Value,
+    key: &str,
+    dimension: usize,
+) -> Vec<(u64, Vec<Vec<f64>>)> {
+    recording[key]
         .as_array()
         .unwrap()
         .iter()
@@ -280,7 +293,7 @@ pub fn frames(recording: &serde_json::Value) -> Vec<(u64, Vec<[f64; 2]>)> {
                 .as_array()
                 .unwrap()
                 .iter()
-                .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+                .map(|p| (0..dimension).map(|k| p[k].as_f64().unwrap()).collect())
                 .collect();
             (frame["step"].as_u64().unwrap(), points)
         })
@@ -493,4 +506,24 @@ pub fn long_run(extra: &[&str]) -> Vec<String> {
     .collect();
     args.extend(extra.iter().map(|s| s.to_string()));
     args
+}
+
+/// One `error:` line naming what is wrong, exit status 1, no panic and no recording.
+pub fn refused(dir: &Path, args: &[&str], expected: &[&str]) {
+    let file = dir.join("refused.rrd");
+    let mut all = args.to_vec();
+    all.extend(["--quiet", "--save", file.to_str().unwrap()]);
+    let output = confine(&all, dir);
+    let message = text(&output);
+    assert_eq!(output.status.code(), Some(1), "{args:?}: {message}");
+    assert!(message.starts_with("error: "), "{args:?}: {message}");
+    assert_eq!(message.matches("error:").count(), 1, "{args:?}: {message}");
+    assert!(!message.contains("panicked"), "{args:?}: {message}");
+    for words in expected {
+        assert!(
+            message.contains(words),
+            "{args:?}: no {words:?} in {message}"
+        );
+    }
+    assert!(!file.exists(), "{args:?} wrote a recording");
 }

@@ -140,6 +140,8 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
             "0.05",
             "--tree-sizes",
             "2000,3000",
+            "--octree-sizes",
+            "3000",
             "--thetas",
             "0.3,0.6",
             "--law-sizes",
@@ -185,6 +187,24 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
     for row in &tree {
         assert!(leading_number(&row[3]) > 0.0, "{row:?}");
         assert!(leading_number(&row[6]) < 1e-4, "rms force error {row:?}");
+    }
+    // The octree's table follows its title, one row per θ, as accurate as the quadtree's.
+    let (_, after) = out
+        .split_once("space: the octree")
+        .unwrap_or_else(|| panic!("no octree table: {out}"));
+    let octree = table(after, "| n | θ |");
+    let keys: Vec<(String, String)> = octree
+        .iter()
+        .map(|r| (r[0].clone(), r[1].clone()))
+        .collect();
+    assert_eq!(
+        keys,
+        [("3000", "0.3"), ("3000", "0.6")].map(|(n, t)| (n.to_string(), t.to_string())),
+        "{out}"
+    );
+    for row in &octree {
+        assert!(leading_number(&row[3]) > 0.0, "{row:?}");
+        assert!(leading_number(&row[6]) < 1e-6, "rms force error {row:?}");
     }
     assert!(!out.contains("| law |"), "skipped tables printed: {out}");
     for bad in [
