@@ -53,12 +53,7 @@ pub fn ready<W: Walls<D>, const D: usize>(
 pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result<bool> {
     let scene = ready_scene(file, &request.overrides, context)?;
     let run = scene.setup.run;
-    if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
-        bail!(
-            "--track {id}: the scene has particles 0 to {} only",
-            run.n - 1
-        );
-    }
+    check_track(request, run.n)?;
     if let (Some(k), false) = (request.ensemble, scene.setup.noise.is_on()) {
         bail!("--ensemble {k}: {} has no noise, so every realisation would be the same run; give it a temperature (--temperature T or [noise])", scene.name);
     }
@@ -131,6 +126,14 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
         result,
         ensemble,
     )
+}
+
+/// Refuses a `--track` of a particle the scene does not have.
+pub fn check_track(request: &RunRequest, n: usize) -> Result<()> {
+    if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= n) {
+        bail!("--track {id}: the scene has particles 0 to {} only", n - 1);
+    }
+    Ok(())
 }
 
 /// Refuses a `--table` that cannot be written or would not fit, before any sink is touched.

@@ -3,7 +3,7 @@
 
 use super::outputs;
 use super::request::RunRequest;
-use super::run::{check_table_fits, conclude, open_table, ready, Concluded};
+use super::run::{check_table_fits, check_track, conclude, open_table, ready, Concluded};
 use super::signals::STOP;
 use super::terminal::Progress;
 use anyhow::{bail, Context, Result};
@@ -14,11 +14,10 @@ use confine::scene::{Overrides, SceneFile, SpaceScene};
 use std::io::IsTerminal;
 use std::time::Instant;
 
-/// The flags that are planar so far, refused by name for a scene in space rather than ignored.
+/// `--ensemble` is planar so far: refused by name for a scene in space rather than ignored.
 fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
-    let planar = [(request.ensemble.is_some(), "--ensemble")];
-    if let Some((_, flag)) = planar.iter().find(|(given, _)| *given) {
-        bail!("{flag} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track, --arrows and --table, without {flag}");
+    if let Some(k) = request.ensemble {
+        bail!("--ensemble {k} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track, --arrows and --table, without --ensemble");
     }
     Ok(())
 }
@@ -38,12 +37,7 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     let scene = ready_space_scene(file, &request.overrides, context)?;
     refuse_planar_flags(request)?;
     let run = scene.setup.run;
-    if let Some(&id) = request.recorder.track.iter().find(|&&id| id >= run.n) {
-        bail!(
-            "--track {id}: the scene has particles 0 to {} only",
-            run.n - 1
-        );
-    }
+    check_track(request, run.n)?;
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
     if !run.method.chooses_its_steps() {
         // Three coordinates instead of two, and the slab's particles once more: about twice
