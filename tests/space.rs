@@ -385,12 +385,8 @@ fn planar_only_flags_are_refused_for_a_scene_in_space_by_name() {
     let dir = scratch("space-refused");
     let ball = ["--scene", "ball-case1", "--n", "50", "--t-end", "1"];
     let mut args = ball.to_vec();
-    args.extend(["--temperature", "0.01", "--ensemble", "4"]);
-    refused(
-        &dir,
-        &args,
-        &["--ensemble", "planar so far", "dimension = 3"],
-    );
+    args.extend(["--ensemble", "4"]);
+    refused(&dir, &args, &["--ensemble 4", "has no noise"]);
     let mut args = ball.to_vec();
     args.extend(["--forces", "cells"]);
     refused(

@@ -10,13 +10,13 @@ use anyhow::{bail, Context, Result};
 use confine::output::file::{TableFile, TableRecorder};
 use confine::output::Output;
 use confine::output::{
-    self, blueprint, estimated_bytes, rises_in_words, run_progress, RerunRecorder,
+    self, blueprint, estimated_bytes, rises_in_words, run_progress, EnsembleLog, RerunRecorder,
 };
 use confine::physics::geometry::{BoundaryQuery, Walls};
 use confine::physics::integrator::{Located, Method};
 use confine::physics::num::{counted, Approx, Energy9, Num};
-use confine::physics::observer::Summary;
-use confine::physics::simulation::{self, EnsembleStatistics, SimError};
+use confine::physics::observer::{Observer, Summary};
+use confine::physics::simulation::{self, EnsembleStatistics, Profiled, SimError};
 use confine::physics::RunParams;
 use confine::scene::{clipped, Overrides, Scene, SceneError, SceneFile};
 use std::io::IsTerminal;
@@ -54,9 +54,7 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
     let scene = ready_scene(file, &request.overrides, context)?;
     let run = scene.setup.run;
     check_track(request, run.n)?;
-    if let (Some(k), false) = (request.ensemble, scene.setup.noise.is_on()) {
-        bail!("--ensemble {k}: {} has no noise, so every realisation would be the same run; give it a temperature (--temperature T or [noise])", scene.name);
-    }
+    check_ensemble(request, &scene)?;
     let options = request.recorder.clone();
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
     if !run.method.chooses_its_steps() {
@@ -82,36 +80,8 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
     let mut recorder = RerunRecorder::new(output.rec.clone(), &scene, options)
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
-    let observers = (
-        &mut recorder,
-        (&mut progress, table.as_mut().map(TableRecorder)),
-    );
-    let (result, ensemble) = match request.ensemble {
-        Some(k) => {
-            if !request.quiet {
-                tell(&format!("{}: realisation 0 is recorded, then the other {} run in parallel for the ensemble's statistics", scene.name, k - 1));
-            }
-            let counter = Realisations::new(visible, k as u64);
-            let ended = |count: usize| counter.ended(count);
-            let outcome = simulation::run_ensemble(&scene.setup, k, observers, &STOP, &ended);
-            counter.clear();
-            match outcome {
-                Ok((summary, Some(statistics))) => {
-                    let logged =
-                        recorder
-                            .log_ensemble(&statistics)
-                            .map_err(|source| SimError::Observer {
-                                step: summary.steps,
-                                source,
-                            });
-                    (logged.map(|()| summary), Some(statistics))
-                }
-                Ok((summary, None)) => (Ok(summary), None),
-                Err(error) => (Err(error), None),
-            }
-        }
-        None => (simulation::run_until(&scene.setup, observers, &STOP), None),
-    };
+    let others = (&mut progress, table.as_mut().map(TableRecorder));
+    let (result, ensemble) = run_recorded(request, &scene, &mut recorder, others, visible);
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
     conclude(
@@ -126,6 +96,50 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
         result,
         ensemble,
     )
+}
+
+/// Refuses an `--ensemble` of a scene without noise, whose realisations would all be one run.
+pub fn check_ensemble<W, const D: usize>(request: &RunRequest, scene: &Scene<W, D>) -> Result<()> {
+    if let (Some(k), false) = (request.ensemble, scene.setup.noise.is_on()) {
+        bail!("--ensemble {k}: {} has no noise, so every realisation would be the same run; give it a temperature (--temperature T or [noise])", scene.name);
+    }
+    Ok(())
+}
+
+/// Runs `scene` once into `recorder` and `others`, or, with `--ensemble K`, its K realisations:
+/// the first recorded, then the others in parallel, and their statistics logged after the
+/// first. Returns the first run's outcome and the statistics, if every realisation ended.
+pub fn run_recorded<W: Profiled<D>, R: Observer<D> + EnsembleLog<D>, const D: usize>(
+    request: &RunRequest,
+    scene: &Scene<W, D>,
+    recorder: &mut R,
+    others: impl Observer<D>,
+    visible: bool,
+) -> (Result<Summary, SimError>, Option<EnsembleStatistics<D>>) {
+    let observers = (&mut *recorder, others);
+    let Some(k) = request.ensemble else {
+        return (simulation::run_until(&scene.setup, observers, &STOP), None);
+    };
+    if !request.quiet {
+        tell(&format!("{}: realisation 0 is recorded, then the other {} run in parallel for the ensemble's statistics", scene.name, k - 1));
+    }
+    let counter = Realisations::new(visible, k as u64);
+    let ended = |count: usize| counter.ended(count);
+    let outcome = simulation::run_ensemble(&scene.setup, k, observers, &STOP, &ended);
+    counter.clear();
+    match outcome {
+        Ok((summary, Some(statistics))) => {
+            let logged = recorder
+                .log_ensemble(&statistics)
+                .map_err(|source| SimError::Observer {
+                    step: summary.steps,
+                    source,
+                });
+            (logged.map(|()| summary), Some(statistics))
+        }
+        Ok((summary, None)) => (Ok(summary), None),
+        Err(error) => (Err(error), None),
+    }
 }
 
 /// Refuses a `--track` of a particle the scene does not have.
@@ -185,7 +199,7 @@ pub fn conclude<W, const D: usize>(
     output: &Output,
     table: Option<&mut TableFile<W, D>>,
     result: Result<Summary, SimError>,
-    ensemble: Option<EnsembleStatistics>,
+    ensemble: Option<EnsembleStatistics<D>>,
 ) -> Result<bool> {
     let Concluded {
         name,
@@ -263,7 +277,7 @@ pub fn conclude<W, const D: usize>(
 }
 
 /// The ensemble's last logged step in one line.
-fn ensemble_in_words(statistics: &EnsembleStatistics) -> String {
+fn ensemble_in_words<const D: usize>(statistics: &EnsembleStatistics<D>) -> String {
     match statistics.frames.last() {
         Some(last) => format!(
             "ensemble of {} realisations at t = {}: fraction on ∂Ω {:.4} ± {:.4}, within {} of it {:.4} ± {:.4}, mean E {} ± {:.3e} (95 %); the density, wall fractions and mean E over time are in the recording under ensemble/.",

@@ -3,24 +3,17 @@
 
 use super::outputs;
 use super::request::RunRequest;
-use super::run::{check_table_fits, check_track, conclude, open_table, ready, Concluded};
-use super::signals::STOP;
+use super::run::{
+    check_ensemble, check_table_fits, check_track, conclude, open_table, ready, run_recorded,
+    Concluded,
+};
 use super::terminal::Progress;
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use confine::output::file::TableRecorder;
 use confine::output::{self, estimated_bytes, run_progress, space_blueprint, Slab, SpaceRecorder};
-use confine::physics::simulation;
 use confine::scene::{Overrides, SceneFile, SpaceScene};
 use std::io::IsTerminal;
 use std::time::Instant;
-
-/// `--ensemble` is planar so far: refused by name for a scene in space rather than ignored.
-fn refuse_planar_flags(request: &RunRequest) -> Result<()> {
-    if let Some(k) = request.ensemble {
-        bail!("--ensemble {k} is planar so far: a scene in space (dimension = 3) records its particles, walls, slab, series, events, --track, --arrows and --table, without --ensemble");
-    }
-    Ok(())
-}
 
 /// A scene in space validated, its initial data placed and its first step checked, before any
 /// sink is touched, as [`super::run::ready_scene`] does in the plane.
@@ -35,7 +28,7 @@ pub fn ready_space_scene(
 /// A single run of the scene in space `file`, recorded to the sinks the request names.
 pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Result<bool> {
     let scene = ready_space_scene(file, &request.overrides, context)?;
-    refuse_planar_flags(request)?;
+    check_ensemble(request, &scene)?;
     let run = scene.setup.run;
     check_track(request, run.n)?;
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
@@ -62,11 +55,8 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     let mut recorder = SpaceRecorder::new(output.rec.clone(), &scene, request.recorder.clone())
         .watching(output.watch.clone(), progress.warnings());
     let started = Instant::now();
-    let observers = (
-        &mut recorder,
-        (&mut progress, table.as_mut().map(TableRecorder)),
-    );
-    let result = simulation::run_until(&scene.setup, observers, &STOP);
+    let others = (&mut progress, table.as_mut().map(TableRecorder));
+    let (result, ensemble) = run_recorded(request, &scene, &mut recorder, others, visible);
     let wall = started.elapsed().as_secs_f64();
     drop(recorder);
     conclude(
@@ -74,11 +64,11 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
             name: &scene.name,
             run,
             wall,
-            ensemble_asked: None,
+            ensemble_asked: request.ensemble,
         },
         &output,
         table.as_mut(),
         result,
-        None,
+        ensemble,
     )
 }

@@ -106,6 +106,38 @@ fn track_views(options: &RecorderOptions) -> Vec<Pane> {
     series
 }
 
+/// The ensemble's views: the density profile, the two fractions and the mean energy, each with
+/// its band.
+fn ensemble_views<const D: usize>(profile: &Profile<D>) -> Vec<Pane> {
+    vec![
+        view(
+            "BarChart",
+            &format!("Ensemble: {}", profile.describe()),
+            paths::ENSEMBLE_DENSITY,
+        ),
+        Pane::View(View {
+            class: "TimeSeries",
+            name:
+                "Ensemble: fraction in the wall layer (blue) and on ∂Ω (yellow), mean and 95 % band"
+                    .to_string(),
+            origin: paths::ENSEMBLE.to_string(),
+            contents: [
+                paths::ENSEMBLE_LAYER_FRACTION,
+                paths::ENSEMBLE_WALL_FRACTION,
+            ]
+            .iter()
+            .map(|path| format!("/{path}/**"))
+            .collect(),
+            legend: None,
+            eye: None,
+        }),
+        series_without_legend(
+            "Ensemble: energy E, mean and 95 % band",
+            paths::ENSEMBLE_ENERGY,
+        ),
+    ]
+}
+
 /// The layout the viewer opens with: the domain with particles and walls, next to (or, for wide
 /// domains such as channels, above) the energy, the wall contacts and the event log over time,
 /// and with `--track` the followed particles' own series, on the `step` timeline. With `follow`
@@ -122,31 +154,7 @@ pub fn blueprint(scene: &Scene, follow: bool, options: &RecorderOptions) -> Layo
     ];
     series.extend(track_views(options));
     if options.ensemble {
-        series.push(view(
-            "BarChart",
-            &format!("Ensemble: {}", Profile::of(&scene.setup.domain).describe()),
-            paths::ENSEMBLE_DENSITY,
-        ));
-        series.push(Pane::View(View {
-            class: "TimeSeries",
-            name:
-                "Ensemble: fraction in the wall layer (blue) and on ∂Ω (yellow), mean and 95 % band"
-                    .to_string(),
-            origin: paths::ENSEMBLE.to_string(),
-            contents: [
-                paths::ENSEMBLE_LAYER_FRACTION,
-                paths::ENSEMBLE_WALL_FRACTION,
-            ]
-            .iter()
-            .map(|path| format!("/{path}/**"))
-            .collect(),
-            legend: None,
-            eye: None,
-        }));
-        series.push(series_without_legend(
-            "Ensemble: energy E, mean and 95 % band",
-            paths::ENSEMBLE_ENERGY,
-        ));
+        series.extend(ensemble_views(&Profile::of(&scene.setup.domain)));
     }
     let events = view("TextLog", "Contact events", paths::EVENTS);
     let (lo, hi) = scene.setup.domain.finite_bounding_box();
@@ -233,6 +241,9 @@ pub fn space_blueprint(
         ),
     ];
     panes.extend(track_views(options));
+    if options.ensemble {
+        panes.extend(ensemble_views(&Profile::of(&scene.setup.domain)));
+    }
     panes.push(view("TextLog", "Contact events", paths::EVENTS));
     let shares = vec![1.0; panes.len()];
     let series = Pane::Column(panes, shares);

@@ -5,13 +5,21 @@
 
 use super::palette::{rerun_colour, BLUE_RGB, ENERGY_RGB, SLIDING_RGB, WALL_RGB};
 use super::paths;
+use crate::physics::observer::ObserverError;
 use crate::physics::simulation::{EnsembleStatistics, Estimate};
 use rerun::{RecordingStream, RecordingStreamResult};
 
+/// A recorder of an ensemble's first realisation, which logs the ensemble's statistics after
+/// the run.
+pub trait EnsembleLog<const D: usize> {
+    /// Logs an ensemble's statistics after its first realisation's run, and sends them.
+    fn log_ensemble(&mut self, statistics: &EnsembleStatistics<D>) -> Result<(), ObserverError>;
+}
+
 /// Logs `statistics` into `rec`, one entry per logged step.
-pub fn log_ensemble(
+pub(super) fn log_ensemble<const D: usize>(
     rec: &RecordingStream,
-    statistics: &EnsembleStatistics,
+    statistics: &EnsembleStatistics<D>,
 ) -> RecordingStreamResult<()> {
     let k = statistics.realisations;
     let layer = format!("fraction within {:.3} of ∂Ω", statistics.layer);

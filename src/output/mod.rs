@@ -22,6 +22,7 @@ pub use blueprint::{blueprint, compare_blueprint, space_blueprint, Layout};
 pub use compare_recorder::{rises_in_words, CompareRecorder};
 pub use connection::{check_listener, Connection, ConnectionWatch, WarningSink};
 pub use defaults::{APP_ID, DEFAULT_CONNECT_URL};
+pub use ensemble::EnsembleLog;
 pub use error::RecordingError;
 pub use recorder::{estimated_bytes, RecorderOptions, RerunRecorder};
 pub use sinks::{open, run_progress, Output, SinkSpec};

@@ -3,7 +3,7 @@
 //! followed particles and the wall forces.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
-use super::ensemble::log_ensemble;
+use super::ensemble::{log_ensemble, EnsembleLog};
 use super::palette::{
     class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
     TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
@@ -100,13 +100,6 @@ impl RerunRecorder {
         self
     }
 
-    /// Logs an ensemble's statistics after its first realisation's run, and sends them.
-    pub fn log_ensemble(&mut self, statistics: &EnsembleStatistics) -> Result<(), ObserverError> {
-        log_ensemble(&self.rec, statistics)?;
-        self.rec.flush_with_timeout(self.flush_timeout)?;
-        Ok(())
-    }
-
     /// Force and projected-velocity arrows for the particles within a few radii of ∂Ω.
     fn log_arrows(&mut self, frame: &Frame<'_>, pos: &Positions) -> Result<(), ObserverError> {
         let WallArrows {
@@ -190,6 +183,14 @@ impl RerunRecorder {
                 .with_colors([rerun_colour(WALL_RGB)])
                 .with_radii([self.line_radius]),
         )?;
+        Ok(())
+    }
+}
+
+impl EnsembleLog<2> for RerunRecorder {
+    fn log_ensemble(&mut self, statistics: &EnsembleStatistics) -> Result<(), ObserverError> {
+        log_ensemble(&self.rec, statistics)?;
+        self.rec.flush_with_timeout(self.flush_timeout)?;
         Ok(())
     }
 }

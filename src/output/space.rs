@@ -3,6 +3,7 @@
 //! so that the inside can be seen; the series and the event log are the plane's.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
+use super::ensemble::{log_ensemble, EnsembleLog};
 use super::palette::{
     class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
     TRACK_RGB, VELOCITY_ARROW_RGB, WALL_RGB,
@@ -17,6 +18,7 @@ use super::trajectory::Trajectory;
 use crate::physics::contact::ContactState;
 use crate::physics::geometry::{Domain3, Solid, Sweep};
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
+use crate::physics::simulation::EnsembleStatistics;
 use crate::physics::vectors::{Positions, Vec2, Vec3};
 use crate::scene::{Colouring, SpaceScene};
 use rerun::RecordingStream;
@@ -366,6 +368,14 @@ impl SpaceRecorder {
                 .with_positions(points)
                 .with_class_ids(classes),
         )?;
+        Ok(())
+    }
+}
+
+impl EnsembleLog<3> for SpaceRecorder {
+    fn log_ensemble(&mut self, statistics: &EnsembleStatistics<3>) -> Result<(), ObserverError> {
+        log_ensemble(&self.rec, statistics)?;
+        self.rec.flush_with_timeout(self.flush_timeout)?;
         Ok(())
     }
 }

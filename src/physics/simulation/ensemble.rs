@@ -6,16 +6,12 @@
 //! converges as Δt → 0.
 
 use super::error::SimError;
+use super::profile::{Profile, Profiled, PROFILE_BINS};
 use super::run::run_until;
-use crate::physics::geometry::{BoundaryQuery, Domain};
 use crate::physics::observer::{Frame, Observer, ObserverError, Summary};
 use crate::physics::setup::Setup;
-use crate::physics::vectors::Vec2;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
-/// Bins of the density profile.
-pub const PROFILE_BINS: usize = 40;
 
 /// Student's t quantile t(0.975, ν) for ν = 1 … 30 degrees of freedom.
 const T95: [f64; 30] = [
@@ -37,119 +33,6 @@ fn t95(count: usize) -> f64 {
         + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * nu * nu)
 }
 
-/// The density an ensemble measures: radial about the centre of a bounded Ω (per unit area of
-/// each ring, so a uniform density is flat), or across an unbounded one (per unit length across
-/// the direction its walls run off in: the height x₂ of a horizontal channel).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Profile {
-    /// |x − centre| in [0, radius).
-    Radial {
-        /// The centre of Ω's bounding box.
-        centre: Vec2,
-        /// The largest distance from it to ∂Ω.
-        radius: f64,
-    },
-    /// x·normal in [low, high).
-    Across {
-        /// The unit normal of the walls' direction at infinity, pointing up (or right).
-        normal: Vec2,
-        /// The lowest wall point along it.
-        low: f64,
-        /// The highest.
-        high: f64,
-    },
-}
-
-impl Profile {
-    /// The profile that suits Ω.
-    pub fn of(domain: &Domain) -> Profile {
-        let (lo, hi) = domain.finite_bounding_box();
-        if domain.is_bounded() {
-            let centre = 0.5 * (lo + hi);
-            let radius = domain
-                .polylines(1e-4, (lo.x, hi.x))
-                .iter()
-                .flatten()
-                .map(|p| (p - centre).norm())
-                .fold(0.0, f64::max);
-            Profile::Radial { centre, radius }
-        } else {
-            let along = domain.far_direction().unwrap_or(Vec2::new(1.0, 0.0));
-            let mut normal = Vec2::new(-along.y, along.x);
-            if normal.y < 0.0 || (normal.y == 0.0 && normal.x < 0.0) {
-                normal = -normal;
-            }
-            // The walls drawn a diagonal of their box beyond it: parallel walls give the same
-            // range at any length.
-            let reach = (hi - lo).norm().max(1.0);
-            let (low, high) = domain
-                .polylines(1e-4, (lo.x - reach, hi.x + reach))
-                .iter()
-                .flatten()
-                .map(|p| p.dot(&normal))
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(v), b.max(v))
-                });
-            Profile::Across { normal, low, high }
-        }
-    }
-
-    /// The bin of point `p` (`None` outside the profile's range).
-    pub fn bin(&self, p: Vec2) -> Option<usize> {
-        let (value, low, high) = match *self {
-            Profile::Radial { centre, radius } => ((p - centre).norm(), 0.0, radius),
-            Profile::Across { normal, low, high } => (p.dot(&normal), low, high),
-        };
-        let k = ((value - low) / (high - low) * PROFILE_BINS as f64).floor();
-        (k >= 0.0 && k < PROFILE_BINS as f64).then_some(k as usize)
-    }
-
-    /// The bins' edges, `PROFILE_BINS + 1` of them.
-    pub fn edges(&self) -> Vec<f64> {
-        let (low, high) = match *self {
-            Profile::Radial { radius, .. } => (0.0, radius),
-            Profile::Across { low, high, .. } => (low, high),
-        };
-        (0..=PROFILE_BINS)
-            .map(|k| low + (high - low) * k as f64 / PROFILE_BINS as f64)
-            .collect()
-    }
-
-    /// The area of ring k (radial) or the width of band k (across).
-    pub fn bin_measure(&self, k: usize) -> f64 {
-        let edges = self.edges();
-        match self {
-            Profile::Radial { .. } => {
-                std::f64::consts::PI * (edges[k + 1].powi(2) - edges[k].powi(2))
-            }
-            Profile::Across { .. } => edges[k + 1] - edges[k],
-        }
-    }
-
-    /// The width of a bin: also the width of the wall layer whose fraction an ensemble reports.
-    pub fn bin_width(&self) -> f64 {
-        let edges = self.edges();
-        edges[1] - edges[0]
-    }
-
-    /// What the profile measures, for labels.
-    pub fn describe(&self) -> String {
-        match *self {
-            Profile::Radial { centre, .. } => format!(
-                "density per unit area against the distance r from ({:.3}, {:.3})",
-                centre.x, centre.y
-            ),
-            Profile::Across { normal, .. } if normal == Vec2::new(0.0, 1.0) => {
-                "density per unit height against x₂".to_string()
-            }
-            Profile::Across { normal, .. } => format!(
-                "density per unit length against x·({:.3}, {:.3}), across the walls",
-                normal.x, normal.y
-            ),
-        }
-    }
-}
-
 /// What one realisation shows at one logged step.
 #[derive(Debug, Clone, PartialEq)]
 struct Snapshot {
@@ -163,9 +46,9 @@ struct Snapshot {
 
 /// An observer that keeps a realisation's snapshots at its logged steps, and whether the run
 /// warned after its start (with noise: a particle thrown by a close pair).
-struct Collector<'a> {
-    profile: Profile,
-    domain: &'a Domain,
+struct Collector<'a, W, const D: usize> {
+    profile: Profile<D>,
+    domain: &'a W,
     snapshots: Vec<Snapshot>,
     warned: bool,
 }
@@ -176,8 +59,8 @@ struct Kept {
     warned: bool,
 }
 
-impl Observer for Collector<'_> {
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+impl<W: Profiled<D>, const D: usize> Observer<D> for Collector<'_, W, D> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.warned |= frame.step > 0 && frame.warning.is_some();
         let Some(pos) = frame.positions else {
             return Ok(());
@@ -205,7 +88,7 @@ impl Observer for Collector<'_> {
     }
 }
 
-impl EnsembleStatistics {
+impl<const D: usize> EnsembleStatistics<D> {
     /// What the realisations that warned after their start have in common, if any did: with
     /// noise, a close pair threw a particle (the first realisation's own steps are in its event
     /// log).
@@ -227,8 +110,8 @@ struct Halt<'a>(&'a AtomicBool);
 #[error("halted because another realisation of the ensemble stopped")]
 struct Halted;
 
-impl Observer for Halt<'_> {
-    fn frame(&mut self, _frame: &Frame<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for Halt<'_> {
+    fn frame(&mut self, _frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         if self.0.load(Ordering::Relaxed) {
             Err(Box::new(Halted))
         } else {
@@ -304,9 +187,9 @@ pub struct EnsembleFrame {
 
 /// The statistics of an ensemble over time.
 #[derive(Debug, Clone, PartialEq)]
-pub struct EnsembleStatistics {
+pub struct EnsembleStatistics<const D: usize = 2> {
     /// How the density is binned.
-    pub profile: Profile,
+    pub profile: Profile<D>,
     /// One entry per logged step.
     pub frames: Vec<EnsembleFrame>,
     /// Realisations run.
@@ -323,13 +206,13 @@ pub struct EnsembleStatistics {
 /// them, none if the run was stopped before every realisation reached its end (the statistics
 /// of a part would pass for those of all). A realisation that fails stops the ensemble with its
 /// error.
-pub fn run_ensemble(
-    setup: &Setup,
+pub fn run_ensemble<W: Profiled<D>, const D: usize>(
+    setup: &Setup<W, D>,
     realisations: usize,
-    observer: impl Observer,
+    observer: impl Observer<D>,
     stop: &AtomicBool,
     ended: &(dyn Fn(usize) + Sync),
-) -> Result<(Summary, Option<EnsembleStatistics>), SimError> {
+) -> Result<(Summary, Option<EnsembleStatistics<D>>), SimError> {
     let profile = Profile::of(&setup.domain);
     let collector = || Collector {
         profile,
@@ -337,7 +220,7 @@ pub fn run_ensemble(
         snapshots: Vec::new(),
         warned: false,
     };
-    let kept = |collector: Collector| Kept {
+    let kept = |collector: Collector<W, D>| Kept {
         snapshots: collector.snapshots,
         warned: collector.warned,
     };
@@ -479,7 +362,7 @@ mod tests {
     fn a_run_is_halted_at_its_next_step_once_the_flag_is_up() {
         let flag = AtomicBool::new(false);
         let mut halt = Halt(&flag);
-        let pos = crate::physics::vectors::Positions::zeros(1);
+        let pos = crate::physics::vectors::Positions::<2>::zeros(1);
         let contacts = crate::physics::contact::ContactTracker::default();
         let frame = Frame {
             step: 1,
