@@ -241,3 +241,98 @@ fn reproduce_into_a_path_that_is_a_file_fails_with_one_clear_line() {
     );
     assert_eq!(message.trim_end().lines().count(), 1, "{message}");
 }
+
+const RECORDED_IN_SPACE: [&str; 6] = [
+    "ball-case1",
+    "ball-case2",
+    "dumbbell-revolution",
+    "pipe",
+    "pipe-bump",
+    "pipe-cup",
+];
+
+/// `reproduce --space --quick`, in its default folder: every experiment in space recorded in 3D
+/// with its slab figure, the three energy comparisons, and the planar table's observations
+/// measured in space, which hold there too.
+#[test]
+fn the_quick_reproduction_in_space_records_the_six_scenes_and_measures_the_observations() {
+    let dir = scratch("reproduce-space");
+    let printed = confine_ok(&["reproduce", "--space", "--quick"], &dir);
+    let out = dir.join("reproduction-space");
+    let comparisons = [
+        "energy-ball-case1-case2",
+        "energy-dumbbell-ball-case2",
+        "energy-pipes",
+    ];
+    for name in RECORDED_IN_SPACE.iter().chain(&comparisons) {
+        assert_verifies(&out.join(format!("{name}.rrd")));
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(
+            svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"),
+            "{name}"
+        );
+    }
+    assert!(out.join("energy-pipes-difference.svg").is_file());
+    let table = std::fs::read_to_string(out.join("table.md")).unwrap();
+    assert!(
+        printed.contains(table.trim_end()),
+        "the printed table is table.md"
+    );
+    for row in table.lines() {
+        assert_eq!(row.matches('|').count(), 5, "{row}");
+    }
+    // The recordings are the runs in space: three coordinates per particle, all in the ball.
+    let recording = read_recording(&out.join("ball-case2.rrd"));
+    let frames = logged_points(&recording, "frames3d", 3);
+    let (_, last) = frames.last().expect("logged positions");
+    assert_eq!(last.len(), 300);
+    assert!(last
+        .iter()
+        .all(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt() <= 1.0 + 1e-6));
+    // The slab figures draw red and blue particles, four snapshot times for ball case 2.
+    let case2 = std::fs::read_to_string(out.join("ball-case2.svg")).unwrap();
+    assert!(case2.contains("#d62728") && case2.contains("#1f77b4"));
+    assert_eq!(case2.matches("in the slab").count(), 4);
+
+    let v = observations(&out);
+    let get = |name: &str| *v.get(name).unwrap_or_else(|| panic!("no {name} in {v:?}"));
+    // No mixing in the balls and the pipes: other-colour neighbours far below a random mix's.
+    for name in ["ball-case1", "ball-case2", "pipe", "pipe-bump", "pipe-cup"] {
+        let end = get(&format!("{name}.other_colour_neighbours.end"));
+        let random = get(&format!("{name}.other_colour_neighbours.random"));
+        assert!(end < 0.4 * random, "{name}: {end} vs random {random}");
+    }
+    // The shell theorem: the charges go to the sphere (71 % and 62 % of 300 by t = 225
+    // measured), and the outer shell is far denser than the middle.
+    for name in ["ball-case1", "ball-case2"] {
+        assert!(get(&format!("{name}.on_boundary_fraction")) > 0.5, "{name}");
+        assert!(
+            get(&format!("{name}.density.outer")) > 4.0 * get(&format!("{name}.density.inner")),
+            "{name}"
+        );
+    }
+    // The dumbbell's energy decays more slowly than the ball's from the same start.
+    for k in 0..2 {
+        assert!(
+            get(&format!("dumbbell-revolution.energy.{k}"))
+                > get(&format!("ball-case2.energy.{k}"))
+        );
+    }
+    // The pipes carry particles past their obstacles; the cup holds some on its front.
+    for name in ["pipe", "pipe-bump", "pipe-cup"] {
+        assert!(get(&format!("{name}.passed")) > 100.0, "{name}");
+        assert!(get(&format!("{name}.flux")) > 0.0, "{name}");
+    }
+    assert!(get("pipe-cup.stuck") >= 1.0);
+    // Prop. 3.2 and 2.5 in space: E never rose, and particles leave the wall at small angles
+    // (0.64° and 0.33° the largest measured); nothing leaves the sphere.
+    for name in RECORDED_IN_SPACE {
+        assert_eq!(get(&format!("{name}.energy_rises")), 0.0, "{name}");
+        if let Some(largest) = v.get(&format!("{name}.detach_angle_largest")) {
+            assert!(*largest < 5.0, "{name}: {largest}°");
+        }
+    }
+    for name in ["ball-case1", "ball-case2"] {
+        assert_eq!(get(&format!("{name}.detach_events")), 0.0, "{name}");
+    }
+}

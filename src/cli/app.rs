@@ -14,7 +14,7 @@ fn dispatch(request: Request) -> Result<bool> {
     match request {
         Request::Scenes => scenes::print_scenes().map(|()| false),
         Request::Bench(bench) => bench::run(&bench).map(|()| false),
-        Request::Reproduce { out, quick } => reproduce::reproduce(&out, quick, &STOP),
+        Request::Reproduce { out, quick, space } => reproduce::reproduce(&out, quick, space, &STOP),
         Request::Recover {
             partial,
             save,

@@ -212,12 +212,19 @@ pub enum Command {
     /// Run every experiment of the paper's Section 4: one recording per experiment, snapshot
     /// and energy figures (SVG), and a table of the paper's observations, measured.
     Reproduce {
-        /// Folder for the recordings, figures and tables (created if missing; files replaced).
-        #[arg(long, value_name = "DIR", default_value = "reproduction")]
-        out: PathBuf,
+        /// Folder for the recordings, figures and tables (created if missing; files replaced):
+        /// `reproduction`, or `reproduction-space` with `--space`.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
         /// A reduced version in a few minutes: n = 300 in the disks (time scaled by n/3000),
-        /// the Δt comparison over t ≤ 60, smaller values of n.
+        /// the Δt comparison over t ≤ 60, smaller values of n; with `--space`, n = 300 in the
+        /// balls and the dumbbell (time scaled by n/2000).
         #[arg(long)]
         quick: bool,
+        /// The experiments carried into space: the six scenes in space (ball cases 1 and 2, the
+        /// dumbbell of revolution, the pipe, with a ring bump, with a cup), with snapshots of
+        /// the slab through the axis and the planar table's observations measured in 3D.
+        #[arg(long)]
+        space: bool,
     },
 }

@@ -1,4 +1,5 @@
-//! `confine reproduce`: every experiment of Section 4, then the table of observations.
+//! `confine reproduce`: every experiment of Section 4 (or, with `--space`, its counterparts in
+//! space), then the table of observations.
 
 use super::terminal::{say, tell};
 use anyhow::{Context, Result};
@@ -6,14 +7,19 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
-pub fn reproduce(out: &Path, quick: bool, stop: &AtomicBool) -> Result<bool> {
+pub fn reproduce(out: &Path, quick: bool, space: bool, stop: &AtomicBool) -> Result<bool> {
     let options = confine::reproduce::Options {
         out: out.to_path_buf(),
         quick,
+        space,
     };
     let started = Instant::now();
-    let report = confine::reproduce::run(&options, stop, &mut |line| tell(line))
-        .context("reproducing Section 4")?;
+    let report =
+        confine::reproduce::run(&options, stop, &mut |line| tell(line)).context(if space {
+            "reproducing Section 4 in space"
+        } else {
+            "reproducing Section 4"
+        })?;
     if let Some(experiment) = &report.interrupted {
         say(&format!(
             "interrupted during {experiment}; the recordings written so far are complete"

@@ -23,7 +23,11 @@ pub enum Request {
         force: bool,
     },
     /// `reproduce`.
-    Reproduce { out: PathBuf, quick: bool },
+    Reproduce {
+        out: PathBuf,
+        quick: bool,
+        space: bool,
+    },
     /// A run of a scene (or, with `--compare`, several).
     Run(Box<RunRequest>),
 }
@@ -219,8 +223,17 @@ impl Request {
                     force,
                 })
             }
-            Some(Command::Reproduce { out, quick }) => {
-                return Ok(Request::Reproduce { out, quick })
+            Some(Command::Reproduce { out, quick, space }) => {
+                let folder = if space {
+                    "reproduction-space"
+                } else {
+                    "reproduction"
+                };
+                return Ok(Request::Reproduce {
+                    out: out.unwrap_or_else(|| PathBuf::from(folder)),
+                    quick,
+                    space,
+                });
             }
             None => {}
         }

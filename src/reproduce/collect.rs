@@ -3,46 +3,53 @@
 
 use super::plan::{Plan, FLUX_LINE};
 use crate::physics::contact::EventKind;
+use crate::physics::geometry::Domain;
 use crate::physics::observer::{Frame, Observer, ObserverError, RunInfo, Summary};
-use crate::physics::vectors::Vec2;
+use crate::physics::vectors::Vector;
 use crate::scene::{ColourRule, Group, Scene};
 
 /// Everything one run leaves for the figures and the table.
-#[derive(Debug, Clone, Default)]
-pub(super) struct Collected {
+#[derive(Debug, Clone)]
+pub(super) struct Collected<const D: usize = 2> {
     /// How the particles are coloured.
-    colours: Option<ColourRule>,
+    colours: Option<ColourRule<D>>,
     pub(super) snapshot_times: Vec<f64>,
-    pub(super) snapshots: Vec<(f64, Vec<Vec2>)>,
+    pub(super) snapshots: Vec<(f64, Vec<Vector<D>>)>,
     pub(super) energy: Vec<(f64, f64)>,
     pub(super) rises: usize,
     pub(super) groups: Vec<Group>,
-    pub(super) last: Vec<Vec2>,
+    pub(super) last: Vec<Vector<D>>,
     /// Particles with x₁ ≥ [`FLUX_LINE`], per step.
     pub(super) passed: Vec<(f64, usize)>,
     pub(super) detach_angles: Vec<f64>,
 }
 
-impl Collected {
+impl<const D: usize> Collected<D> {
     /// A collector for a run of `scene` that keeps snapshots at `snapshot_times`.
-    pub(super) fn new(scene: &Scene, snapshot_times: Vec<f64>) -> Collected {
+    pub(super) fn new<W>(scene: &Scene<W, D>, snapshot_times: Vec<f64>) -> Collected<D> {
         Collected {
             colours: scene.colours.rule(),
             snapshot_times,
-            ..Default::default()
+            snapshots: Vec::new(),
+            energy: Vec::new(),
+            rises: 0,
+            groups: Vec::new(),
+            last: Vec::new(),
+            passed: Vec::new(),
+            detach_angles: Vec::new(),
         }
     }
 }
 
-impl Observer for Collected {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for Collected<D> {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         if let Some(colours) = self.colours {
             self.groups = run.initial.iter().map(|p| colours.group_of(p)).collect();
         }
         Ok(())
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.energy.push((frame.time, frame.energy));
         if frame.energy_rose {
             self.rises += 1;
@@ -69,14 +76,14 @@ impl Observer for Collected {
 }
 
 /// Sends every report to each of several observers.
-pub(super) struct Fanout<'a>(pub(super) Vec<&'a mut dyn Observer>);
+pub(super) struct Fanout<'a, const D: usize>(pub(super) Vec<&'a mut dyn Observer<D>>);
 
-impl Observer for Fanout<'_> {
-    fn start(&mut self, run: &RunInfo<'_>) -> Result<(), ObserverError> {
+impl<const D: usize> Observer<D> for Fanout<'_, D> {
+    fn start(&mut self, run: &RunInfo<'_, D>) -> Result<(), ObserverError> {
         self.0.iter_mut().try_for_each(|o| o.start(run))
     }
 
-    fn frame(&mut self, frame: &Frame<'_>) -> Result<(), ObserverError> {
+    fn frame(&mut self, frame: &Frame<'_, D>) -> Result<(), ObserverError> {
         self.0.iter_mut().try_for_each(|o| o.frame(frame))
     }
 
@@ -86,9 +93,9 @@ impl Observer for Fanout<'_> {
 }
 
 /// A run done, with what it left.
-pub(super) struct Finished {
+pub(super) struct Finished<W = Domain, const D: usize = 2> {
     pub(super) plan: Plan,
-    pub(super) scene: Scene,
-    pub(super) data: Collected,
+    pub(super) scene: Scene<W, D>,
+    pub(super) data: Collected<D>,
     pub(super) summary: Summary,
 }

@@ -64,8 +64,12 @@ pub(super) fn round_time(t: f64) -> String {
     format!("{rounded}")
 }
 
-pub(super) fn energy_figure(finished: &[Finished], index: usize, plan: &ComparisonPlan) -> String {
-    let mut curves: Vec<(&Membership, &Collected)> = finished
+pub(super) fn energy_figure<W, const D: usize>(
+    finished: &[Finished<W, D>],
+    index: usize,
+    plan: &ComparisonPlan,
+) -> String {
+    let mut curves: Vec<(&Membership, &Collected<D>)> = finished
         .iter()
         .flat_map(|f| {
             f.plan
@@ -93,4 +97,38 @@ pub(super) fn energy_figure(finished: &[Finished], index: usize, plan: &Comparis
         })
         .collect();
     svg::line_plot(&plan.title, plan.x_label, "E(X(t))", &series)
+}
+
+/// The energies of the runs `others` less that of the run `plain`, against t: what an obstacle
+/// costs, where the drive's term dominates every energy and the curves lie on top of each other.
+/// `None` unless `plain` finished.
+pub(super) fn difference_figure<W, const D: usize>(
+    finished: &[Finished<W, D>],
+    plain: &str,
+    others: &[&str],
+    title: &str,
+) -> Option<String> {
+    let plain = finished.iter().find(|f| f.plan.key == plain)?;
+    let series: Vec<Series> = others
+        .iter()
+        .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
+        .enumerate()
+        .map(|(k, f)| Series {
+            label: format!("{} − {}", f.plan.key, plain.plan.key),
+            colour: SERIES_COLOURS[k + 1],
+            points: f
+                .data
+                .energy
+                .iter()
+                .zip(&plain.data.energy)
+                .map(|(&(t, e), &(_, e_plain))| (t, e - e_plain))
+                .collect(),
+        })
+        .collect();
+    Some(svg::line_plot(
+        title,
+        "t",
+        &format!("E − E({})", plain.plan.key),
+        &series,
+    ))
 }

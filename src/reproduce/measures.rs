@@ -2,13 +2,14 @@
 //! wall, particles held in front of an obstacle.
 
 use super::collect::Collected;
+use crate::physics::geometry::Domain3;
 use crate::physics::geometry::{BoundaryQuery, ON_WALL_TOLERANCE};
-use crate::physics::vectors::Vec2;
+use crate::physics::vectors::{Vec2, Vec3, Vector};
 use crate::scene::{Group, Scene};
 
 /// Fraction of particles whose nearest neighbour has the other colour: a measure of mixing
 /// (it stays small when the two groups stay apart, and reaches about 1/2 for a random mix).
-pub fn other_colour_neighbours(points: &[Vec2], groups: &[Group]) -> f64 {
+pub fn other_colour_neighbours<const D: usize>(points: &[Vector<D>], groups: &[Group]) -> f64 {
     if points.len() < 2 {
         return 0.0;
     }
@@ -57,11 +58,48 @@ pub(super) fn on_upstream_face(scene: &Scene, points: &[Vec2]) -> Option<usize> 
     )
 }
 
+/// Particles per unit volume in the shell r_inner ≤ |x − center| ≤ r_outer of space.
+pub fn shell_density(points: &[Vec3], center: Vec3, r_inner: f64, r_outer: f64) -> f64 {
+    let count = points
+        .iter()
+        .filter(|p| (0.0..=1.0).contains(&(((*p - center).norm() - r_inner) / (r_outer - r_inner))))
+        .count();
+    count as f64 / (4.0 / 3.0 * std::f64::consts::PI * (r_outer.powi(3) - r_inner.powi(3)))
+}
+
+/// Particles on ∂Ω of the obstacle's upstream half in a pipe about an axis: on the wall, along
+/// the axis within the section's curved walls up to their middle, and off the pipe's straight
+/// wall, as [`on_upstream_face`] in the section's own plane.
+pub(super) fn on_upstream_face_in_space(domain: &Domain3, points: &[Vec3]) -> Option<usize> {
+    let section = domain.outer().section();
+    let (x_lo, x_hi) = section.curved_x_range()?;
+    let middle = 0.5 * (x_lo + x_hi);
+    let (_, hi) = section.finite_bounding_box();
+    let crate::physics::geometry::Sweep::Revolution { origin, axis } = domain.outer().sweep()
+    else {
+        return None;
+    };
+    Some(
+        points
+            .iter()
+            .filter(|p| {
+                let offset = *p - origin;
+                let along = offset.dot(&axis);
+                let from_axis = (offset - along * axis).norm();
+                along >= x_lo
+                    && along <= middle
+                    && from_axis < hi.y - 1e-3
+                    && domain.signed_distance(**p) >= -ON_WALL_TOLERANCE
+            })
+            .count(),
+    )
+}
+
 pub(super) fn percent(v: f64) -> String {
     format!("{:.1} %", 100.0 * v)
 }
 
-pub(super) fn energy_at(data: &Collected, t: f64) -> f64 {
+pub(super) fn energy_at<const D: usize>(data: &Collected<D>, t: f64) -> f64 {
     data.energy
         .iter()
         .find(|(time, _)| *time >= t - 1e-9)

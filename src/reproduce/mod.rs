@@ -3,6 +3,7 @@
 
 mod collect;
 mod convergence;
+mod dimension;
 mod error;
 mod figures;
 mod measures;
@@ -10,9 +11,10 @@ mod observations;
 mod plan;
 mod report;
 mod run;
+mod space;
 
 pub use error::ReproduceError;
-pub use measures::{annulus_density, other_colour_neighbours};
+pub use measures::{annulus_density, other_colour_neighbours, shell_density};
 pub use plan::{Options, FLUX_LINE};
 pub use report::{Report, Row};
 pub use run::run;

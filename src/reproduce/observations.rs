@@ -16,45 +16,7 @@ use crate::scene::Group;
 /// The table of observations: every observation of the paper, measured on the finished runs.
 pub(super) fn observations(finished: &[Finished], quick: bool, report: &mut Report) {
     let find = |key: &str| finished.iter().find(|f| f.plan.key == key);
-    // No mixing: every experiment with a figure, at its start and its end.
-    for f in finished.iter().filter(|f| f.plan.record) {
-        let start = f
-            .data
-            .snapshots
-            .first()
-            .map(|s| s.1.as_slice())
-            .unwrap_or(&[]);
-        let before = report.value(
-            format!("{}.other_colour_neighbours.start", f.plan.key),
-            other_colour_neighbours(start, &f.data.groups),
-        );
-        let after = report.value(
-            format!("{}.other_colour_neighbours.end", f.plan.key),
-            other_colour_neighbours(&f.data.last, &f.data.groups),
-        );
-        // With the colours shuffled at random, a particle's nearest neighbour has the other
-        // colour with probability 2p(1 − p) for a red fraction p.
-        let red = f.data.groups.iter().filter(|&&g| g == Group::Red).count() as f64
-            / f.data.groups.len().max(1) as f64;
-        let random = report.value(
-            format!("{}.other_colour_neighbours.random", f.plan.key),
-            2.0 * red * (1.0 - red),
-        );
-        report.push(
-            &f.plan.key,
-            if f.plan.key == "channel-horseshoe" {
-                "a small mixing effect after the obstacle"
-            } else {
-                "no mixing of red and blue"
-            },
-            &format!(
-                "particles whose nearest neighbour has the other colour, t = 0 → {} (a random mix: {})",
-                round_time(f.summary.time),
-                percent(random)
-            ),
-            format!("{} → {}", percent(before), percent(after)),
-        );
-    }
+    mixing(finished, report);
     for key in ["circle-case1", "circle-case2"] {
         let Some(f) = find(key) else { continue };
         let inner = annulus_density(&f.data.last, Vec2::zeros(), 0.0, 0.5);
@@ -286,8 +248,57 @@ pub(super) fn observations(finished: &[Finished], quick: bool, report: &mut Repo
                 .join(", "),
         );
     }
-    // Prop. 3.2 and 2.5 along every run at the paper's Δt: E never rises, and particles leave
-    // the wall tangentially (in the disk not at all: the footnote of Section 4.1).
+    energy_and_detaches(finished, report);
+}
+
+/// No mixing: the colours of every experiment with a figure, at its start and its end.
+pub(super) fn mixing<W, const D: usize>(finished: &[Finished<W, D>], report: &mut Report) {
+    for f in finished.iter().filter(|f| f.plan.record) {
+        let start = f
+            .data
+            .snapshots
+            .first()
+            .map(|s| s.1.as_slice())
+            .unwrap_or(&[]);
+        let before = report.value(
+            format!("{}.other_colour_neighbours.start", f.plan.key),
+            other_colour_neighbours(start, &f.data.groups),
+        );
+        let after = report.value(
+            format!("{}.other_colour_neighbours.end", f.plan.key),
+            other_colour_neighbours(&f.data.last, &f.data.groups),
+        );
+        // With the colours shuffled at random, a particle's nearest neighbour has the other
+        // colour with probability 2p(1 − p) for a red fraction p.
+        let red = f.data.groups.iter().filter(|&&g| g == Group::Red).count() as f64
+            / f.data.groups.len().max(1) as f64;
+        let random = report.value(
+            format!("{}.other_colour_neighbours.random", f.plan.key),
+            2.0 * red * (1.0 - red),
+        );
+        report.push(
+            &f.plan.key,
+            if f.plan.key == "channel-horseshoe" || f.plan.key == "pipe-cup" {
+                "a small mixing effect after the obstacle"
+            } else {
+                "no mixing of red and blue"
+            },
+            &format!(
+                "particles whose nearest neighbour has the other colour, t = 0 → {} (a random mix: {})",
+                round_time(f.summary.time),
+                percent(random)
+            ),
+            format!("{} → {}", percent(before), percent(after)),
+        );
+    }
+}
+
+/// Prop. 3.2 and 2.5 along every run at the paper's Δt: E never rises, and particles leave the
+/// wall tangentially (in the disk and the ball not at all: the footnote of Section 4.1).
+pub(super) fn energy_and_detaches<W, const D: usize>(
+    finished: &[Finished<W, D>],
+    report: &mut Report,
+) {
     for f in finished.iter().filter(|f| f.plan.record) {
         let key = &f.plan.key;
         let rises = report.value(format!("{key}.energy_rises"), f.data.rises as f64);
@@ -309,6 +320,8 @@ pub(super) fn observations(finished: &[Finished], quick: bool, report: &mut Repo
             key,
             if key.starts_with("circle") {
                 "E never increases; nothing leaves the wall of the disk"
+            } else if key.starts_with("ball") {
+                "E never increases; nothing leaves the wall of the ball"
             } else {
                 "E never increases; particles leave the wall tangentially"
             },

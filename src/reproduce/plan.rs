@@ -10,8 +10,11 @@ pub struct Options {
     /// The folder for recordings, figures and tables.
     pub out: PathBuf,
     /// The reduced version: the disk experiments with n = 300 and time scaled by n/3000 (the
-    /// time of the same rescaled flow), the Δt comparison over t ≤ 60, smaller values of n.
+    /// time of the same rescaled flow), the Δt comparison over t ≤ 60, smaller values of n; in
+    /// space, the balls and the dumbbell with n = 300 and time scaled by n/2000.
     pub quick: bool,
+    /// The experiments in space (the scenes of `BUILTIN_IN_SPACE`) instead of the paper's own.
+    pub space: bool,
 }
 
 /// The paper's n for the disk experiments, and the reduced one of `--quick`.
@@ -190,6 +193,89 @@ pub(super) fn plans(quick: bool) -> (Vec<ComparisonPlan>, Vec<Plan>) {
     (comparisons, plans)
 }
 
+/// The n of the balls and the dumbbell in space, and the reduced one of `--quick`.
+pub(super) const SPACE_N: usize = 2000;
+
+/// The experiments of Section 4 in space, each the scene in space of the same name with the
+/// planar experiment's snapshot times (the balls' and dumbbell's scaled by n/2000, as the
+/// planar disks' are by n/3000), and the energy comparisons of the planar reproduction that
+/// carry over: the two balls, the dumbbell against ball case 2, the three pipes.
+pub(super) fn space_plans(quick: bool) -> (Vec<ComparisonPlan>, Vec<Plan>) {
+    let n = if quick { QUICK_N } else { SPACE_N };
+    let time = |t: f64| t * n as f64 / SPACE_N as f64;
+    let comparisons = vec![
+        ComparisonPlan {
+            key: "energy-ball-case1-case2",
+            title: format!("Ball: case 1 and case 2 (n = {n}, Δt = 0.5)"),
+            timeline: "sim_time",
+            x_label: "t",
+        },
+        ComparisonPlan {
+            key: "energy-dumbbell-ball-case2",
+            title: format!(
+                "Dumbbell of revolution (Δt = 0.25) and ball case 2 (Δt = 0.5), n = {n}"
+            ),
+            timeline: "sim_time",
+            x_label: "t",
+        },
+        ComparisonPlan {
+            key: "energy-pipes",
+            title: "The three pipes (n = 1000, Δt = 0.5)".to_string(),
+            timeline: "sim_time",
+            x_label: "t",
+        },
+    ];
+    let member = |comparison: usize, label: &str| Membership {
+        comparison,
+        label: label.to_string(),
+        time_scale: 1.0,
+    };
+    let ball =
+        |scene: &'static str, t_end: f64, snapshots: &[f64], compare: Vec<Membership>| Plan {
+            key: scene.into(),
+            scene,
+            overrides: Overrides {
+                n: Some(n),
+                t_end: Some(time(t_end)),
+                ..Default::default()
+            },
+            record: true,
+            snapshots: snapshots.iter().map(|&t| time(t)).collect(),
+            compare,
+        };
+    let mut plans = vec![
+        ball(
+            "ball-case1",
+            1500.0,
+            &[0.0, 1500.0],
+            vec![member(0, "case 1")],
+        ),
+        ball(
+            "ball-case2",
+            1500.0,
+            &[0.0, 200.0, 500.0, 1500.0],
+            vec![member(0, "case 2"), member(1, "ball case 2")],
+        ),
+        ball(
+            "dumbbell-revolution",
+            1000.0,
+            &[0.0, 100.0, 250.0, 1000.0],
+            vec![member(1, "dumbbell")],
+        ),
+    ];
+    for pipe in ["pipe", "pipe-bump", "pipe-cup"] {
+        plans.push(Plan {
+            key: pipe.into(),
+            scene: pipe,
+            overrides: Overrides::default(),
+            record: true,
+            snapshots: vec![0.0, 600.0, 1800.0, 2400.0],
+            compare: vec![member(2, pipe)],
+        });
+    }
+    (comparisons, plans)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -214,5 +300,27 @@ mod tests {
                 .count();
             assert!(members >= 2, "{}", plan.key);
         }
+    }
+
+    #[test]
+    fn the_quick_plan_in_space_scales_the_balls_by_n_and_keeps_the_pipes() {
+        let (comparisons, plans) = space_plans(true);
+        let case2 = plans.iter().find(|p| p.key == "ball-case2").unwrap();
+        assert_eq!(case2.overrides.n, Some(QUICK_N));
+        assert_eq!(case2.overrides.t_end, Some(225.0));
+        assert_eq!(case2.snapshots, vec![0.0, 30.0, 75.0, 225.0]);
+        let pipe = plans.iter().find(|p| p.key == "pipe-cup").unwrap();
+        assert_eq!(pipe.overrides, Overrides::default());
+        for (comparison, plan) in comparisons.iter().enumerate() {
+            let members = plans
+                .iter()
+                .filter(|p| p.compare.iter().any(|m| m.comparison == comparison))
+                .count();
+            assert!(members >= 2, "{}", plan.key);
+        }
+        let every = crate::scene::catalog::BUILTIN_IN_SPACE;
+        assert!(plans
+            .iter()
+            .all(|p| every.iter().any(|(name, _)| *name == p.scene)));
     }
 }

@@ -7,20 +7,20 @@
 
 use super::collect::{Collected, Fanout, Finished};
 use super::convergence::{convergence_figure, convergence_observations, convergence_studies};
+use super::dimension::Dimension;
 use super::error::ReproduceError;
-use super::figures::{energy_figure, snapshot_figure};
+use super::figures::{difference_figure, energy_figure, snapshot_figure};
 use super::observations::observations;
-use super::plan::{plans, Options};
+use super::plan::{plans, ComparisonPlan, Options, Plan};
 use super::report::Report;
+use super::space::run_space;
 use crate::output::file::{Placed, ProgressEntities};
 use crate::output::palette::{COMPARE_COLOURS, SERIES_COLOURS};
 use crate::output::svg::{self, Series};
-use crate::output::{
-    self as recording, CompareRecorder, Output, RecorderOptions, RerunRecorder, SinkSpec,
-};
+use crate::output::{self as recording, CompareRecorder, Output, SinkSpec};
+use crate::physics::geometry::Domain;
 use crate::physics::observer::Observer;
 use crate::physics::simulation;
-use crate::scene::catalog;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
@@ -43,7 +43,7 @@ fn finish(output: &Output) -> Result<(), ReproduceError> {
     Ok(())
 }
 
-fn write_file(path: &Path, text: &str) -> Result<(), ReproduceError> {
+pub(super) fn write_file(path: &Path, text: &str) -> Result<(), ReproduceError> {
     std::fs::write(path, text).map_err(|source| ReproduceError::Write {
         path: path.display().to_string(),
         source,
@@ -62,10 +62,85 @@ pub fn run(
         path: out.display().to_string(),
         source,
     })?;
+    if options.space {
+        return run_space(options, stop, progress);
+    }
     let (comparisons, plans) = plans(options.quick);
     let mut report = Report::default();
+    let finished = run_plans::<Domain, 2>(out, &comparisons, plans, stop, progress, &mut report)?;
+    if report.interrupted.is_some() {
+        return Ok(report);
+    }
+    for f in &finished {
+        if f.plan.record {
+            let path = out.join(format!("{}.svg", f.plan.key));
+            write_file(&path, &snapshot_figure(f))?;
+            report.figures.push(path);
+        }
+    }
+    for (k, c) in comparisons.iter().enumerate() {
+        let path = out.join(format!("{}.svg", c.key));
+        write_file(&path, &energy_figure(&finished, k, c))?;
+        report.figures.push(path);
+    }
+    // The drive's term dominates the channels' energies (they fall almost linearly and lie on
+    // top of each other): the difference to the plain channel shows what an obstacle costs.
+    if let Some(figure) = difference_figure(
+        &finished,
+        "channel",
+        &["channel-bump", "channel-horseshoe"],
+        "Channels with an obstacle: E minus E of the plain channel",
+    ) {
+        let path = out.join("energy-channels-difference.svg");
+        write_file(&path, &figure)?;
+        report.figures.push(path);
+    }
+    if let Some(case2) = finished.iter().find(|f| f.plan.key == "circle-case2") {
+        let path = out.join("energy-case2.svg");
+        let series = vec![Series {
+            label: "case 2".into(),
+            colour: SERIES_COLOURS[0],
+            points: case2.data.energy.clone(),
+        }];
+        write_file(
+            &path,
+            &svg::line_plot(
+                &format!("Circle case 2 (n = {}, Δt = 0.5)", case2.scene.setup.run.n),
+                "t",
+                "E(X(t))",
+                &series,
+            ),
+        )?;
+        report.figures.push(path);
+    }
+    // The convergence study runs its own scenes; none of the runs above is one of them.
+    let Some(studies) = convergence_studies(stop, progress)? else {
+        report.interrupted = Some("the convergence study".to_string());
+        return Ok(report);
+    };
+    let path = out.join("convergence.svg");
+    write_file(&path, &convergence_figure(&studies))?;
+    report.figures.push(path);
+    observations(&finished, options.quick, &mut report);
+    convergence_observations(&studies, &mut report);
+    write_file(&out.join("table.md"), &report.markdown())?;
+    write_file(&out.join("observations.csv"), &report.csv())?;
+    Ok(report)
+}
+
+/// Runs `plans` of one dimension in order, each recorded by the observers its plan asks for,
+/// with the energy comparisons `comparisons` written to their own recordings; every recording
+/// goes into `out`. Returns the runs that finished; the report notes an interruption.
+pub(super) fn run_plans<W: Dimension<D>, const D: usize>(
+    out: &Path,
+    comparisons: &[ComparisonPlan],
+    plans: Vec<Plan>,
+    stop: &AtomicBool,
+    progress: &mut dyn FnMut(&str),
+    report: &mut Report,
+) -> Result<Vec<Finished<W, D>>, ReproduceError> {
     let mut streams = Vec::with_capacity(comparisons.len());
-    for c in &comparisons {
+    for c in comparisons {
         let path = out.join(format!("{}.rrd", c.key));
         let output = recording::open(
             c.key,
@@ -84,19 +159,10 @@ pub fn run(
         streams.push(output);
         report.recordings.push(path);
     }
-    let mut finished: Vec<Finished> = Vec::with_capacity(plans.len());
+    let mut finished: Vec<Finished<W, D>> = Vec::with_capacity(plans.len());
     let mut members_so_far = vec![0usize; comparisons.len()];
     for plan in plans {
-        let scene = catalog::load(plan.scene)
-            .map_err(|source| ReproduceError::Catalog {
-                experiment: plan.key.clone(),
-                source,
-            })?
-            .into_scene(&plan.overrides)
-            .map_err(|source| ReproduceError::Scene {
-                experiment: plan.key.clone(),
-                source,
-            })?;
+        let scene = W::scene(plan.scene, &plan.overrides, &plan.key)?;
         let mut collected = Collected::new(&scene, plan.snapshots.clone());
         let mut compare: Vec<CompareRecorder> = plan
             .compare
@@ -122,7 +188,7 @@ pub fn run(
                     // Rerunning the reproduction replaces its own earlier results.
                     replace: true,
                 }],
-                &recording::blueprint(&scene, false, &recording::RecorderOptions::default()),
+                &W::layout(&scene),
                 recording::run_progress(),
             )
             .map_err(|source| ReproduceError::Recording {
@@ -130,16 +196,14 @@ pub fn run(
                 source,
             })?;
             report.recordings.push(path);
-            let recorder =
-                RerunRecorder::new(output.rec.clone(), &scene, RecorderOptions::default())
-                    .watching(output.watch.clone(), Box::new(|_| {}));
+            let recorder = W::recorder(output.rec.clone(), &scene, output.watch.clone());
             Some((recorder, output))
         } else {
             None
         };
         let started = Instant::now();
         let summary = {
-            let mut observers: Vec<&mut dyn Observer> = vec![&mut collected];
+            let mut observers: Vec<&mut dyn Observer<D>> = vec![&mut collected];
             if let Some((recorder, _)) = own.as_mut() {
                 observers.push(recorder);
             }
@@ -181,82 +245,5 @@ pub fn run(
         finish(output)?;
     }
     drop(streams);
-    if report.interrupted.is_some() {
-        return Ok(report);
-    }
-    for f in &finished {
-        if f.plan.record {
-            let path = out.join(format!("{}.svg", f.plan.key));
-            write_file(&path, &snapshot_figure(f))?;
-            report.figures.push(path);
-        }
-    }
-    for (k, c) in comparisons.iter().enumerate() {
-        let path = out.join(format!("{}.svg", c.key));
-        write_file(&path, &energy_figure(&finished, k, c))?;
-        report.figures.push(path);
-    }
-    if let Some(plain) = finished.iter().find(|f| f.plan.key == "channel") {
-        // The drive's term dominates the channels' energies (they fall almost linearly and lie
-        // on top of each other): the difference to the plain channel shows what an obstacle
-        // costs.
-        let series: Vec<Series> = ["channel-bump", "channel-horseshoe"]
-            .iter()
-            .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
-            .enumerate()
-            .map(|(k, f)| Series {
-                label: format!("{} − channel", f.plan.key),
-                colour: SERIES_COLOURS[k + 1],
-                points: f
-                    .data
-                    .energy
-                    .iter()
-                    .zip(&plain.data.energy)
-                    .map(|(&(t, e), &(_, e_plain))| (t, e - e_plain))
-                    .collect(),
-            })
-            .collect();
-        let path = out.join("energy-channels-difference.svg");
-        write_file(
-            &path,
-            &svg::line_plot(
-                "Channels with an obstacle: E minus E of the plain channel",
-                "t",
-                "E − E(channel)",
-                &series,
-            ),
-        )?;
-        report.figures.push(path);
-    }
-    if let Some(case2) = finished.iter().find(|f| f.plan.key == "circle-case2") {
-        let path = out.join("energy-case2.svg");
-        let series = vec![Series {
-            label: "case 2".into(),
-            colour: SERIES_COLOURS[0],
-            points: case2.data.energy.clone(),
-        }];
-        write_file(
-            &path,
-            &svg::line_plot(
-                &format!("Circle case 2 (n = {}, Δt = 0.5)", case2.scene.setup.run.n),
-                "t",
-                "E(X(t))",
-                &series,
-            ),
-        )?;
-        report.figures.push(path);
-    }
-    // The convergence study runs its own scenes; none of the runs above is one of them.
-    let Some(studies) = convergence_studies(stop, progress)? else {
-        report.interrupted = Some("the convergence study".to_string());
-        return Ok(report);
-    };
-    let path = out.join("convergence.svg");
-    write_file(&path, &convergence_figure(&studies))?;
-    report.figures.push(path);
-    observations(&finished, options.quick, &mut report);
-    convergence_observations(&studies, &mut report);
-    write_file(&out.join("table.md"), &report.markdown())?;
-    write_file(&out.join("observations.csv"), &report.csv())?;
-    Ok(report)
+    Ok(finished)
 }

@@ -188,6 +188,18 @@ pub fn load(arg: &str) -> Result<SceneFile, CatalogError> {
     }
 }
 
+/// A scene in space by name or path, as [`load`] reads one in the plane.
+pub fn load_space(arg: &str) -> Result<SceneFile<3>, CatalogError> {
+    match resolve(arg)? {
+        Source::File(path) => Ok(SceneFile::read_space(&path)?),
+        Source::Builtin(builtin, text) => {
+            let mut file = SceneFile::parse_space(text, &format!("built-in scene {builtin}"))?;
+            file.name.get_or_insert_with(|| builtin.to_string());
+            Ok(file)
+        }
+    }
+}
+
 /// The scene `--scene` names, in the plane or in space.
 pub fn load_any(arg: &str) -> Result<AnySceneFile, CatalogError> {
     match resolve(arg)? {

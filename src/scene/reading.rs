@@ -133,6 +133,11 @@ impl SceneFile<3> {
     pub fn parse_space(text: &str, origin: &str) -> Result<SceneFile<3>, SceneError> {
         parse_as(text, origin)
     }
+
+    /// Reads a scene file in space, as [`SceneFile::read`] does in the plane.
+    pub fn read_space(path: &Path) -> Result<SceneFile<3>, SceneError> {
+        read_as(path)
+    }
 }
 
 impl AnySceneFile {
