@@ -11,6 +11,7 @@ mod observations;
 mod plan;
 mod report;
 mod run;
+mod runner;
 mod space;
 
 pub use error::ReproduceError;

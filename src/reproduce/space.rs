@@ -9,7 +9,7 @@ use super::measures::{energy_at, on_upstream_face_in_space, shell_density};
 use super::observations::{energy_and_detaches, mixing};
 use super::plan::{space_plans, Options, FLUX_LINE};
 use super::report::Report;
-use super::run::{run_plans, write_file};
+use super::runner::{run_plans, write_file};
 use super::ReproduceError;
 use crate::output::svg::{self, Panel, View};
 use crate::output::Slab;
