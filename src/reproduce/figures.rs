@@ -5,34 +5,21 @@ use super::collect::Finished;
 use super::plan::{ComparisonPlan, Membership};
 use crate::output::palette::SERIES_COLOURS;
 use crate::output::svg::{self, Panel, Series, View};
+use crate::physics::geometry::Domain;
 use crate::physics::vectors::Vec2;
 
-/// Drawn width of one snapshot panel of the unit disk, in pixels.
+/// Drawn width of one snapshot panel of the unit disk (or the unit ball's section), in pixels.
 const DISK_PANEL_PX: f64 = 250.0;
 
 /// The snapshots of a run at the paper's times, with the walls.
 pub(super) fn snapshot_figure(f: &Finished) -> String {
     let domain = &f.scene.setup.domain;
-    let (mut lo, mut hi) = domain.finite_bounding_box();
-    if !domain.is_bounded() {
-        // Channels: the walls' drawn range widened to wherever the particles went.
-        lo.x = f.scene.view.wall_x_range.0;
-        hi.x = f.scene.view.wall_x_range.1;
-        for p in f.data.snapshots.iter().flat_map(|s| s.1.iter()) {
-            lo.x = lo.x.min(p.x);
-            hi.x = hi.x.max(p.x);
-        }
-    }
-    let pad = 0.04 * (hi.y - lo.y);
-    let (lo, hi) = (lo - Vec2::repeat(pad), hi + Vec2::repeat(pad));
-    let aspect = (hi.x - lo.x) / (hi.y - lo.y);
-    let (width_px, columns) = if !domain.is_bounded() {
-        (1000.0, 1)
-    } else if aspect > 1.5 {
-        (DISK_PANEL_PX * aspect * 0.8, 2)
-    } else {
-        (DISK_PANEL_PX, f.data.snapshots.len())
-    };
+    let (view, columns) = snapshot_view(
+        domain,
+        f.scene.view.wall_x_range,
+        f.data.snapshots.iter().flat_map(|s| s.1.iter().copied()),
+        f.data.snapshots.len(),
+    );
     let titles: Vec<String> = f
         .data
         .snapshots
@@ -50,13 +37,38 @@ pub(super) fn snapshot_figure(f: &Finished) -> String {
             groups: &f.data.groups,
         })
         .collect();
-    svg::snapshots(
-        domain,
-        View { lo, hi, width_px },
-        &panels,
-        f.scene.view.point_radius,
-        columns,
-    )
+    svg::snapshots(domain, view, &panels, f.scene.view.point_radius, columns)
+}
+
+/// Where `panels` snapshots of `domain` show the plane, and in how many columns: a bounded
+/// domain's box, one panel per column (two for a wide one); an unbounded one's walls over
+/// `wall_x_range` widened to wherever `points` went, one wide panel per row.
+pub(super) fn snapshot_view(
+    domain: &Domain,
+    wall_x_range: (f64, f64),
+    points: impl Iterator<Item = Vec2>,
+    panels: usize,
+) -> (View, usize) {
+    let (mut lo, mut hi) = domain.finite_bounding_box();
+    if !domain.is_bounded() {
+        lo.x = wall_x_range.0;
+        hi.x = wall_x_range.1;
+        for p in points {
+            lo.x = lo.x.min(p.x);
+            hi.x = hi.x.max(p.x);
+        }
+    }
+    let pad = 0.04 * (hi.y - lo.y);
+    let (lo, hi) = (lo - Vec2::repeat(pad), hi + Vec2::repeat(pad));
+    let aspect = (hi.x - lo.x) / (hi.y - lo.y);
+    let (width_px, columns) = if !domain.is_bounded() {
+        (1000.0, 1)
+    } else if aspect > 1.5 {
+        (DISK_PANEL_PX * aspect * 0.8, 2)
+    } else {
+        (DISK_PANEL_PX, panels)
+    };
+    (View { lo, hi, width_px }, columns)
 }
 
 pub(super) fn round_time(t: f64) -> String {

@@ -10,7 +10,7 @@ use super::plan::n_series;
 use super::plan::FLUX_LINE;
 use super::report::Report;
 use crate::physics::geometry::{BoundaryQuery, ON_WALL_TOLERANCE};
-use crate::physics::vectors::Vec2;
+use crate::physics::vectors::{Vec2, Vector};
 use crate::scene::Group;
 
 /// The table of observations: every observation of the paper, measured on the finished runs.
@@ -172,82 +172,17 @@ pub(super) fn observations(finished: &[Finished], quick: bool, report: &mut Repo
             );
         }
     }
-    let channels: Vec<&Finished> = ["channel", "channel-bump", "channel-horseshoe"]
-        .iter()
-        .filter_map(|k| find(k))
-        .collect();
-    for f in &channels {
-        let key = &f.plan.key;
-        let end = f.summary.time;
-        let passed_end = f.data.passed.last().map_or(0, |p| p.1);
-        let passed_half = f
-            .data
-            .passed
-            .iter()
-            .find(|p| p.0 >= 0.5 * end - 1e-9)
-            .map_or(0, |p| p.1);
-        report.value(format!("{key}.passed"), passed_end as f64);
-        let flux = report.value(
-            format!("{key}.flux"),
-            (passed_end - passed_half) as f64 / (0.5 * end),
-        );
-        report.push(
-            key,
-            "flow through the channel per unit time",
-            &format!(
-                "particles past x₁ = {FLUX_LINE} at t = {}; flux over t ∈ [{}, {}]",
-                round_time(end),
-                round_time(0.5 * end),
-                round_time(end)
-            ),
-            format!(
-                "{passed_end} of {}; {flux:.3} per unit time",
-                f.scene.setup.run.n
-            ),
-        );
-        if let Some(stuck) = on_upstream_face(&f.scene, &f.data.last) {
-            let at_1800 = f
-                .data
-                .snapshots
-                .iter()
-                .find(|s| s.0 >= 0.75 * end - 1e-9)
-                .and_then(|s| on_upstream_face(&f.scene, &s.1))
-                .unwrap_or(0);
-            report.value(format!("{key}.stuck"), stuck as f64);
-            report.value(format!("{key}.stuck_three_quarters"), at_1800 as f64);
-            report.push(
-                key,
-                if key == "channel-horseshoe" {
-                    "particles stuck in front of the obstacle"
-                } else {
-                    "(for comparison with the horseshoe)"
-                },
-                &format!(
-                    "particles on the obstacle's upstream half at t = {} and {}",
-                    round_time(0.75 * end),
-                    round_time(end)
-                ),
-                format!("{at_1800}, {stuck}"),
-            );
-        }
-    }
-    if channels.len() == 3 {
-        let t = 0.5 * channels[0].summary.time;
-        let energies: Vec<f64> = channels
-            .iter()
-            .map(|f| report.value(format!("{}.energy_mid", f.plan.key), energy_at(&f.data, t)))
-            .collect();
-        report.push(
-            "the three channels",
-            "the bump hardly changes the energy decay; the horseshoe slows it",
-            &format!("E at t = {} (channel, bump, horseshoe)", round_time(t)),
-            energies
-                .iter()
-                .map(|e| format!("{e:.4}"))
-                .collect::<Vec<_>>()
-                .join(", "),
-        );
-    }
+    flows(
+        finished,
+        report,
+        &Flow {
+            keys: ["channel", "channel-bump", "channel-horseshoe"],
+            conduit: "channel",
+            names: "channel, bump, horseshoe",
+            slowed_by: "the horseshoe slows it",
+        },
+        |f, points| on_upstream_face(&f.scene, points),
+    );
     energy_and_detaches(finished, report);
 }
 
@@ -330,6 +265,114 @@ pub(super) fn energy_and_detaches<W, const D: usize>(
                 f.scene.setup.run.dt
             ),
             format!("{rises} of {}; {detaches}", f.summary.steps),
+        );
+    }
+}
+
+/// The three runs of a flow past obstacles: the plain conduit, with a bump, with an obstacle in
+/// its middle, and how the table names them.
+pub(super) struct Flow {
+    /// The experiments, plain first, the held obstacle last.
+    pub(super) keys: [&'static str; 3],
+    /// "channel" or "pipe".
+    pub(super) conduit: &'static str,
+    /// The three in words, for the energy row.
+    pub(super) names: &'static str,
+    /// What the paper says of the last obstacle's energy decay.
+    pub(super) slowed_by: &'static str,
+}
+
+/// The flow through the conduits: particles past [`FLUX_LINE`] and the flux over the second
+/// half of the run, the particles `on_face` finds on an obstacle's upstream half at three
+/// quarters and at the end, and the energies at half time.
+pub(super) fn flows<W, const D: usize>(
+    finished: &[Finished<W, D>],
+    report: &mut Report,
+    flow: &Flow,
+    on_face: impl Fn(&Finished<W, D>, &[Vector<D>]) -> Option<usize>,
+) {
+    let runs: Vec<&Finished<W, D>> = flow
+        .keys
+        .iter()
+        .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
+        .collect();
+    let held = flow.keys[2];
+    for f in &runs {
+        let key = &f.plan.key;
+        let end = f.summary.time;
+        let passed_end = f.data.passed.last().map_or(0, |p| p.1);
+        let passed_half = f
+            .data
+            .passed
+            .iter()
+            .find(|p| p.0 >= 0.5 * end - 1e-9)
+            .map_or(0, |p| p.1);
+        report.value(format!("{key}.passed"), passed_end as f64);
+        let flux = report.value(
+            format!("{key}.flux"),
+            (passed_end - passed_half) as f64 / (0.5 * end),
+        );
+        report.push(
+            key,
+            &format!("flow through the {} per unit time", flow.conduit),
+            &format!(
+                "particles past x₁ = {FLUX_LINE} at t = {}; flux over t ∈ [{}, {}]",
+                round_time(end),
+                round_time(0.5 * end),
+                round_time(end)
+            ),
+            format!(
+                "{passed_end} of {}; {flux:.3} per unit time",
+                f.scene.setup.run.n
+            ),
+        );
+        if let Some(stuck) = on_face(f, &f.data.last) {
+            let earlier = f
+                .data
+                .snapshots
+                .iter()
+                .find(|s| s.0 >= 0.75 * end - 1e-9)
+                .and_then(|s| on_face(f, &s.1))
+                .unwrap_or(0);
+            report.value(format!("{key}.stuck"), stuck as f64);
+            report.value(format!("{key}.stuck_three_quarters"), earlier as f64);
+            let comparison = format!(
+                "(for comparison with the {})",
+                held.rsplit('-').next().unwrap_or(held)
+            );
+            report.push(
+                key,
+                if key == held {
+                    "particles stuck in front of the obstacle"
+                } else {
+                    &comparison
+                },
+                &format!(
+                    "particles on the obstacle's upstream half at t = {} and {}",
+                    round_time(0.75 * end),
+                    round_time(end)
+                ),
+                format!("{earlier}, {stuck}"),
+            );
+        }
+    }
+    if runs.len() == 3 {
+        let t = 0.5 * runs[0].summary.time;
+        let energies: Vec<String> = runs
+            .iter()
+            .map(|f| {
+                let e = report.value(format!("{}.energy_mid", f.plan.key), energy_at(&f.data, t));
+                format!("{e:.4}")
+            })
+            .collect();
+        report.push(
+            &format!("the three {}s", flow.conduit),
+            &format!(
+                "the bump hardly changes the energy decay; {}",
+                flow.slowed_by
+            ),
+            &format!("E at t = {} ({})", round_time(t), flow.names),
+            energies.join(", "),
         );
     }
 }

@@ -8,11 +8,11 @@
 
 use super::convergence::{convergence_figure, convergence_observations, convergence_studies};
 use super::error::ReproduceError;
-use super::figures::{difference_figure, energy_figure, snapshot_figure};
+use super::figures::snapshot_figure;
 use super::observations::observations;
 use super::plan::{plans, Options};
 use super::report::Report;
-use super::runner::{run_plans, write_file};
+use super::runner::{run_plans, write_figures, write_file, Difference};
 use super::space::run_space;
 use crate::output::palette::SERIES_COLOURS;
 use crate::output::svg::{self, Series};
@@ -40,30 +40,21 @@ pub fn run(
     if report.interrupted.is_some() {
         return Ok(report);
     }
-    for f in &finished {
-        if f.plan.record {
-            let path = out.join(format!("{}.svg", f.plan.key));
-            write_file(&path, &snapshot_figure(f))?;
-            report.figures.push(path);
-        }
-    }
-    for (k, c) in comparisons.iter().enumerate() {
-        let path = out.join(format!("{}.svg", c.key));
-        write_file(&path, &energy_figure(&finished, k, c))?;
-        report.figures.push(path);
-    }
     // The drive's term dominates the channels' energies (they fall almost linearly and lie on
     // top of each other): the difference to the plain channel shows what an obstacle costs.
-    if let Some(figure) = difference_figure(
+    write_figures(
+        out,
         &finished,
-        "channel",
-        &["channel-bump", "channel-horseshoe"],
-        "Channels with an obstacle: E minus E of the plain channel",
-    ) {
-        let path = out.join("energy-channels-difference.svg");
-        write_file(&path, &figure)?;
-        report.figures.push(path);
-    }
+        &comparisons,
+        snapshot_figure,
+        &Difference {
+            plain: "channel",
+            others: ["channel-bump", "channel-horseshoe"],
+            title: "Channels with an obstacle: E minus E of the plain channel",
+            file: "energy-channels-difference.svg",
+        },
+        &mut report,
+    )?;
     if let Some(case2) = finished.iter().find(|f| f.plan.key == "circle-case2") {
         let path = out.join("energy-case2.svg");
         let series = vec![Series {

@@ -5,6 +5,7 @@
 use super::collect::{Collected, Fanout, Finished};
 use super::dimension::Dimension;
 use super::error::ReproduceError;
+use super::figures::{difference_figure, energy_figure};
 use super::plan::{ComparisonPlan, Plan};
 use super::report::Report;
 use crate::output::file::{Placed, ProgressEntities};
@@ -159,4 +160,46 @@ pub(super) fn run_plans<W: Dimension<D>, const D: usize>(
     }
     drop(streams);
     Ok(finished)
+}
+
+/// What an obstacle costs: the energies of the conduits with one less that of the plain one,
+/// drawn into `file`.
+pub(super) struct Difference {
+    pub(super) plain: &'static str,
+    pub(super) others: [&'static str; 2],
+    pub(super) title: &'static str,
+    pub(super) file: &'static str,
+}
+
+/// The figures every reproduction writes into `out`: `snapshots` of each recorded run, one
+/// energy plot per comparison, and the `difference` of the conduits' energies.
+pub(super) fn write_figures<W, const D: usize>(
+    out: &Path,
+    finished: &[Finished<W, D>],
+    comparisons: &[ComparisonPlan],
+    snapshots: impl Fn(&Finished<W, D>) -> String,
+    difference: &Difference,
+    report: &mut Report,
+) -> Result<(), ReproduceError> {
+    for f in finished.iter().filter(|f| f.plan.record) {
+        let path = out.join(format!("{}.svg", f.plan.key));
+        write_file(&path, &snapshots(f))?;
+        report.figures.push(path);
+    }
+    for (k, c) in comparisons.iter().enumerate() {
+        let path = out.join(format!("{}.svg", c.key));
+        write_file(&path, &energy_figure(finished, k, c))?;
+        report.figures.push(path);
+    }
+    if let Some(figure) = difference_figure(
+        finished,
+        difference.plain,
+        &difference.others,
+        difference.title,
+    ) {
+        let path = out.join(difference.file);
+        write_file(&path, &figure)?;
+        report.figures.push(path);
+    }
+    Ok(())
 }

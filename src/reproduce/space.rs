@@ -4,14 +4,14 @@
 //! pipes and what the cup holds, and E never rising.
 
 use super::collect::Finished;
-use super::figures::{difference_figure, energy_figure, round_time};
+use super::figures::{round_time, snapshot_view};
 use super::measures::{energy_at, on_upstream_face_in_space, shell_density};
-use super::observations::{energy_and_detaches, mixing};
-use super::plan::{space_plans, Options, FLUX_LINE};
+use super::observations::{energy_and_detaches, flows, mixing, Flow};
+use super::plan::{space_plans, Options};
 use super::report::Report;
-use super::runner::{run_plans, write_file};
+use super::runner::{run_plans, write_figures, write_file, Difference};
 use super::ReproduceError;
-use crate::output::svg::{self, Panel, View};
+use crate::output::svg::{self, Panel};
 use crate::output::Slab;
 use crate::physics::geometry::{BoundaryQuery, Domain3, ON_WALL_TOLERANCE};
 use crate::physics::vectors::{Vec2, Vec3};
@@ -20,9 +20,6 @@ use std::sync::atomic::AtomicBool;
 
 /// A run in space done.
 type FinishedInSpace = Finished<Domain3, 3>;
-
-/// Drawn width of one snapshot panel of a ball's slab, in pixels.
-const BALL_PANEL_PX: f64 = 250.0;
 
 /// Runs every experiment in space, writing recordings, figures and tables into `options.out`.
 pub(super) fn run_space(
@@ -37,26 +34,19 @@ pub(super) fn run_space(
     if report.interrupted.is_some() {
         return Ok(report);
     }
-    for f in finished.iter().filter(|f| f.plan.record) {
-        let path = out.join(format!("{}.svg", f.plan.key));
-        write_file(&path, &slab_figure(f))?;
-        report.figures.push(path);
-    }
-    for (k, c) in comparisons.iter().enumerate() {
-        let path = out.join(format!("{}.svg", c.key));
-        write_file(&path, &energy_figure(&finished, k, c))?;
-        report.figures.push(path);
-    }
-    if let Some(figure) = difference_figure(
+    write_figures(
+        out,
         &finished,
-        "pipe",
-        &["pipe-bump", "pipe-cup"],
-        "Pipes with an obstacle: E minus E of the plain pipe",
-    ) {
-        let path = out.join("energy-pipes-difference.svg");
-        write_file(&path, &figure)?;
-        report.figures.push(path);
-    }
+        &comparisons,
+        slab_figure,
+        &Difference {
+            plain: "pipe",
+            others: ["pipe-bump", "pipe-cup"],
+            title: "Pipes with an obstacle: E minus E of the plain pipe",
+            file: "energy-pipes-difference.svg",
+        },
+        &mut report,
+    )?;
     observations_in_space(&finished, &mut report);
     write_file(&out.join("table.md"), &report.markdown())?;
     write_file(&out.join("observations.csv"), &report.csv())?;
@@ -85,25 +75,12 @@ fn slab_figure(f: &FinishedInSpace) -> String {
             (*t, inside, groups)
         })
         .collect();
-    let (mut lo, mut hi) = section.finite_bounding_box();
-    if !section.is_bounded() {
-        lo.x = f.scene.view.wall_x_range.0;
-        hi.x = f.scene.view.wall_x_range.1;
-        for p in cut.iter().flat_map(|c| c.1.iter()) {
-            lo.x = lo.x.min(p.x);
-            hi.x = hi.x.max(p.x);
-        }
-    }
-    let pad = 0.04 * (hi.y - lo.y);
-    let (lo, hi) = (lo - Vec2::repeat(pad), hi + Vec2::repeat(pad));
-    let aspect = (hi.x - lo.x) / (hi.y - lo.y);
-    let (width_px, columns) = if !section.is_bounded() {
-        (1000.0, 1)
-    } else if aspect > 1.5 {
-        (BALL_PANEL_PX * aspect * 0.8, 2)
-    } else {
-        (BALL_PANEL_PX, cut.len())
-    };
+    let (view, columns) = snapshot_view(
+        section,
+        f.scene.view.wall_x_range,
+        cut.iter().flat_map(|c| c.1.iter().copied()),
+        cut.len(),
+    );
     // The slab's thickness is in the recording's slab view; a title holds what fits a panel.
     let titles: Vec<String> = cut
         .iter()
@@ -125,13 +102,7 @@ fn slab_figure(f: &FinishedInSpace) -> String {
             groups,
         })
         .collect();
-    svg::snapshots(
-        section,
-        View { lo, hi, width_px },
-        &panels,
-        f.scene.view.point_radius,
-        columns,
-    )
+    svg::snapshots(section, view, &panels, f.scene.view.point_radius, columns)
 }
 
 /// The table of observations in space: the planar table's rows, measured on the runs in space.
@@ -219,86 +190,16 @@ fn observations_in_space(finished: &[FinishedInSpace], report: &mut Report) {
             );
         }
     }
-    pipes(finished, report);
+    flows(
+        finished,
+        report,
+        &Flow {
+            keys: ["pipe", "pipe-bump", "pipe-cup"],
+            conduit: "pipe",
+            names: "pipe, bump, cup",
+            slowed_by: "the obstacle on the axis slows it",
+        },
+        |f, points| on_upstream_face_in_space(&f.scene.setup.domain, points),
+    );
     energy_and_detaches(finished, report);
-}
-
-/// The pipes: the flow past the obstacles, the particles the cup holds, the energies.
-fn pipes(finished: &[FinishedInSpace], report: &mut Report) {
-    let pipes: Vec<&FinishedInSpace> = ["pipe", "pipe-bump", "pipe-cup"]
-        .iter()
-        .filter_map(|key| finished.iter().find(|f| f.plan.key == *key))
-        .collect();
-    for f in &pipes {
-        let key = &f.plan.key;
-        let end = f.summary.time;
-        let passed_end = f.data.passed.last().map_or(0, |p| p.1);
-        let passed_half = f
-            .data
-            .passed
-            .iter()
-            .find(|p| p.0 >= 0.5 * end - 1e-9)
-            .map_or(0, |p| p.1);
-        report.value(format!("{key}.passed"), passed_end as f64);
-        let flux = report.value(
-            format!("{key}.flux"),
-            (passed_end - passed_half) as f64 / (0.5 * end),
-        );
-        report.push(
-            key,
-            "flow through the pipe per unit time",
-            &format!(
-                "particles past x₁ = {FLUX_LINE} at t = {}; flux over t ∈ [{}, {}]",
-                round_time(end),
-                round_time(0.5 * end),
-                round_time(end)
-            ),
-            format!(
-                "{passed_end} of {}; {flux:.3} per unit time",
-                f.scene.setup.run.n
-            ),
-        );
-        let domain = &f.scene.setup.domain;
-        if let Some(stuck) = on_upstream_face_in_space(domain, &f.data.last) {
-            let earlier = f
-                .data
-                .snapshots
-                .iter()
-                .find(|s| s.0 >= 0.75 * end - 1e-9)
-                .and_then(|s| on_upstream_face_in_space(domain, &s.1))
-                .unwrap_or(0);
-            report.value(format!("{key}.stuck"), stuck as f64);
-            report.value(format!("{key}.stuck_three_quarters"), earlier as f64);
-            report.push(
-                key,
-                if key == "pipe-cup" {
-                    "particles stuck in front of the obstacle"
-                } else {
-                    "(for comparison with the cup)"
-                },
-                &format!(
-                    "particles on the obstacle's upstream half at t = {} and {}",
-                    round_time(0.75 * end),
-                    round_time(end)
-                ),
-                format!("{earlier}, {stuck}"),
-            );
-        }
-    }
-    if pipes.len() == 3 {
-        let t = 0.5 * pipes[0].summary.time;
-        let energies: Vec<String> = pipes
-            .iter()
-            .map(|f| {
-                let e = report.value(format!("{}.energy_mid", f.plan.key), energy_at(&f.data, t));
-                format!("{e:.4}")
-            })
-            .collect();
-        report.push(
-            "the three pipes",
-            "the bump hardly changes the energy decay; the obstacle on the axis slows it",
-            &format!("E at t = {} (pipe, bump, cup)", round_time(t)),
-            energies.join(", "),
-        );
-    }
 }
