@@ -211,6 +211,29 @@ fn spawn_waits_for_a_slow_viewer_reports_a_failing_one_and_streams_to_the_real_o
     ]);
     assert!(status.success(), "{said}");
     assert!(said.contains("10 rk4 steps"), "{said}");
+    // The run has ended once the viewer acknowledged it; the viewer writes what it received to
+    // its file on its own time, which on a busy machine can lag behind. Wait until the whole run
+    // is there, then stop it.
+    let fixed = dir.join("fixed.rrd");
+    let deadline = Instant::now() + Duration::from_secs(90);
+    loop {
+        let complete = Command::new(rerun_cli())
+            .args(["rrd", "optimize"])
+            .arg(&received)
+            .arg("-o")
+            .arg(&fixed)
+            .output()
+            .is_ok_and(|o| o.status.success())
+            && recording_series_len(&fixed, "/energy") == 11;
+        if complete {
+            break;
+        }
+        assert!(
+            Instant::now() < deadline,
+            "the slow viewer did not write the run it received"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
     // The viewer runs in a session of its own; SIGINT to its group makes it close its file.
     let pid: u32 = std::fs::read_to_string(&pid_file)
         .unwrap()
@@ -233,7 +256,6 @@ fn spawn_waits_for_a_slow_viewer_reports_a_failing_one_and_streams_to_the_real_o
         assert!(Instant::now() < deadline, "the viewer did not stop");
         std::thread::sleep(Duration::from_millis(50));
     }
-    let fixed = dir.join("fixed.rrd");
     let optimized = Command::new(rerun_cli())
         .args(["rrd", "optimize"])
         .arg(&received)
