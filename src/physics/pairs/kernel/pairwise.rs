@@ -66,12 +66,14 @@ pub fn all_pairs_of(
         let mut pooled = ACCUMULATORS.try_lock().ok();
         let mut own = Vec::new();
         let buffer = pooled.as_deref_mut().unwrap_or(&mut own);
-        buffer.clear();
+        // Each chunk clears its own accumulators, in parallel: on the main thread the clearing
+        // and the sums below kept one core idle for a few per cent of a run.
         buffer.resize(chunks * width, 0.0);
         buffer
             .par_chunks_mut(width)
             .enumerate()
             .for_each(|(chunk, acc)| {
+                acc.fill(0.0);
                 for &(a, b) in pairs.iter().skip(chunk).step_by(CHUNKS) {
                     let ((targets, ta), (sources, tb)) = (tiles[a].clone(), tiles[b].clone());
                     let term = plan.term(ta, tb);
@@ -104,18 +106,22 @@ pub fn all_pairs_of(
                     }
                 }
             });
+        // Every particle's sums over the chunks in chunk order, particles in parallel: the same
+        // additions in the same order on any number of threads.
+        let buffer: &[f64] = buffer;
         let mut total = PairSums::zeros(n);
-        for acc in buffer.chunks_exact(width) {
-            for i in 0..n {
-                total.x[i] += acc[i];
-                total.y[i] += acc[n + i];
-            }
-            if stats {
-                for i in 0..n {
-                    total.potential[i] += acc[2 * n + i];
-                    total.nearest_inverse[i] = total.nearest_inverse[i].max(acc[3 * n + i]);
+        let over_chunks = |sums: &mut [f64], offset: usize, add: fn(f64, f64) -> f64| {
+            sums.par_iter_mut().enumerate().for_each(|(i, sum)| {
+                for acc in buffer.chunks_exact(width) {
+                    *sum = add(*sum, acc[offset + i]);
                 }
-            }
+            });
+        };
+        over_chunks(&mut total.x, 0, |a, b| a + b);
+        over_chunks(&mut total.y, n, |a, b| a + b);
+        if stats {
+            over_chunks(&mut total.potential, 2 * n, |a, b| a + b);
+            over_chunks(&mut total.nearest_inverse, 3 * n, f64::max);
         }
         Some(total)
     }
