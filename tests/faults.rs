@@ -215,25 +215,12 @@ fn spawn_waits_for_a_slow_viewer_reports_a_failing_one_and_streams_to_the_real_o
     // its file on its own time, which on a busy machine can lag behind. Wait until the whole run
     // is there, then stop it.
     let fixed = dir.join("fixed.rrd");
-    let deadline = Instant::now() + Duration::from_secs(90);
-    loop {
-        let complete = Command::new(rerun_cli())
-            .args(["rrd", "optimize"])
-            .arg(&received)
-            .arg("-o")
-            .arg(&fixed)
-            .output()
-            .is_ok_and(|o| o.status.success())
-            && recording_series_len(&fixed, "/energy") == 11;
-        if complete {
-            break;
-        }
-        assert!(
-            Instant::now() < deadline,
-            "the slow viewer did not write the run it received"
-        );
-        std::thread::sleep(Duration::from_millis(200));
-    }
+    wait_for_energies(
+        &received,
+        &fixed,
+        11,
+        "the slow viewer did not write the run it received",
+    );
     // The viewer runs in a session of its own; SIGINT to its group makes it close its file.
     let pid: u32 = std::fs::read_to_string(&pid_file)
         .unwrap()
@@ -320,26 +307,35 @@ fn spawn_waits_for_a_slow_viewer_reports_a_failing_one_and_streams_to_the_real_o
     let copy = dir.join("from-viewer.rrd");
     let client = Listener::client("rerun+http://127.0.0.1:9876/proxy", &copy);
     let fixed = dir.join("from-viewer-fixed.rrd");
+    wait_for_energies(
+        &copy,
+        &fixed,
+        11,
+        "the spawned viewer did not hand on the run",
+    );
+    drop(client);
+}
+
+/// Polls the recording `growing`, which a viewer is still writing, until its readable copy
+/// `fixed` (made by `rerun rrd optimize`) holds `count` energies, or fails with `failure` after
+/// 90 s.
+fn wait_for_energies(growing: &Path, fixed: &Path, count: usize, failure: &str) {
     let deadline = Instant::now() + Duration::from_secs(90);
     loop {
         let complete = Command::new(rerun_cli())
             .args(["rrd", "optimize"])
-            .arg(&copy)
+            .arg(growing)
             .arg("-o")
-            .arg(&fixed)
+            .arg(fixed)
             .output()
             .is_ok_and(|o| o.status.success())
-            && recording_series_len(&fixed, "/energy") == 11;
+            && recording_series_len(fixed, "/energy") == count;
         if complete {
-            break;
+            return;
         }
-        assert!(
-            Instant::now() < deadline,
-            "the spawned viewer did not hand on the run"
-        );
+        assert!(Instant::now() < deadline, "{failure}");
         std::thread::sleep(Duration::from_millis(200));
     }
-    drop(client);
 }
 
 /// An X server without a screen (Xvfb, installed by `scripts/test`) for the native viewer; it

@@ -3,13 +3,11 @@
 
 use super::error::ReproduceError;
 use crate::output::{
-    blueprint, space_blueprint, ConnectionWatch, Layout, RecorderOptions, RerunRecorder, Slab,
-    SpaceRecorder,
+    blueprint, space_blueprint, Layout, Output, RecorderOptions, RerunRecorder, Slab, SpaceRecorder,
 };
 use crate::physics::geometry::{Domain, Domain3, Walls};
 use crate::physics::observer::Observer;
 use crate::scene::{catalog, Overrides, Scene};
-use rerun::RecordingStream;
 
 /// The walls of one dimension, with how its experiments are read and recorded.
 pub(super) trait Dimension<const D: usize>: Walls<D> + Clone + Sized {
@@ -26,12 +24,8 @@ pub(super) trait Dimension<const D: usize>: Walls<D> + Clone + Sized {
     /// The layout a recording of `scene` opens with: playing from the start.
     fn layout(scene: &Scene<Self, D>) -> Layout;
 
-    /// A recorder of `scene` into `rec`, with no arrows or tracks, watching `watch`.
-    fn recorder(
-        rec: RecordingStream,
-        scene: &Scene<Self, D>,
-        watch: ConnectionWatch,
-    ) -> Self::Recorder;
+    /// A recorder of `scene` into `output`, with no arrows or tracks.
+    fn recorder(output: &Output, scene: &Scene<Self, D>) -> Self::Recorder;
 }
 
 fn catalog_error(experiment: &str) -> impl Fn(catalog::CatalogError) -> ReproduceError + '_ {
@@ -62,8 +56,9 @@ impl Dimension<2> for Domain {
         blueprint(scene, false, &RecorderOptions::default())
     }
 
-    fn recorder(rec: RecordingStream, scene: &Scene, watch: ConnectionWatch) -> RerunRecorder {
-        RerunRecorder::new(rec, scene, RecorderOptions::default()).watching(watch, Box::new(|_| {}))
+    fn recorder(output: &Output, scene: &Scene) -> RerunRecorder {
+        RerunRecorder::new(output.rec.clone(), scene, RecorderOptions::default())
+            .watching(output.watch.clone(), Box::new(|_| {}))
     }
 }
 
@@ -90,11 +85,8 @@ impl Dimension<3> for Domain3 {
         )
     }
 
-    fn recorder(
-        rec: RecordingStream,
-        scene: &Scene<Domain3, 3>,
-        watch: ConnectionWatch,
-    ) -> SpaceRecorder {
-        SpaceRecorder::new(rec, scene, RecorderOptions::default()).watching(watch, Box::new(|_| {}))
+    fn recorder(output: &Output, scene: &Scene<Domain3, 3>) -> SpaceRecorder {
+        SpaceRecorder::new(output.rec.clone(), scene, RecorderOptions::default())
+            .watching(output.watch.clone(), Box::new(|_| {}))
     }
 }

@@ -110,7 +110,7 @@ pub(super) fn run_plans<W: Dimension<D>, const D: usize>(
                 source,
             })?;
             report.recordings.push(path);
-            let recorder = W::recorder(output.rec.clone(), &scene, output.watch.clone());
+            let recorder = W::recorder(&output, &scene);
             Some((recorder, output))
         } else {
             None
