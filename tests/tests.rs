@@ -12,6 +12,8 @@ mod cli;
 mod connect;
 /// Wall contact states and events against the physics; energy-rise warnings.
 mod contact;
+/// `--display-points`: the viewer's fixed subset of a large run, point for point the table's.
+mod display;
 /// The event-driven reference against closed forms through attach, sliding and detach.
 mod events;
 /// Faults that must not lose data or run silently wrong: full disks, killed runs, two runs on

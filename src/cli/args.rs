@@ -146,6 +146,12 @@ pub struct Args {
     #[arg(long, value_name = "ID,ID,...", value_delimiter = ',')]
     pub track: Vec<usize>,
 
+    /// Show the viewer at most N particles: a fixed subset, chosen at the start with the
+    /// particles' density everywhere, for runs of 10⁵–10⁶ particles whose every frame the viewer
+    /// could not hold. --table still writes every particle; --track follows any particle.
+    #[arg(long, value_name = "N")]
+    pub display_points: Option<usize>,
+
     /// The most steps a run may take (t_end/Δt for the fixed-step integrators); runs beyond it
     /// are refused before they start, adaptive ones stop there.
     #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_STEPS)]

@@ -275,6 +275,14 @@ impl Request {
         if args.compare.is_some() && (args.arrows || !args.track.is_empty()) {
             bail!("--compare records the energy of every run side by side, not particles, so it takes no --track or --arrows; run the variant you want to inspect on its own with them (e.g. --dt 3 --track 17)");
         }
+        if let Some(most) = args.display_points {
+            if most == 0 {
+                bail!("--display-points 0 would show no particle; give the most particles the viewer should show, e.g. --display-points 100000");
+            }
+            if args.compare.is_some() {
+                bail!("--compare records the energy of every run side by side, not particles, so it takes no --display-points");
+            }
+        }
         let method = args.integrator.as_deref().map(|name| {
             Method::from_name(name, args.penalty_k, args.tolerance)
                 .expect("clap admits the integrators' names only")
@@ -335,6 +343,7 @@ impl Request {
                 arrows: args.arrows,
                 track: args.track,
                 ensemble: args.ensemble.is_some(),
+                display_points: args.display_points,
             },
             outputs,
             follow: args.follow,

@@ -3,6 +3,7 @@
 //! followed particles and the wall forces.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
+use super::display::Shown;
 use super::ensemble::{log_ensemble, EnsembleLog};
 use super::palette::{
     class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
@@ -32,12 +33,16 @@ pub struct RecorderOptions {
     pub track: Vec<usize>,
     /// Whether the run is the first of an ensemble, whose statistics are logged with it.
     pub ensemble: bool,
+    /// Show the viewer at most this many particles, a fixed subset with their density
+    /// ([`Shown`]); the full-precision table still holds every particle.
+    pub display_points: Option<usize>,
 }
 
 /// About how many bytes a run's recording takes (measured on the shipped scenes: about 350 bytes
 /// of series per step, and per logged frame 400 bytes and 12 per particle; arrows and tracks on
 /// top). Compressed positions leave no room for doing much better than this in advance.
 pub fn estimated_bytes(steps: u64, log_every: u64, n: usize, options: &RecorderOptions) -> f64 {
+    let n = options.display_points.map_or(n, |most| most.min(n));
     let steps = steps as f64;
     let frames = steps / log_every as f64 + 1.0;
     let per_frame_particle = 12.0 + if options.arrows { 16.0 } else { 0.0 };
@@ -59,6 +64,8 @@ pub struct RerunRecorder {
     arrow_scale: Option<f64>,
     /// The trajectory of every tracked particle, thinned to a bounded number of points.
     tracks: Vec<Trajectory>,
+    /// The particles drawn, chosen at the start.
+    shown: Shown,
     flush_timeout: Duration,
     watcher: Watcher,
     /// The scene's temperatures when it has noise: wall events are then counted, not listed,
@@ -83,6 +90,7 @@ impl RerunRecorder {
             point_radius: scene.view.point_radius,
             arrow_scale: None,
             tracks,
+            shown: Shown::All,
             flush_timeout: Duration::from_secs(20),
             watcher: Watcher::none(),
             noise: scene
@@ -110,6 +118,7 @@ impl RerunRecorder {
             &self.domain,
             frame,
             pos,
+            self.shown.ids(pos.len()),
             self.point_radius,
             &mut self.arrow_scale,
         );
@@ -204,11 +213,15 @@ impl Observer for RerunRecorder {
         self.rec.log_static(paths::WORLD, &legend(&self.colours))?;
         self.log_boundary(self.drawn_x_range)?;
         log_track_styles(&self.rec, &self.options.track)?;
+        self.shown = Shown::choose(run.initial, self.options.display_points);
+        self.point_radius *= self.shown.radius_scale::<2>(run.initial.len());
+        self.shown.log_ids(&self.rec, paths::PARTICLES)?;
         // Colour classes and radius never change: logged once, the per-step data is positions.
         self.rec.log_static(
             paths::PARTICLES,
             &rerun::Points2D::update_fields()
-                .with_class_ids(run.initial.iter().enumerate().map(|(i, p)| {
+                .with_class_ids(self.shown.ids(run.initial.len()).map(|i| {
+                    let p = run.initial.get(i);
                     rerun::components::ClassId::from(match &self.colours {
                         Colouring::Rule(rule) => class_id(rule.group_of(p)),
                         Colouring::Species(_) => species_class(self.colours.group_index(i, p)),
@@ -255,20 +268,14 @@ impl Observer for RerunRecorder {
             self.rec.log(
                 paths::PARTICLES,
                 &rerun::Points2D::update_fields().with_positions(
-                    pos.x
-                        .iter()
-                        .zip(&pos.y)
-                        .map(|(&x, &y)| [x as f32, y as f32]),
+                    self.shown
+                        .ids(pos.len())
+                        .map(|i| [pos.x[i] as f32, pos.y[i] as f32]),
                 ),
             )?;
-            // Halos for the particles on the wall (an empty batch clears the previous ones).
-            let on_wall: Vec<(usize, ContactState)> = contacts
-                .states()
-                .iter()
-                .enumerate()
-                .filter(|(_, s)| s.on_wall())
-                .map(|(i, s)| (i, *s))
-                .collect();
+            // Halos for the shown particles on the wall (an empty batch clears the previous
+            // ones).
+            let on_wall = self.shown.on_wall(contacts.states());
             self.rec.log(
                 paths::CONTACTS,
                 &rerun::Points2D::update_fields()

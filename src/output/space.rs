@@ -3,6 +3,7 @@
 //! so that the inside can be seen; the series and the event log are the plane's.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
+use super::display::Shown;
 use super::ensemble::{log_ensemble, EnsembleLog};
 use super::palette::{
     class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
@@ -179,6 +180,8 @@ pub struct SpaceRecorder {
     point_radius: f64,
     /// Every particle's legend class, fixed by where it starts.
     classes: Vec<u16>,
+    /// The particles drawn, chosen at the start.
+    shown: Shown,
     options: RecorderOptions,
     /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
     arrow_scale: Option<f64>,
@@ -209,6 +212,7 @@ impl SpaceRecorder {
             line_radius: (0.35 * point_radius) as f32,
             point_radius,
             classes: Vec::new(),
+            shown: Shown::All,
             flush_timeout: Duration::from_secs(20),
             watcher: Watcher::none(),
             noise: scene
@@ -273,6 +277,7 @@ impl SpaceRecorder {
             &self.domain,
             frame,
             pos,
+            self.shown.ids(pos.len()),
             self.point_radius,
             &mut self.arrow_scale,
         );
@@ -325,16 +330,10 @@ impl SpaceRecorder {
     fn log_positions(&self, frame: &Frame<'_, 3>, pos: &Positions<3>) -> Result<(), ObserverError> {
         self.rec.log(
             paths::SPACE_PARTICLES,
-            &rerun::Points3D::update_fields().with_positions(pos.iter().map(as_f32)),
+            &rerun::Points3D::update_fields()
+                .with_positions(self.shown.ids(pos.len()).map(|i| as_f32(pos.get(i)))),
         )?;
-        let on_wall: Vec<(usize, ContactState)> = frame
-            .contacts
-            .states()
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| s.on_wall())
-            .map(|(i, s)| (i, *s))
-            .collect();
+        let on_wall = self.shown.on_wall(frame.contacts.states());
         // A sphere about the particle would hide it in 3D: the halo is a dot on its outer
         // side, just outside the wall, so that the particle's own colour shows around it.
         let outside = 1.1 * self.point_radius;
@@ -356,8 +355,8 @@ impl SpaceRecorder {
                 .with_labels(on_wall.iter().map(|&(i, _)| format!("particle {i}"))),
         )?;
         let (mut points, mut classes) = (Vec::new(), Vec::new());
-        for (i, p) in pos.iter().enumerate() {
-            if let Some(q) = self.slab.coordinates(p) {
+        for i in self.shown.ids(pos.len()) {
+            if let Some(q) = self.slab.coordinates(pos.get(i)) {
                 points.push(q);
                 classes.push(rerun::components::ClassId::from(self.classes[i]));
             }
@@ -401,13 +400,16 @@ impl Observer<3> for SpaceRecorder {
                 Colouring::Species(_) => species_class(self.colours.group_index(i, p)),
             })
             .collect();
+        self.shown = Shown::choose(run.initial, self.options.display_points);
+        self.point_radius *= self.shown.radius_scale::<3>(run.initial.len());
+        self.shown.log_ids(&self.rec, paths::SPACE_PARTICLES)?;
         self.rec.log_static(
             paths::SPACE_PARTICLES,
             &rerun::Points3D::update_fields()
                 .with_class_ids(
-                    self.classes
-                        .iter()
-                        .map(|&c| rerun::components::ClassId::from(c)),
+                    self.shown
+                        .ids(run.initial.len())
+                        .map(|i| rerun::components::ClassId::from(self.classes[i])),
                 )
                 .with_radii([self.point_radius as f32]),
         )?;

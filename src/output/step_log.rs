@@ -263,11 +263,12 @@ pub(super) struct WallArrows<const D: usize> {
     pub(super) velocities: Vec<[f32; D]>,
 }
 
-/// The [`WallArrows`] of a frame whose positions are `pos`.
+/// The [`WallArrows`] of the `shown` particles of a frame whose positions are `pos`.
 pub(super) fn wall_arrows<const D: usize>(
     domain: &impl BoundaryQuery<D>,
     frame: &Frame<'_, D>,
     pos: &Positions<D>,
+    shown: impl Iterator<Item = usize>,
     point_radius: f64,
     scale: &mut Option<f64>,
 ) -> WallArrows<D> {
@@ -285,7 +286,8 @@ pub(super) fn wall_arrows<const D: usize>(
         forces: Vec::new(),
         velocities: Vec::new(),
     };
-    for (i, p) in pos.iter().enumerate() {
+    for i in shown {
+        let p = pos.get(i);
         if domain.signed_distance(p) < -near {
             continue;
         }

@@ -3,7 +3,7 @@
 Usage: python read_rrd.py FILE.rrd
 Output: for every entity, its static and temporal row counts; every scalar series as
 (step, value), or (time, value) where there is no step; every bar chart as (step, values); the logged particle frames (step and
-positions; in space also the 3D frames and the slab's); the static components (class ids, radii, boundary strips, the y-up transform); the
+positions; in space also the 3D frames and the slab's); the labels of the contact halos per step; the static components (class ids, radii, boundary strips, the y-up transform); the
 text log lines.
 """
 
@@ -37,6 +37,7 @@ def main(path):
     frames = []
     frames3d = []
     slab = []
+    halos = []
     static = {}
     timelines = set()
     texts = {}
@@ -82,6 +83,11 @@ def main(path):
         if "Points2D:positions" in names and entity == "/slab/plane/particles":
             for step, positions in zip(steps, column(batch, "Points2D:positions")):
                 slab.append({"step": step, "positions": positions})
+        if "Points2D:labels" in names or "Points3D:labels" in names:
+            if entity in ("/world/domain/contacts", "/space/contacts"):
+                kind = "Points2D" if "Points2D:labels" in names else "Points3D"
+                for step, labels in zip(steps, column(batch, kind + ":labels")):
+                    halos.append({"entity": entity, "step": step, "labels": labels or []})
         if "Points2D:positions" in names and entity == "/world/domain/particles":
             for step, time, positions in zip(steps, times, column(batch, "Points2D:positions")):
                 frames.append({"step": step, "sim_time": time, "positions": positions})
@@ -97,6 +103,7 @@ def main(path):
             "frames": frames,
             "frames3d": frames3d,
             "slab": slab,
+            "halos": halos,
             "static": static,
             "timelines": sorted(timelines),
             "texts": texts,
