@@ -1,6 +1,7 @@
-//! The Cartesian expansions of 1/|x| in the plane: monomials in graded order, the Taylor
-//! coefficients of 1/|x| by the recurrence of Lindsay and Krasny, and the translation tables
-//! (multipole to multipole, multipole to local, local to local) as lists of terms.
+//! The Cartesian expansions of 1/|x| in the plane: monomials in graded order and the translation
+//! tables (multipole to multipole, multipole to local, local to local) as lists of terms; the
+//! Taylor coefficients of 1/|x| (the recurrence of Lindsay and Krasny) are in `far.rs`, which
+//! converts eight far sources at a time.
 
 use super::params::ORDER;
 use std::sync::OnceLock;
@@ -46,42 +47,13 @@ pub(super) fn monomials(x: f64, y: f64) -> [f64; TERMS] {
     out
 }
 
-/// Taylor coefficients a_α = ∂^α(1/|x|)/α! at (x, y), |α| ≤ ORDER, by the recurrence above.
-pub(super) fn taylor_coefficients(x: f64, y: f64) -> [f64; TERMS] {
-    let mut a = [0.0; TERMS];
-    let inv_r2 = 1.0 / (x * x + y * y);
-    a[0] = inv_r2.sqrt();
-    for k in 1..=ORDER {
-        let (first, second) = ((2 * k - 1) as f64, (k - 1) as f64);
-        let scale = -inv_r2 / k as f64;
-        for b in 0..=k {
-            let i = k - b;
-            let mut s = 0.0;
-            if i >= 1 {
-                s += first * x * a[index(i - 1, b)];
-            }
-            if b >= 1 {
-                s += first * y * a[index(i, b - 1)];
-            }
-            if i >= 2 {
-                s += second * a[index(i - 2, b)];
-            }
-            if b >= 2 {
-                s += second * a[index(i, b - 2)];
-            }
-            a[index(i, b)] = scale * s;
-        }
-    }
-    a
-}
-
 /// One term of a translation: out[to] += coefficient · input[from] · other[with].
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Term {
-    to: u8,
-    from: u8,
-    with: u8,
-    coefficient: f64,
+    pub(super) to: u8,
+    pub(super) from: u8,
+    pub(super) with: u8,
+    pub(super) coefficient: f64,
 }
 
 /// Multipole to local: the potential of moments M about c_C at c_T + v is
@@ -132,14 +104,23 @@ pub(super) fn multipole_shift_terms() -> &'static [Term] {
     })
 }
 
+/// out[to] += coefficient · input[from] · other[with] for every term, in the table's order.
+/// Each table lists the terms of one `to` together: their sum is kept in a register and stored
+/// once, instead of every addition waiting for the store of the one before (the same additions
+/// in the same order, so the same bits).
 pub(super) fn apply(
     terms: &[Term],
     input: &[f64; TERMS],
     other: &[f64; TERMS],
     out: &mut [f64; TERMS],
 ) {
-    for t in terms {
-        out[t.to as usize] += t.coefficient * input[t.from as usize] * other[t.with as usize];
+    for run in terms.chunk_by(|a, b| a.to == b.to) {
+        let to = run[0].to as usize;
+        let mut sum = out[to];
+        for t in run {
+            sum += t.coefficient * input[t.from as usize] * other[t.with as usize];
+        }
+        out[to] = sum;
     }
 }
 
@@ -164,35 +145,4 @@ pub(super) fn local_shift_terms() -> &'static [Term] {
         }
         terms
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    #[test]
-    fn taylor_coefficients_match_finite_differences_of_lower_ones() {
-        // a_{α+e_x} (α_x + 1) = ∂_x a_α: check every coefficient's x and y derivatives.
-        let (x, y, h) = (0.7, -0.4, 1e-5);
-        let a = taylor_coefficients(x, y);
-        let (px, mx) = (taylor_coefficients(x + h, y), taylor_coefficients(x - h, y));
-        let (py, my) = (taylor_coefficients(x, y + h), taylor_coefficients(x, y - h));
-        for (i, &(ea, eb)) in exponents().iter().enumerate() {
-            if ea + eb == ORDER {
-                continue;
-            }
-            let dx = (px[i] - mx[i]) / (2.0 * h);
-            let dy = (py[i] - my[i]) / (2.0 * h);
-            let from_x = a[index(ea + 1, eb)] * (ea + 1) as f64;
-            let from_y = a[index(ea, eb + 1)] * (eb + 1) as f64;
-            assert!(
-                (dx - from_x).abs() < 1e-6 * from_x.abs().max(1.0),
-                "{ea},{eb}"
-            );
-            assert!(
-                (dy - from_y).abs() < 1e-6 * from_y.abs().max(1.0),
-                "{ea},{eb}"
-            );
-        }
-        assert!((a[0] - 1.0 / x.hypot(y)).abs() < 1e-15);
-    }
 }

@@ -3,6 +3,7 @@
 mod accuracy;
 mod build;
 mod expansion;
+mod far;
 mod params;
 mod walk;
 

@@ -21,10 +21,8 @@
 //! pair of the near-field kernel (one Newton step: far below the expansions' error).
 
 use super::build::Tree;
-use super::expansion::{
-    apply, exponents, index, local_shift_terms, monomials, multipole_to_local_terms,
-    taylor_coefficients, TERMS,
-};
+use super::expansion::{apply, exponents, index, local_shift_terms, monomials, TERMS};
+use super::far::add_far_field;
 use super::params::TreeParams;
 use crate::physics::pairs::kernel::Kernel;
 use crate::physics::pairs::sums::{PairSums, TargetSums};
@@ -39,17 +37,18 @@ struct Subtree<'a> {
     locals: &'a mut [[f64; TERMS]],
 }
 
-/// Walks target node `a` against source node `b` (dual tree traversal): a far pair becomes a
-/// multipole-to-local conversion, two near leaves a direct pair, and otherwise the larger node
-/// is opened.
-fn interact(
-    tree: &Tree,
-    piece: &mut Subtree,
-    near: &mut Vec<(u32, u32)>,
-    theta2: f64,
-    a: u32,
-    b: u32,
-) {
+/// The pairs of nodes a walk found: (target, source) to convert from multipoles to locals, and
+/// (target leaf, source leaf) to sum directly.
+#[derive(Default)]
+struct Pairs {
+    far: Vec<(u32, u32)>,
+    near: Vec<(u32, u32)>,
+}
+
+/// Walks target node `a` against source node `b` (dual tree traversal): a far pair is listed for
+/// a multipole-to-local conversion, two near leaves for a direct sum, and otherwise the larger
+/// node is opened.
+fn interact(tree: &Tree, pairs: &mut Pairs, theta2: f64, a: u32, b: u32) {
     let (target, source) = (tree.node(a), tree.node(b));
     let (dx, dy) = (
         target.centre.0 - source.centre.0,
@@ -57,34 +56,29 @@ fn interact(
     );
     let reach = target.radius + source.radius;
     if reach * reach < theta2 * (dx * dx + dy * dy) {
-        apply(
-            multipole_to_local_terms(),
-            &tree.moments[b as usize],
-            &taylor_coefficients(dx, dy),
-            &mut piece.locals[(a - piece.root) as usize],
-        );
+        pairs.far.push((a, b));
         return;
     }
     match (target.is_leaf(), source.is_leaf()) {
-        (true, true) => near.push((a, b)),
+        (true, true) => pairs.near.push((a, b)),
         (false, true) => {
             for &child in &target.children {
-                interact(tree, piece, near, theta2, child, b);
+                interact(tree, pairs, theta2, child, b);
             }
         }
         (true, false) => {
             for &child in &source.children {
-                interact(tree, piece, near, theta2, a, child);
+                interact(tree, pairs, theta2, a, child);
             }
         }
         (false, false) => {
             if target.radius >= source.radius {
                 for &child in &target.children {
-                    interact(tree, piece, near, theta2, child, b);
+                    interact(tree, pairs, theta2, child, b);
                 }
             } else {
                 for &child in &source.children {
-                    interact(tree, piece, near, theta2, a, child);
+                    interact(tree, pairs, theta2, a, child);
                 }
             }
         }
@@ -144,10 +138,17 @@ fn evaluate_subtree(
     with_potential: bool,
     out: &mut [TargetSums],
 ) {
-    let mut near = Vec::new();
-    interact(tree, piece, &mut near, theta2, piece.root, 0);
-    // Downward pass: pre-order visits parents before children.
+    let mut pairs = Pairs::default();
+    interact(tree, &mut pairs, theta2, piece.root, 0);
+    let Pairs { mut far, mut near } = pairs;
     let root = piece.root;
+    // The far field of every target node, its sources in the walk's order (a stable sort).
+    far.sort_by_key(|&(a, _)| a);
+    for group in far.chunk_by(|p, q| p.0 == q.0) {
+        let local = &mut piece.locals[(group[0].0 - root) as usize];
+        add_far_field(tree, group, local, kernel);
+    }
+    // Downward pass: pre-order visits parents before children.
     let end = tree.node(root).subtree_end;
     for id in root..end {
         let node = tree.node(id);
