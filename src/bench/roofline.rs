@@ -27,7 +27,7 @@ pub struct Count {
 
 /// The per-target kernel with the energy's sums, two Newton steps.
 pub const PER_TARGET: Count = Count {
-    operations: 18.0,
+    operations: 17.0,
     ordered_per_pair: 1.0,
 };
 

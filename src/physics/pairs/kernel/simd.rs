@@ -4,6 +4,7 @@
 //! [`super::dispatch`] calls it, after checking the CPU's features.
 
 use super::exact::exact;
+use super::tile::sixteen_over_distance;
 use crate::physics::pairs::lanes::F64x8;
 use crate::physics::pairs::sums::TargetSums;
 use crate::physics::pairs::terms::Terms;
@@ -82,23 +83,32 @@ pub unsafe fn avx2_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> TargetSums {
     }
 }
 
-/// 1/√r² by the `rsqrt14` estimate (2⁻¹⁴) refined by Newton steps y ← y (3 − r² y²)/2: two
-/// reach f64 round-off, one (`PRECISE = false`) 4e-9. Zero where r² = 0 (the target itself),
-/// whose estimate is infinite.
+/// The scale of [`avx512_scaled_inverse_distance`]: 16 after two Newton steps, 2 after one.
+const fn inverse_scale(precise: bool) -> f64 {
+    if precise {
+        16.0
+    } else {
+        2.0
+    }
+}
+
+/// 1/√r² times [`inverse_scale`] where r² > 0, zero where r² = 0 (the target itself, whose
+/// estimate is infinite): the `rsqrt14` estimate y₀ (2⁻¹⁴) refined, with `PRECISE`, by the
+/// two steps of [`sixteen_over_distance`] to f64 round-off, without it by the first alone,
+/// z₁ = y₀(3 − r² y₀²) = 2y₁, to 4e-9. The scale is a power of two, so the sums divided by it
+/// at the end are those of the unscaled steps bit for bit, and no r²/2 is formed.
 #[target_feature(enable = "avx512f")]
 #[inline]
-fn avx512_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
-    let h = _mm512_mul_pd(_mm512_set1_pd(0.5), r2);
-    let three_halves = _mm512_set1_pd(1.5);
-    let newton =
-        |y: __m512d| _mm512_mul_pd(y, _mm512_fnmadd_pd(h, _mm512_mul_pd(y, y), three_halves));
-    let mut inv = newton(_mm512_rsqrt14_pd(r2));
+fn avx512_scaled_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
     if PRECISE {
-        inv = newton(inv);
+        return sixteen_over_distance(r2, 0xFF);
     }
-    _mm512_maskz_mov_pd(
-        _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd()),
-        inv,
+    let y0 = _mm512_rsqrt14_pd(r2);
+    let apart = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd());
+    _mm512_maskz_mul_pd(
+        apart,
+        y0,
+        _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0)),
     )
 }
 
@@ -120,7 +130,7 @@ pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
         let dx = _mm512_sub_pd(vxi, xj);
         let dy = _mm512_sub_pd(vyi, yj);
         let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-        let inv = avx512_inverse_distance::<PRECISE>(r2);
+        let inv = avx512_scaled_inverse_distance::<PRECISE>(r2);
         let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
         acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
         acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
@@ -165,13 +175,15 @@ pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
             step(&mut acc[k], xj, yj);
         }
     }
+    // The sums of the scaled inverses, divided by their powers of two: exact.
+    let scale = inverse_scale(PRECISE);
     let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
     let nearest = _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]));
     TargetSums {
-        fx: total(0),
-        fy: total(1),
-        potential: total(2),
-        nearest_inverse: nearest,
+        fx: total(0) / (scale * scale * scale),
+        fy: total(1) / (scale * scale * scale),
+        potential: total(2) / scale,
+        nearest_inverse: nearest / scale,
     }
 }
 
