@@ -153,22 +153,25 @@ fn check_thinned(dir: &Path, scene: &str, dimension: usize, n: usize, most: usiz
     assert!(halos_seen > 0, "no shown particle ever reached the wall");
 }
 
-#[test]
-fn a_thinned_recording_shows_a_fixed_subset_each_point_the_tables_particle() {
-    let dir = scratch("display-plane");
+/// Runs `scene` with `n` particles to `t_end`, positions every `log_every` steps, showing
+/// `most`, into a recording and a table, and checks the one against the other.
+fn run_thinned(scene: &str, dimension: usize, n: usize, t_end: f64, log_every: u64, most: usize) {
+    let dir = scratch(&format!("display-{scene}"));
     let dir: &Path = dir.as_ref();
+    let (n_text, t_text) = (n.to_string(), t_end.to_string());
+    let (every_text, most_text) = (log_every.to_string(), most.to_string());
     confine_ok(
         &[
             "--scene",
-            "circle-case1",
+            scene,
             "--n",
-            "1500",
+            &n_text,
             "--t-end",
-            "20",
+            &t_text,
             "--log-every",
-            "10",
+            &every_text,
             "--display-points",
-            "400",
+            &most_text,
             "--quiet",
             "--save",
             "run.rrd",
@@ -177,34 +180,17 @@ fn a_thinned_recording_shows_a_fixed_subset_each_point_the_tables_particle() {
         ],
         dir,
     );
-    check_thinned(dir, "circle-case1", 2, 1500, 400);
+    check_thinned(dir, scene, dimension, n, most);
+}
+
+#[test]
+fn a_thinned_recording_shows_a_fixed_subset_each_point_the_tables_particle() {
+    run_thinned("circle-case1", 2, 1500, 20.0, 10, 400);
 }
 
 #[test]
 fn a_thinned_recording_in_space_shows_a_fixed_subset_each_point_the_tables_particle() {
-    let dir = scratch("display-space");
-    let dir: &Path = dir.as_ref();
-    confine_ok(
-        &[
-            "--scene",
-            "ball-case1",
-            "--n",
-            "900",
-            "--t-end",
-            "40",
-            "--log-every",
-            "20",
-            "--display-points",
-            "250",
-            "--quiet",
-            "--save",
-            "run.rrd",
-            "--table",
-            "run.arrow",
-        ],
-        dir,
-    );
-    check_thinned(dir, "ball-case1", 3, 900, 250);
+    run_thinned("ball-case1", 3, 900, 40.0, 20, 250);
 }
 
 #[test]
