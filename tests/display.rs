@@ -218,6 +218,25 @@ fn a_limit_at_or_above_n_shows_every_particle_and_impossible_limits_are_refused(
             assert_eq!(points.len(), 300, "--display-points {most}, step {step}");
         }
     }
+    // A recording too large for --max-recording with every particle fits with a tenth shown.
+    let large = [
+        "--scene",
+        "circle-case1",
+        "--n",
+        "3000",
+        "--t-end",
+        "50",
+        "--log-every",
+        "1",
+        "--max-recording",
+        "1MB",
+    ];
+    refused(dir, &large, &["more than --max-recording 1MB"]);
+    let mut thinned = large.to_vec();
+    thinned.extend(["--display-points", "300", "--quiet", "--save", "thin.rrd"]);
+    confine_ok(&thinned, dir);
+    let size = std::fs::metadata(dir.join("thin.rrd")).unwrap().len();
+    assert!(size < 1_000_000, "{size} bytes");
     refused(
         dir,
         &["--scene", "circle-case1", "--display-points", "0"],

@@ -58,7 +58,8 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
     let options = request.recorder.clone();
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
     if !run.method.chooses_its_steps() {
-        let estimate = estimated_bytes(run.steps(), run.log_every, run.n, &options);
+        let shown = options.shown_count(run.n);
+        let estimate = estimated_bytes(run.steps(), run.log_every, shown, &options);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
     check_table_fits(request, &run)?;

@@ -35,7 +35,8 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
     if !run.method.chooses_its_steps() {
         // Three coordinates instead of two, and the slab's particles once more: about twice
         // the plane's bytes per particle and frame.
-        let estimate = estimated_bytes(run.steps(), run.log_every, 2 * run.n, &request.recorder);
+        let shown = request.recorder.shown_count(run.n);
+        let estimate = estimated_bytes(run.steps(), run.log_every, 2 * shown, &request.recorder);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
     check_table_fits(request, &run)?;

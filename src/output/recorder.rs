@@ -41,13 +41,20 @@ pub struct RecorderOptions {
 /// About how many bytes a run's recording takes (measured on the shipped scenes: about 350 bytes
 /// of series per step, and per logged frame 400 bytes and 12 per particle; arrows and tracks on
 /// top). Compressed positions leave no room for doing much better than this in advance.
+/// `n` is the particles drawn per frame (see [`RecorderOptions::shown_count`]).
 pub fn estimated_bytes(steps: u64, log_every: u64, n: usize, options: &RecorderOptions) -> f64 {
-    let n = options.display_points.map_or(n, |most| most.min(n));
     let steps = steps as f64;
     let frames = steps / log_every as f64 + 1.0;
     let per_frame_particle = 12.0 + if options.arrows { 16.0 } else { 0.0 };
     let per_step = 350.0 + 150.0 * options.track.len() as f64;
     50e3 + steps * per_step + frames * (400.0 + n as f64 * per_frame_particle)
+}
+
+impl RecorderOptions {
+    /// How many of `n` particles a frame shows: all, or at most `display_points`.
+    pub fn shown_count(&self, n: usize) -> usize {
+        self.display_points.map_or(n, |most| most.min(n))
+    }
 }
 
 /// Observer that logs a run to a Rerun recording.
