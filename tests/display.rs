@@ -2,7 +2,7 @@
 //! table's particle at that step, with the halos of the shown particles on the wall; the table
 //! keeps every particle; a limit at or above n shows them all; impossible limits are refused.
 
-use crate::common::{confine_ok, python, read_recording, refused, scratch, text};
+use crate::common::{confine, confine_ok, python, read_recording, refused, scratch, text};
 use confine::scene::{catalog, AnySceneFile, Overrides};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -253,5 +253,53 @@ fn a_limit_at_or_above_n_shows_every_particle_and_impossible_limits_are_refused(
             "10",
         ],
         &["--compare", "--display-points"],
+    );
+}
+
+#[test]
+fn a_run_too_large_for_the_viewer_is_told_the_subset_that_would_fit() {
+    let dir = scratch("display-note");
+    let dir: &Path = dir.as_ref();
+    // 10001 frames of 2 × 10⁵ particles: about 36 GB in a viewer. The tiny --max-recording
+    // then refuses the run before anything is simulated or written.
+    let args = [
+        "--scene",
+        "disk-large",
+        "--n",
+        "200000",
+        "--t-end",
+        "50000",
+        "--log-every",
+        "1",
+        "--max-recording",
+        "1MB",
+        "--save",
+        "run.rrd",
+    ];
+    let told = |extra: &[&str]| {
+        let mut all = args.to_vec();
+        all.extend(extra);
+        let output = confine(&all, dir);
+        assert_eq!(output.status.code(), Some(1));
+        assert!(!dir.join("run.rrd").exists());
+        text(&output)
+    };
+    let said = told(&[]);
+    assert!(
+        said.starts_with("note: 10001 logged frames of 200000 particles would take about 36 GB"),
+        "{said}"
+    );
+    // 4 GB / (10001 frames × 18 B) = 22 219 particles, rounded down to one digit.
+    assert!(
+        said.contains("--display-points 20000 would fit it"),
+        "{said}"
+    );
+    assert!(said.contains("more than --max-recording 1MB"), "{said}");
+    let thinned = told(&["--display-points", "20000"]);
+    assert!(!thinned.contains("note:"), "{thinned}");
+    let still_large = told(&["--display-points", "100000"]);
+    assert!(
+        still_large.contains("of 100000 particles would take about 18 GB"),
+        "{still_large}"
     );
 }

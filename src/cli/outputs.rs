@@ -111,6 +111,40 @@ pub fn check_recording_size(outputs: &Outputs, sinks: &[SinkSpec], estimate: f64
     Ok(())
 }
 
+/// The viewer's memory per shown particle and logged frame: about 18 bytes, measured with 6 and
+/// 11 frames of 10⁶ particles in the native viewer (docs/speed.md, "Large recordings").
+const VIEWER_BYTES_PER_POINT: f64 = 18.0;
+
+/// The viewer memory a recording should stay within: what the browser's viewer can address
+/// (WebAssembly's 4 GiB), and more than many laptops have to spare.
+const VIEWER_MEMORY: f64 = 4e9;
+
+/// Tells, before a fixed-step run of `steps` steps whose frames (every `log_every` steps and the
+/// last) of `shown` particles each would take more of the viewer's memory than
+/// [`VIEWER_MEMORY`], how to show it fewer: the subset of `--display-points` that would fit
+/// (rounded down to one digit), or fewer frames.
+pub fn note_viewer_memory(steps: u64, log_every: u64, shown: usize) {
+    let frames = (steps / log_every + 1) as f64;
+    let bytes = frames * shown as f64 * VIEWER_BYTES_PER_POINT;
+    if bytes <= VIEWER_MEMORY {
+        return;
+    }
+    let fits = (VIEWER_MEMORY / (frames * VIEWER_BYTES_PER_POINT)) as usize;
+    let digit = 10usize.pow(fits.max(1).ilog10());
+    let advice = if fits >= 1000 {
+        format!(
+            "--display-points {} would fit it (--table still keeps every particle), as would fewer frames with --log-every",
+            fits / digit * digit
+        )
+    } else {
+        "log fewer frames with --log-every".to_string()
+    };
+    tell(&format!(
+        "note: {frames:.0} logged frames of {shown} particles would take about {:.0} GB of a viewer's memory, more than the browser's viewer can hold; {advice}",
+        bytes / 1e9
+    ));
+}
+
 /// Refuses a `--table` that cannot be written, or that would not fit (`frames`: the logged
 /// steps of a fixed-step run; unknown in advance for an adaptive one).
 pub fn check_table(

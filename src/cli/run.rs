@@ -59,6 +59,7 @@ pub fn plane_run(request: &RunRequest, file: SceneFile, context: &str) -> Result
     let sinks = outputs::sinks(&request.outputs, &scene.name)?;
     if !run.method.chooses_its_steps() {
         let shown = options.shown_count(run.n);
+        outputs::note_viewer_memory(run.steps(), run.log_every, shown);
         let estimate = estimated_bytes(run.steps(), run.log_every, shown, &options);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }

@@ -36,6 +36,7 @@ pub fn space_run(request: &RunRequest, file: SceneFile<3>, context: &str) -> Res
         // Three coordinates instead of two, and the slab's particles once more: about twice
         // the plane's bytes per particle and frame.
         let shown = request.recorder.shown_count(run.n);
+        outputs::note_viewer_memory(run.steps(), run.log_every, shown);
         let estimate = estimated_bytes(run.steps(), run.log_every, 2 * shown, &request.recorder);
         outputs::check_recording_size(&request.outputs, &sinks, estimate)?;
     }
