@@ -43,6 +43,18 @@ pub const EACH_PAIR_ONCE_FORCES: Count = Count {
     ordered_per_pair: 2.0,
 };
 
+/// The per-target kernel in space (1/|x|, the Coulomb law) with the energy's sums.
+pub const SPACE_PER_TARGET: Count = Count {
+    operations: 20.0,
+    ordered_per_pair: 1.0,
+};
+
+/// The per-target kernel in space, forces only.
+pub const SPACE_PER_TARGET_FORCES: Count = Count {
+    operations: 18.0,
+    ordered_per_pair: 1.0,
+};
+
 /// What the machine does under load on every thread, measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Machine {

@@ -1,7 +1,10 @@
 //! The pair sums in space for `confine bench`: its naive double loop and its direct sum, in the
 //! rows of the planar kernels' table, and the octree against the direct sum.
 
-use super::{best_time, relative_error, sample_targets, Row, TreeRow, DIRECT_MEASURED_UP_TO};
+use super::roofline::{self, Machine};
+use super::{
+    best_time, relative_error, sample_targets, Roofline, Row, TreeRow, DIRECT_MEASURED_UP_TO,
+};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::interaction::{Interaction, COULOMB};
 use crate::physics::pairs::tree::TreeParams;
@@ -30,8 +33,10 @@ pub fn uniform_ball(n: usize, seed: u64) -> Positions<3> {
     Positions::new(&points)
 }
 
-/// The pair sums in space at n points of the unit ball: the naive loop and the direct sum over
-/// the laws' terms, the latter's error against the former.
+/// The pair sums in space at n points of the unit ball: the naive loop, and the direct sum with
+/// the energy's sums (the logged stage) and forces only (the other three RK4 stages), each with
+/// its error against the naive loop and, on AVX-512, its roofline at the clock measured right
+/// after its timing.
 pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
     let energy = Energy::<3>::default();
     let pos = uniform_ball(n, 1);
@@ -40,33 +45,49 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
     let naive = best_time(budget, || {
         reference = naive_energy_and_forces(&energy, &pos)
     });
-    let mut force = Positions::<3>::zeros(n);
-    let seconds = best_time(budget, || {
-        energy.evaluate(0.0, &pos, &mut force, true);
-    });
-    let error = relative_error(&reference.1, &force);
-    vec![
-        Row {
-            method: "space: naive double loop (1 thread)".to_string(),
-            n,
-            seconds: naive,
-            pairs_per_second: pairs / naive,
-            max_relative_error: 0.0,
-            roofline: None,
-        },
-        Row {
-            method: if Kernel::best() == Kernel::Avx512 {
-                "space: AVX-512 law kernel, per target".to_string()
-            } else {
-                "space: the laws' terms in lanes, per target".to_string()
-            },
+    let mut rows = vec![Row {
+        method: "space: naive double loop (1 thread)".to_string(),
+        n,
+        seconds: naive,
+        pairs_per_second: pairs / naive,
+        max_relative_error: 0.0,
+        roofline: None,
+    }];
+    let avx512 = Kernel::best() == Kernel::Avx512;
+    let name = if avx512 {
+        format!("space: {}, per target", Kernel::Avx512.name())
+    } else {
+        "space: the laws' terms in lanes, per target".to_string()
+    };
+    for (method, with_energy, count) in [
+        (name.clone(), true, roofline::SPACE_PER_TARGET),
+        (
+            format!("{name}, forces only"),
+            false,
+            roofline::SPACE_PER_TARGET_FORCES,
+        ),
+    ] {
+        let mut force = Positions::<3>::zeros(n);
+        let seconds = best_time(budget, || {
+            energy.evaluate(0.0, &pos, &mut force, with_energy);
+        });
+        let roofline = avx512
+            .then(Machine::measure)
+            .flatten()
+            .map(|machine| Roofline {
+                pairs_per_second: machine.roofline(count),
+                clock_hz: machine.clock_hz,
+            });
+        rows.push(Row {
+            method,
             n,
             seconds,
             pairs_per_second: pairs / seconds,
-            max_relative_error: error,
-            roofline: None,
-        },
-    ]
+            max_relative_error: relative_error(&reference.1, &force),
+            roofline,
+        });
+    }
+    rows
 }
 
 /// The octree at each n and θ on a uniform ball, for the paper's law 1/|x| (in space the Coulomb

@@ -2,7 +2,10 @@
 //! binary, must find in the kernels' inner loops the vector operations that `confine bench`
 //! reckons its rooflines with, so that a changed kernel cannot leave a stale roofline.
 
-use confine::bench::roofline::{Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, PER_TARGET};
+use confine::bench::roofline::{
+    Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, PER_TARGET, SPACE_PER_TARGET,
+    SPACE_PER_TARGET_FORCES,
+};
 use std::process::Command;
 
 /// The operations per block the script reports for the loops of `kernel` with `sums`.
@@ -61,4 +64,17 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
     check(&tiles, "with energy", EACH_PAIR_ONCE, true);
     // The per-target kernel also has the tree's one-Newton-step versions.
     check(&["avx512_sums"], "with energy", PER_TARGET, false);
+    // In space, also the weighted versions of the interpolation treecode's far field.
+    check(
+        &["avx512_space_sums"],
+        "with energy",
+        SPACE_PER_TARGET,
+        false,
+    );
+    check(
+        &["avx512_space_sums"],
+        "forces only",
+        SPACE_PER_TARGET_FORCES,
+        false,
+    );
 }

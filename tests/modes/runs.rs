@@ -167,8 +167,9 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
         .into_iter()
         .filter(|m| m.starts_with("space: "))
         .collect();
-    assert_eq!(space.len(), 2, "{out}");
+    assert_eq!(space.len(), 3, "{out}");
     assert_eq!(space[0], "space: naive double loop (1 thread)", "{out}");
+    assert!(space[2].ends_with(", forces only"), "{out}");
     for row in &kernels {
         assert!(
             leading_number(&row[2]) > 0.0 && leading_number(&row[3]) > 0.0,
@@ -180,7 +181,7 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
         }
         // The AVX-512 kernels have a counted roofline at a measured clock, which bounds their
         // rate; no other does.
-        if row[0].starts_with("AVX-512") {
+        if row[0].starts_with("AVX-512") || row[0].starts_with("space: AVX-512") {
             let (roofline, fraction) = (leading_number(&row[5]), leading_number(&row[6]));
             assert!(row[5].ends_with(" GHz"), "{row:?}");
             assert!(roofline > leading_number(&row[3]), "{row:?}");

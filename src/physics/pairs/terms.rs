@@ -242,6 +242,11 @@ pub enum LawTerms {
 }
 
 impl LawTerms {
+    /// Whether these are the terms of 1/|x|, the paper's law (in space the Coulomb law).
+    pub fn is_coulomb(&self) -> bool {
+        matches!(self, LawTerms::RieszExact(t) if t.s == 1.0)
+    }
+
     /// The terms of a (validated) law.
     pub fn new(law: Law) -> LawTerms {
         let inverse_or_zero = |p: f64| if p == 0.0 { 0.0 } else { 1.0 / p };

@@ -165,8 +165,10 @@ impl Kernel {
 
 impl Kernel {
     /// [`Kernel::law_sums`] in the plane or in space: the first D of `target` and `sources` are
-    /// read, and every source counts `weights[j]` times (once without). Returns Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the
-    /// AVX-512 kernel where the CPU has it and the portable loop otherwise.
+    /// read, and every source counts `weights[j]` times (once without). Returns
+    /// Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the AVX-512 kernel where the CPU
+    /// has it and the portable loop otherwise. In space the Coulomb law 1/|x| takes its own
+    /// AVX-512 kernel, which needs one reciprocal square root per pair and no reciprocal.
     pub fn law_sums_in<const D: usize>(
         &self,
         terms: &LawTerms,
@@ -182,6 +184,18 @@ impl Kernel {
         #[cfg(target_arch = "x86_64")]
         if *self == Kernel::Avx512 && self.is_supported() {
             let w = weights.unwrap_or(&[]);
+            if D == 3 && terms.is_coulomb() {
+                use super::simd::avx512_space_sums;
+                // SAFETY: `supported` checked that the CPU has AVX-512F.
+                return unsafe {
+                    match (stats, weights.is_some()) {
+                        (true, true) => avx512_space_sums::<true, true>(target, sources, w),
+                        (true, false) => avx512_space_sums::<true, false>(target, sources, w),
+                        (false, true) => avx512_space_sums::<false, true>(target, sources, w),
+                        (false, false) => avx512_space_sums::<false, false>(target, sources, w),
+                    }
+                };
+            }
             // SAFETY: `supported` checked that the CPU has AVX-512F; the sources have one
             // length, and `w` theirs when weighted.
             return with_terms!(*terms, t => unsafe {
@@ -321,6 +335,57 @@ mod tests {
                         );
                     } else {
                         assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_coulomb_kernel_in_space_agrees_with_the_portable_law_loop_to_1e_13() {
+        use crate::physics::interaction::COULOMB;
+        let terms = LawTerms::new(COULOMB);
+        assert!(terms.is_coulomb());
+        // Sizes that exercise full blocks and every remainder length, from clustered to wide:
+        // points filling a ball, the target among them.
+        for (n, spread) in [(1, 1.0), (7, 1.0), (16, 1e-3), (23, 1.0), (1001, 50.0)] {
+            let points: Vec<[f64; 3]> = (0..n)
+                .map(|k| {
+                    let u = (k as f64 + 0.5) / n as f64;
+                    let (z, a) = (1.0 - 2.0 * u, k as f64 * 2.399_963_229_728_653);
+                    let r = spread * u.cbrt();
+                    let rho = (1.0 - z * z).sqrt();
+                    [r * rho * a.cos(), r * rho * a.sin(), r * z]
+                })
+                .collect();
+            let column = |axis: usize| points.iter().map(|p| p[axis]).collect::<Vec<_>>();
+            let (x, y, z) = (column(0), column(1), column(2));
+            let weights: Vec<f64> = (0..n).map(|k| 0.5 + (k % 3) as f64).collect();
+            for i in [0, n / 2, n - 1] {
+                let target = points[i];
+                let scale: f64 = points
+                    .iter()
+                    .map(|p| (0..3).map(|k| (target[k] - p[k]).powi(2)).sum::<f64>())
+                    .filter(|&r2| r2 > 0.0)
+                    .map(|r2| 3.5 / r2)
+                    .sum::<f64>()
+                    .max(f64::MIN_POSITIVE);
+                for (w, stats) in [(None, true), (None, false), (Some(&weights[..]), true)] {
+                    let sources = [&x[..], &y[..], &z[..]];
+                    let want = Kernel::Exact.law_sums_in::<3>(&terms, target, sources, w, stats);
+                    for kernel in Kernel::available() {
+                        let got = kernel.law_sums_in::<3>(&terms, target, sources, w, stats);
+                        for k in 0..3 {
+                            assert!(
+                                (got.0[k] - want.0[k]).abs() <= 1e-13 * scale,
+                                "{kernel:?} n={n} i={i} {w:?}: {got:?} against {want:?}"
+                            );
+                        }
+                        if stats {
+                            let phi_scale = want.1.abs().max(f64::MIN_POSITIVE);
+                            assert!((got.1 - want.1).abs() <= 1e-13 * phi_scale, "n={n}");
+                            assert!((got.2 - want.2).abs() <= 1e-13 * want.2.max(1.0), "n={n}");
+                        }
                     }
                 }
             }

@@ -112,6 +112,9 @@ fn avx512_scaled_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
     )
 }
 
+/// The paper's sums of target (xi, yi) in the plane: Σ dx/r³, Σ dy/r³ and with STATS Σ 1/r
+/// and max 1/r, to f64 round-off with PRECISE and to 4e-9 without (the tree's near field).
+///
 /// # Safety
 /// The CPU must support AVX-512F.
 #[target_feature(enable = "avx512f")]
@@ -121,70 +124,141 @@ pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
     x: &[f64],
     y: &[f64],
 ) -> TargetSums {
+    assert_eq!(x.len(), y.len());
+    // SAFETY: as required of the caller; the third components are not read in the plane.
+    let (force, potential, nearest_inverse) =
+        unsafe { avx512_sums_in::<2, STATS, PRECISE, false>([xi, yi, 0.0], [x, y, x], &[]) };
+    TargetSums {
+        fx: force[0],
+        fy: force[1],
+        potential,
+        nearest_inverse,
+    }
+}
+
+/// The paper's law in space, 1/|x| (the Coulomb law): Σ w (x_i − x_j)/r³ by component and with
+/// STATS Σ w/r and max 1/r of `target` over the sources, to f64 round-off, w the `weights`
+/// with WEIGHTED (the interpolation treecode's proxies) and 1 without. The law kernel reaches
+/// 1/r³ through a reciprocal and a reciprocal square root, each refined twice; this takes the
+/// one square root estimate and the tile's 16-fold Newton steps.
+///
+/// # Safety
+/// The CPU must support AVX-512F.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_space_sums<const STATS: bool, const WEIGHTED: bool>(
+    target: [f64; 3],
+    sources: [&[f64]; 3],
+    weights: &[f64],
+) -> ([f64; 3], f64, f64) {
+    let n = sources[0].len();
+    assert!(sources.iter().all(|s| s.len() == n) && (!WEIGHTED || weights.len() == n));
+    // SAFETY: as required of the caller; the lengths were just checked.
+    unsafe { avx512_sums_in::<3, STATS, true, WEIGHTED>(target, sources, weights) }
+}
+
+/// [`avx512_sums`] in the plane (D = 2, the third coordinate never read) or in space (D = 3),
+/// each source counted `weights[j]` times with WEIGHTED: sixteen sources per iteration in two
+/// independent chains, the last partial blocks masked.
+///
+/// # Safety
+/// The CPU must support AVX-512F; the first D source arrays (and with WEIGHTED `weights`) have
+/// one length.
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn avx512_sums_in<
+    const D: usize,
+    const STATS: bool,
+    const PRECISE: bool,
+    const WEIGHTED: bool,
+>(
+    target: [f64; 3],
+    sources: [&[f64]; 3],
+    weights: &[f64],
+) -> ([f64; 3], f64, f64) {
+    let [x, y, z] = sources;
     let n = x.len();
-    let (vxi, vyi) = (_mm512_set1_pd(xi), _mm512_set1_pd(yi));
+    let vi = target.map(|c| _mm512_set1_pd(c));
     let zero = _mm512_setzero_pd();
-    // Two sets of accumulators hide the latency of the dependent adds.
-    let mut acc = [[zero; 4]; 2];
-    let step = |acc: &mut [__m512d; 4], xj: __m512d, yj: __m512d| {
-        let dx = _mm512_sub_pd(vxi, xj);
-        let dy = _mm512_sub_pd(vyi, yj);
-        let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+    // Two sets of accumulators hide the latency of the dependent adds: Σ dx/r³, Σ dy/r³,
+    // Σ dz/r³, Σ 1/r, max 1/r.
+    let mut acc = [[zero; 5]; 2];
+    let step = |acc: &mut [__m512d; 5], (xj, yj, zj, w): (__m512d, __m512d, __m512d, __m512d)| {
+        let dx = _mm512_sub_pd(vi[0], xj);
+        let dy = _mm512_sub_pd(vi[1], yj);
+        let (dz, r2) = if D == 3 {
+            let dz = _mm512_sub_pd(vi[2], zj);
+            let r2 = _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+            (dz, r2)
+        } else {
+            (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
+        };
         let inv = avx512_scaled_inverse_distance::<PRECISE>(r2);
-        let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+        let mut inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
+        if WEIGHTED {
+            inv3 = _mm512_mul_pd(inv3, w);
+        }
         acc[0] = _mm512_fmadd_pd(dx, inv3, acc[0]);
         acc[1] = _mm512_fmadd_pd(dy, inv3, acc[1]);
+        if D == 3 {
+            acc[2] = _mm512_fmadd_pd(dz, inv3, acc[2]);
+        }
         if STATS {
-            acc[2] = _mm512_add_pd(acc[2], inv);
-            acc[3] = _mm512_max_pd(acc[3], inv);
+            acc[3] = if WEIGHTED {
+                _mm512_fmadd_pd(inv, w, acc[3])
+            } else {
+                _mm512_add_pd(acc[3], inv)
+            };
+            acc[4] = _mm512_max_pd(acc[4], inv);
+        }
+    };
+    // The sources' block at j as far as the mask reaches; the missing lanes load nothing and
+    // are set to the target's own position, which contributes zero.
+    let load = |j: usize, mask: __mmask8| {
+        // SAFETY: the mask keeps every load within [j, j + 8) ∩ [0, n), and the first D
+        // arrays (and with WEIGHTED the weights) have length n.
+        unsafe {
+            (
+                _mm512_mask_loadu_pd(vi[0], mask, x.as_ptr().add(j)),
+                _mm512_mask_loadu_pd(vi[1], mask, y.as_ptr().add(j)),
+                if D == 3 {
+                    _mm512_mask_loadu_pd(vi[2], mask, z.as_ptr().add(j))
+                } else {
+                    zero
+                },
+                if WEIGHTED {
+                    _mm512_maskz_loadu_pd(mask, weights.as_ptr().add(j))
+                } else {
+                    zero
+                },
+            )
         }
     };
     let pairs = n / 16;
     for c in 0..pairs {
         let base = 16 * c;
-        // SAFETY: base + 16 <= n, and x, y have length n.
-        let (x0, y0, x1, y1) = unsafe {
-            (
-                _mm512_loadu_pd(x.as_ptr().add(base)),
-                _mm512_loadu_pd(y.as_ptr().add(base)),
-                _mm512_loadu_pd(x.as_ptr().add(base + 8)),
-                _mm512_loadu_pd(y.as_ptr().add(base + 8)),
-            )
-        };
-        step(&mut acc[0], x0, y0);
-        step(&mut acc[1], x1, y1);
+        let (first, second) = (load(base, 0xFF), load(base + 8, 0xFF));
+        step(&mut acc[0], first);
+        step(&mut acc[1], second);
     }
     let done = 16 * pairs;
     let rest = n - done;
-    if rest > 0 {
-        // The last partial blocks, with the missing lanes masked off (they load nothing and
-        // are set to the target's own position, which contributes zero).
-        for (k, block) in [0usize, 8].iter().enumerate() {
-            if rest <= *block {
-                break;
-            }
-            let count = (rest - block).min(8);
-            let mask: __mmask8 = ((1u16 << count) - 1) as __mmask8;
-            // SAFETY: the mask keeps every load within x[done + block .. done + block + count].
-            let (xj, yj) = unsafe {
-                (
-                    _mm512_mask_loadu_pd(vxi, mask, x.as_ptr().add(done + block)),
-                    _mm512_mask_loadu_pd(vyi, mask, y.as_ptr().add(done + block)),
-                )
-            };
-            step(&mut acc[k], xj, yj);
+    for (k, block) in [0usize, 8].into_iter().enumerate() {
+        if rest <= block {
+            break;
         }
+        let count = (rest - block).min(8);
+        step(
+            &mut acc[k],
+            load(done + block, ((1u16 << count) - 1) as __mmask8),
+        );
     }
     // The sums of the scaled inverses, divided by their powers of two: exact.
     let scale = inverse_scale(PRECISE);
     let total = |i: usize| _mm512_reduce_add_pd(_mm512_add_pd(acc[0][i], acc[1][i]));
-    let nearest = _mm512_reduce_max_pd(_mm512_max_pd(acc[0][3], acc[1][3]));
-    TargetSums {
-        fx: total(0) / (scale * scale * scale),
-        fy: total(1) / (scale * scale * scale),
-        potential: total(2) / scale,
-        nearest_inverse: nearest / scale,
-    }
+    let nearest = _mm512_reduce_max_pd(_mm512_max_pd(acc[0][4], acc[1][4]));
+    let force_scale = scale * scale * scale;
+    let force = std::array::from_fn(|k| if k < D { total(k) / force_scale } else { 0.0 });
+    (force, total(3) / scale, nearest / scale)
 }
 
 /// The sums of one target over its sources for any law (`T`), eight sources at a time:
