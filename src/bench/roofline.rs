@@ -43,6 +43,18 @@ pub const EACH_PAIR_ONCE_FORCES: Count = Count {
     ordered_per_pair: 2.0,
 };
 
+/// The tree's near-field tile (one Newton step) with the energy's sums.
+pub const NEAR_FIELD_PAIRS: Count = Count {
+    operations: 20.0,
+    ordered_per_pair: 2.0,
+};
+
+/// The tree's near-field tile, forces only.
+pub const NEAR_FIELD_PAIRS_FORCES: Count = Count {
+    operations: 16.0,
+    ordered_per_pair: 2.0,
+};
+
 /// The per-target kernel in space (1/|x|, the Coulomb law) with the energy's sums.
 pub const SPACE_PER_TARGET: Count = Count {
     operations: 20.0,

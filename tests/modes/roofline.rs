@@ -3,8 +3,8 @@
 //! reckons its rooflines with, so that a changed kernel cannot leave a stale roofline.
 
 use confine::bench::roofline::{
-    Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, PER_TARGET, SPACE_PER_TARGET,
-    SPACE_PER_TARGET_FORCES,
+    Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS, NEAR_FIELD_PAIRS_FORCES,
+    PER_TARGET, SPACE_PER_TARGET, SPACE_PER_TARGET_FORCES,
 };
 use std::process::Command;
 
@@ -35,46 +35,73 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         "{report}{}",
         String::from_utf8_lossy(&output.stderr)
     );
-    let check = |kernels: &[&str], sums: &str, count: Count, every_loop: bool| {
+    // Every loop of `kernels` with `sums` must take one of `counts`, and with `every_count`
+    // each of them must be found; otherwise at least the first.
+    let check = |kernels: &[&str], sums: &str, counts: &[Count], every_count: bool| {
         let found: Vec<f64> = kernels
             .iter()
             .flat_map(|k| counted(&report, k, sums))
             .collect();
+        let wanted: Vec<f64> = counts.iter().map(|c| c.operations).collect();
         assert!(
             !found.is_empty(),
             "no {kernels:?} {sums} loop in:\n{report}"
         );
-        if every_loop {
-            assert!(
-                found.iter().all(|&f| f == count.operations),
-                "{kernels:?} {sums}: counted {found:?}, the roofline takes {}",
-                count.operations
-            );
+        let message =
+            format!("{kernels:?} {sums}: counted {found:?}, the rooflines take {wanted:?}");
+        if every_count {
+            assert!(found.iter().all(|f| wanted.contains(f)), "{message}");
+            assert!(wanted.iter().all(|w| found.contains(w)), "{message}");
         } else {
-            assert!(
-                found.contains(&count.operations),
-                "{kernels:?} {sums}: counted {found:?}, the roofline takes {}",
-                count.operations
-            );
+            assert!(found.contains(&wanted[0]), "{message}");
         }
     };
-    // Every loop of the tiles, off the diagonal and on it, main loops and tails.
-    let tiles = ["avx512_tile", "avx512_rows"];
-    check(&tiles, "forces only", EACH_PAIR_ONCE_FORCES, true);
-    check(&tiles, "with energy", EACH_PAIR_ONCE, true);
+    // Every loop of the tiles, off the diagonal and on it, main loops and tails; the rows
+    // serve both the direct sum's tile and the tree's near-field tile.
+    check(
+        &["avx512_tile"],
+        "forces only",
+        &[EACH_PAIR_ONCE_FORCES],
+        true,
+    );
+    check(&["avx512_tile"], "with energy", &[EACH_PAIR_ONCE], true);
+    check(
+        &["avx512_near_tile"],
+        "forces only",
+        &[NEAR_FIELD_PAIRS_FORCES],
+        true,
+    );
+    check(
+        &["avx512_near_tile"],
+        "with energy",
+        &[NEAR_FIELD_PAIRS],
+        true,
+    );
+    check(
+        &["avx512_rows"],
+        "forces only",
+        &[EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS_FORCES],
+        true,
+    );
+    check(
+        &["avx512_rows"],
+        "with energy",
+        &[EACH_PAIR_ONCE, NEAR_FIELD_PAIRS],
+        true,
+    );
     // The per-target kernel also has the tree's one-Newton-step versions.
-    check(&["avx512_sums"], "with energy", PER_TARGET, false);
+    check(&["avx512_sums"], "with energy", &[PER_TARGET], false);
     // In space, also the weighted versions of the interpolation treecode's far field.
     check(
         &["avx512_space_sums"],
         "with energy",
-        SPACE_PER_TARGET,
+        &[SPACE_PER_TARGET],
         false,
     );
     check(
         &["avx512_space_sums"],
         "forces only",
-        SPACE_PER_TARGET_FORCES,
+        &[SPACE_PER_TARGET_FORCES],
         false,
     );
 }

@@ -164,6 +164,53 @@ impl Kernel {
 }
 
 impl Kernel {
+    /// Whether the kernel has [`Kernel::near_field_pairs`] (AVX-512 on a CPU that has it).
+    pub fn has_near_field_pairs(&self) -> bool {
+        cfg!(target_arch = "x86_64") && *self == Kernel::Avx512 && self.is_supported()
+    }
+
+    /// The powers of two by which [`Kernel::near_field_pairs`] scales the force sums and
+    /// Σ 1/r, max 1/r in its accumulators: 8 and 2.
+    pub const NEAR_FIELD_SCALES: (f64, f64) = (8.0, 2.0);
+
+    /// The tree code's near field between the particles `targets` and `sources` of (x, y),
+    /// each pair once, to [`Kernel::near_field_sums`]' 4e-9 per pair: every pair (i, j), i in
+    /// `targets` and j in `sources` (j > i when `same`, one range with itself), added to i's sums
+    /// and subtracted from j's. The sums are kept scaled by [`Kernel::NEAR_FIELD_SCALES`]:
+    /// Σ dx/r³ in acc[..n], Σ dy/r³ in acc[n..2n] and with `stats` Σ 1/r in acc[2n..3n] and
+    /// max 1/r in acc[3n..4n], n = x.len().
+    ///
+    /// # Panics
+    /// Without [`Kernel::has_near_field_pairs`], or when the ranges or `acc` do not fit.
+    #[allow(clippy::too_many_arguments)]
+    pub fn near_field_pairs(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        targets: std::ops::Range<usize>,
+        sources: std::ops::Range<usize>,
+        same: bool,
+        stats: bool,
+        acc: &mut [f64],
+    ) {
+        let n = x.len();
+        assert!(
+            self.has_near_field_pairs(),
+            "{self:?} has no near-field tile"
+        );
+        assert!(y.len() == n && targets.end <= n && sources.end <= n);
+        assert_eq!(acc.len(), if stats { 4 * n } else { 2 * n });
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: the CPU has AVX-512F, and the ranges and `acc` fit, as just checked.
+        unsafe {
+            if stats {
+                super::tile::avx512_near_tile::<true>(x, y, targets, sources, same, acc);
+            } else {
+                super::tile::avx512_near_tile::<false>(x, y, targets, sources, same, acc);
+            }
+        }
+    }
+
     /// [`Kernel::law_sums`] in the plane or in space: the first D of `target` and `sources` are
     /// read, and every source counts `weights[j]` times (once without). Returns
     /// Σ g(r)(x_i − x_j) by component, Σ V(r) and max 1/r, by the AVX-512 kernel where the CPU
@@ -335,6 +382,48 @@ mod tests {
                         );
                     } else {
                         assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_near_field_tile_adds_each_pair_to_both_particles_as_the_near_field_sums_do() {
+        let kernel = Kernel::Avx512;
+        if !kernel.has_near_field_pairs() {
+            assert!(!Kernel::Exact.has_near_field_pairs());
+            return;
+        }
+        // Two leaves of sizes around the 8- and 16-lane blocks and the tile's rows, each with
+        // itself and with the other.
+        for (m, k) in [(1, 1), (5, 9), (17, 33), (128, 100)] {
+            let (x, y) = cloud(m + k, 1.0);
+            let n = m + k;
+            for stats in [false, true] {
+                let mut acc = vec![0.0; if stats { 4 * n } else { 2 * n }];
+                kernel.near_field_pairs(&x, &y, 0..m, 0..m, true, stats, &mut acc);
+                kernel.near_field_pairs(&x, &y, m..n, m..n, true, stats, &mut acc);
+                kernel.near_field_pairs(&x, &y, 0..m, m..n, false, stats, &mut acc);
+                let (force_scale, inverse_scale) = Kernel::NEAR_FIELD_SCALES;
+                for i in 0..n {
+                    let want = kernel.near_field_sums(x[i], y[i], &x, &y, stats);
+                    let exact = Kernel::Exact.sums(x[i], y[i], &x, &y);
+                    let scale: f64 = (0..n)
+                        .filter(|&j| j != i)
+                        .map(|j| 1.0 / ((x[i] - x[j]).powi(2) + (y[i] - y[j]).powi(2)))
+                        .sum::<f64>()
+                        .max(f64::MIN_POSITIVE);
+                    let (fx, fy) = (acc[i] / force_scale, acc[n + i] / force_scale);
+                    assert!((fx - want.fx).abs() <= 1e-13 * scale, "m={m} k={k} i={i}");
+                    assert!((fy - want.fy).abs() <= 1e-13 * scale, "m={m} k={k} i={i}");
+                    // One Newton step: 4e-9 per pair against the exact sums.
+                    assert!((fx - exact.fx).abs() <= 1e-8 * scale, "m={m} k={k} i={i}");
+                    if stats {
+                        let (phi, nearest) = (acc[2 * n + i], acc[3 * n + i]);
+                        let (phi, nearest) = (phi / inverse_scale, nearest / inverse_scale);
+                        assert!((phi - want.potential).abs() <= 1e-13 * want.potential.max(1.0));
+                        assert_eq!(nearest, want.nearest_inverse, "m={m} k={k} i={i}");
                     }
                 }
             }

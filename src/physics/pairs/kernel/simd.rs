@@ -4,7 +4,7 @@
 //! [`super::dispatch`] calls it, after checking the CPU's features.
 
 use super::exact::exact;
-use super::tile::sixteen_over_distance;
+use super::tile::{inverse_scale, scaled_inverse_distance};
 use crate::physics::pairs::lanes::F64x8;
 use crate::physics::pairs::sums::TargetSums;
 use crate::physics::pairs::terms::Terms;
@@ -81,35 +81,6 @@ pub unsafe fn avx2_sums(xi: f64, yi: f64, x: &[f64], y: &[f64]) -> TargetSums {
         potential: sum(2) + tail.potential,
         nearest_inverse: nearest.max(tail.nearest_inverse),
     }
-}
-
-/// The scale of [`avx512_scaled_inverse_distance`]: 16 after two Newton steps, 2 after one.
-const fn inverse_scale(precise: bool) -> f64 {
-    if precise {
-        16.0
-    } else {
-        2.0
-    }
-}
-
-/// 1/√r² times [`inverse_scale`] where r² > 0, zero where r² = 0 (the target itself, whose
-/// estimate is infinite): the `rsqrt14` estimate y₀ (2⁻¹⁴) refined, with `PRECISE`, by the
-/// two steps of [`sixteen_over_distance`] to f64 round-off, without it by the first alone,
-/// z₁ = y₀(3 − r² y₀²) = 2y₁, to 4e-9. The scale is a power of two, so the sums divided by it
-/// at the end are those of the unscaled steps bit for bit, and no r²/2 is formed.
-#[target_feature(enable = "avx512f")]
-#[inline]
-fn avx512_scaled_inverse_distance<const PRECISE: bool>(r2: __m512d) -> __m512d {
-    if PRECISE {
-        return sixteen_over_distance(r2, 0xFF);
-    }
-    let y0 = _mm512_rsqrt14_pd(r2);
-    let apart = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, _mm512_setzero_pd());
-    _mm512_maskz_mul_pd(
-        apart,
-        y0,
-        _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0)),
-    )
 }
 
 /// The paper's sums of target (xi, yi) in the plane: Σ dx/r³, Σ dy/r³ and with STATS Σ 1/r
@@ -192,7 +163,7 @@ unsafe fn avx512_sums_in<
         } else {
             (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
         };
-        let inv = avx512_scaled_inverse_distance::<PRECISE>(r2);
+        let inv = scaled_inverse_distance::<PRECISE>(r2, 0xFF);
         let mut inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
         if WEIGHTED {
             inv3 = _mm512_mul_pd(inv3, w);

@@ -43,6 +43,39 @@ pub(super) fn sixteen_over_distance(r2: __m512d, lanes: __mmask8) -> __m512d {
     )
 }
 
+/// The scale of [`scaled_inverse_distance`]: 16 after two Newton steps, 2 after one.
+pub(super) const fn inverse_scale(precise: bool) -> f64 {
+    if precise {
+        INVERSE_SCALE
+    } else {
+        2.0
+    }
+}
+
+/// 1/√r² times [`inverse_scale`] in the lanes of `lanes` where r² > 0, zero elsewhere (the
+/// target itself, whose estimate is infinite): the `rsqrt14` estimate y₀ (2⁻¹⁴) refined, with
+/// `PRECISE`, by the two steps of [`sixteen_over_distance`] to f64 round-off, without it by the
+/// first alone, z₁ = y₀(3 − r² y₀²) = 2y₁, to 4e-9 (the tree's near field). The scale is a
+/// power of two, so the sums divided by it at the end are those of the unscaled steps bit for
+/// bit, and no r²/2 is formed.
+#[target_feature(enable = "avx512f")]
+#[inline]
+pub(super) fn scaled_inverse_distance<const PRECISE: bool>(
+    r2: __m512d,
+    lanes: __mmask8,
+) -> __m512d {
+    if PRECISE {
+        return sixteen_over_distance(r2, lanes);
+    }
+    let y0 = _mm512_rsqrt14_pd(r2);
+    let apart = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(lanes, r2, _mm512_setzero_pd());
+    _mm512_maskz_mul_pd(
+        apart,
+        y0,
+        _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0)),
+    )
+}
+
 /// Where the sums of n particles start in `acc`: Σ dx/r³, Σ dy/r³, and with STATS Σ 1/r and
 /// max 1/r (without, the last two are the first, and unused).
 fn accumulators<const STATS: bool>(acc: &mut [f64], n: usize) -> [*mut f64; 4] {
@@ -74,29 +107,67 @@ pub unsafe fn avx512_tile<const STATS: bool>(
     same: bool,
     acc: &mut [f64],
 ) {
+    // SAFETY: as required of the caller.
+    unsafe { tile::<STATS, true>(x, y, targets, sources, same, acc) }
+}
+
+/// [`avx512_tile`] for the tree's near field: one Newton step (4e-9 per pair), so the sums
+/// are scaled by [`inverse_scale`]`(false)` = 2 and its cube instead.
+///
+/// # Safety
+/// As [`avx512_tile`].
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_near_tile<const STATS: bool>(
+    x: &[f64],
+    y: &[f64],
+    targets: std::ops::Range<usize>,
+    sources: std::ops::Range<usize>,
+    same: bool,
+    acc: &mut [f64],
+) {
+    // SAFETY: as required of the caller.
+    unsafe { tile::<STATS, false>(x, y, targets, sources, same, acc) }
+}
+
+/// [`avx512_tile`] with two Newton steps (PRECISE) or one.
+///
+/// # Safety
+/// As [`avx512_tile`].
+#[target_feature(enable = "avx512f")]
+#[inline]
+unsafe fn tile<const STATS: bool, const PRECISE: bool>(
+    x: &[f64],
+    y: &[f64],
+    targets: std::ops::Range<usize>,
+    sources: std::ops::Range<usize>,
+    same: bool,
+    acc: &mut [f64],
+) {
     debug_assert_eq!(acc.len(), if STATS { 4 * x.len() } else { 2 * x.len() });
     let mut i = targets.start;
     // SAFETY (all calls): as required of the caller.
     if same {
         // Each target's row starts past itself, so rows cannot share their blocks.
         for i in targets {
-            unsafe { avx512_rows::<1, STATS>(x, y, i, i + 1..sources.end, acc) };
+            unsafe { avx512_rows::<1, STATS, PRECISE>(x, y, i, i + 1..sources.end, acc) };
         }
         return;
     }
     if STATS {
         while i + ROWS_WITH_STATS <= targets.end {
-            unsafe { avx512_rows::<ROWS_WITH_STATS, STATS>(x, y, i, sources.clone(), acc) };
+            unsafe {
+                avx512_rows::<ROWS_WITH_STATS, STATS, PRECISE>(x, y, i, sources.clone(), acc)
+            };
             i += ROWS_WITH_STATS;
         }
     } else {
         while i + ROWS <= targets.end {
-            unsafe { avx512_rows::<ROWS, STATS>(x, y, i, sources.clone(), acc) };
+            unsafe { avx512_rows::<ROWS, STATS, PRECISE>(x, y, i, sources.clone(), acc) };
             i += ROWS;
         }
     }
     for i in i..targets.end {
-        unsafe { avx512_rows::<1, STATS>(x, y, i, sources.clone(), acc) };
+        unsafe { avx512_rows::<1, STATS, PRECISE>(x, y, i, sources.clone(), acc) };
     }
 }
 
@@ -109,7 +180,7 @@ pub unsafe fn avx512_tile<const STATS: bool>(
 /// As [`avx512_tile`]; `first + R <= n` and no target lies in `sources`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn avx512_rows<const R: usize, const STATS: bool>(
+unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
     x: &[f64],
     y: &[f64],
     first: usize,
@@ -143,7 +214,7 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool>(
                 let dx = _mm512_sub_pd(vxi[r], xj);
                 let dy = _mm512_sub_pd(vyi[r], yj);
                 let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
-                let inv = sixteen_over_distance(r2, mask);
+                let inv = scaled_inverse_distance::<PRECISE>(r2, mask);
                 let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
                 let fx = _mm512_mul_pd(dx, inv3);
                 let fy = _mm512_mul_pd(dy, inv3);

@@ -162,9 +162,49 @@ fn evaluate_subtree(
             apply(local_shift_terms(), &parent_local, &shift, child_local);
         }
     }
-    // Near field per target leaf, sources gathered into one contiguous buffer.
+    // Near field. The pairs of leaves within this piece that the walk listed both ways (most
+    // of them) are computed once by the kernel's near-field tile where it has one, and added to
+    // both leaves; every other source leaf is gathered into one contiguous buffer per target
+    // leaf and summed target by target.
     near.sort_by_key(|&(a, _)| a);
-    let first_particle = tree.node(root).start;
+    let (first_particle, last_particle) = (tree.node(root).start, tree.node(root).end);
+    let (piece_x, piece_y) = (
+        &tree.x[first_particle..last_particle],
+        &tree.y[first_particle..last_particle],
+    );
+    let local_range = |id: u32| {
+        let node = tree.node(id);
+        node.start - first_particle..node.end - first_particle
+    };
+    let both_ways = {
+        let mut listed = near.clone();
+        listed.sort_unstable();
+        move |a: u32, b: u32| listed.binary_search(&(b, a)).is_ok()
+    };
+    let tiled = kernel.has_near_field_pairs();
+    let once = |a: u32, b: u32| tiled && (root..end).contains(&b) && both_ways(a, b);
+    let width = if with_potential { 4 } else { 2 };
+    let mut once_sums = vec![0.0; if tiled { width * piece_x.len() } else { 0 }];
+    for &(a, b) in near.iter().filter(|&&(a, b)| a <= b && once(a, b)) {
+        kernel.near_field_pairs(
+            piece_x,
+            piece_y,
+            local_range(a),
+            local_range(b),
+            a == b,
+            with_potential,
+            &mut once_sums,
+        );
+    }
+    let (force_scale, inverse_scale) = Kernel::NEAR_FIELD_SCALES;
+    let m = piece_x.len();
+    let once_sum = |k: usize, q: usize, scale: f64| {
+        if tiled && q < width {
+            once_sums[q * m + k] / scale
+        } else {
+            0.0
+        }
+    };
     let (mut near_x, mut near_y) = (Vec::new(), Vec::new());
     let exps = exponents();
     for group in near.chunk_by(|p, q| p.0 == q.0) {
@@ -172,7 +212,7 @@ fn evaluate_subtree(
         let target = tree.node(leaf);
         near_x.clear();
         near_y.clear();
-        for &(_, b) in group {
+        for &(_, b) in group.iter().filter(|&&(a, b)| !once(a, b)) {
             let source = tree.node(b);
             near_x.extend_from_slice(&tree.x[source.start..source.end]);
             near_y.extend_from_slice(&tree.y[source.start..source.end]);
@@ -181,7 +221,12 @@ fn evaluate_subtree(
         let (tx, ty) = target.centre;
         for k in target.start..target.end {
             let (xi, yi) = (tree.x[k], tree.y[k]);
-            let near = kernel.near_field_sums(xi, yi, &near_x, &near_y, with_potential);
+            let gathered = if near_x.is_empty() {
+                TargetSums::default()
+            } else {
+                kernel.near_field_sums(xi, yi, &near_x, &near_y, with_potential)
+            };
+            let local_k = k - first_particle;
             // The local expansion φ(v) = Σ L_β v^β and its gradient at v = x_i − c_T.
             let powers = monomials(xi - tx, yi - ty);
             let (mut far_phi, mut far_gx, mut far_gy) = (0.0, 0.0, 0.0);
@@ -198,11 +243,13 @@ fn evaluate_subtree(
                 }
             }
             // Σ (x_i − x_j)/r³ = −∇_i Σ 1/r.
-            out[k - first_particle] = TargetSums {
-                fx: near.fx - far_gx,
-                fy: near.fy - far_gy,
-                potential: near.potential + far_phi,
-                nearest_inverse: near.nearest_inverse,
+            out[local_k] = TargetSums {
+                fx: gathered.fx + once_sum(local_k, 0, force_scale) - far_gx,
+                fy: gathered.fy + once_sum(local_k, 1, force_scale) - far_gy,
+                potential: gathered.potential + once_sum(local_k, 2, inverse_scale) + far_phi,
+                nearest_inverse: gathered
+                    .nearest_inverse
+                    .max(once_sum(local_k, 3, inverse_scale)),
             };
         }
     }
