@@ -23,7 +23,7 @@
 use super::build::Tree;
 use super::expansion::{apply, exponents, index, local_shift_terms, monomials, TERMS};
 use super::far::add_far_field;
-use super::params::TreeParams;
+use super::params::{TreeParams, ORDER};
 use crate::physics::pairs::kernel::Kernel;
 use crate::physics::pairs::sums::{PairSums, TargetSums};
 use crate::physics::vectors::Positions;
@@ -218,6 +218,20 @@ fn evaluate_subtree(
             near_y.extend_from_slice(&tree.y[source.start..source.end]);
         }
         let local = &piece.locals[(leaf - root) as usize];
+        // The gradient of φ(v) = Σ L_β v^β as expansions of degree ORDER − 1: ∂φ/∂x has
+        // coefficient a L_β at the monomial of (a − 1, b), ∂φ/∂y b L_β at (a, b − 1). Both maps
+        // keep the graded order, so the sums below add the same products in the same order as
+        // term by term.
+        let (mut gradient_x, mut gradient_y) = ([0.0; TERMS], [0.0; TERMS]);
+        for (beta, &(a, b)) in exps.iter().enumerate() {
+            if a > 0 {
+                gradient_x[index(a - 1, b)] = local[beta] * a as f64;
+            }
+            if b > 0 {
+                gradient_y[index(a, b - 1)] = local[beta] * b as f64;
+            }
+        }
+        let lower = index(0, ORDER);
         let (tx, ty) = target.centre;
         for k in target.start..target.end {
             let (xi, yi) = (tree.x[k], tree.y[k]);
@@ -229,19 +243,14 @@ fn evaluate_subtree(
             let local_k = k - first_particle;
             // The local expansion φ(v) = Σ L_β v^β and its gradient at v = x_i − c_T.
             let powers = monomials(xi - tx, yi - ty);
-            let (mut far_phi, mut far_gx, mut far_gy) = (0.0, 0.0, 0.0);
-            for (beta, &(a, b)) in exps.iter().enumerate() {
-                let l = local[beta];
-                if with_potential {
-                    far_phi += l * powers[beta];
-                }
-                if a > 0 {
-                    far_gx += l * a as f64 * powers[index(a - 1, b)];
-                }
-                if b > 0 {
-                    far_gy += l * b as f64 * powers[index(a, b - 1)];
-                }
-            }
+            let dot = |coefficients: &[f64]| {
+                coefficients
+                    .iter()
+                    .zip(&powers)
+                    .fold(0.0, |sum, (c, p)| sum + c * p)
+            };
+            let far_phi = if with_potential { dot(local) } else { 0.0 };
+            let (far_gx, far_gy) = (dot(&gradient_x[..lower]), dot(&gradient_y[..lower]));
             // Σ (x_i − x_j)/r³ = −∇_i Σ 1/r.
             out[local_k] = TargetSums {
                 fx: gathered.fx + once_sum(local_k, 0, force_scale) - far_gx,
