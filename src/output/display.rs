@@ -29,14 +29,21 @@ pub enum Shown {
     Subset(Vec<usize>),
 }
 
+/// How many of `n` particles a frame shows with at most `most` asked for: all of them
+/// without a limit or when the limit is at least n.
+pub fn shown_count(n: usize, most: Option<usize>) -> usize {
+    most.map_or(n, |most| most.min(n))
+}
+
 impl Shown {
     /// At most `most` particles of `initial` (all of them without a limit or when there are
     /// no more than `most`), stratified along the Morton curve.
     pub fn choose<const D: usize>(initial: &Positions<D>, most: Option<usize>) -> Shown {
         let n = initial.len();
-        let Some(most) = most.filter(|&most| most < n) else {
+        let most = shown_count(n, most);
+        if most == n {
             return Shown::All;
-        };
+        }
         let coordinates: [&[f64]; D] = std::array::from_fn(|k| initial.component(k));
         let order = morton_sorted(coordinates).order;
         let mut ids: Vec<usize> = (0..most)

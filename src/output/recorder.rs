@@ -3,7 +3,7 @@
 //! followed particles and the wall forces.
 
 use super::connection::{ConnectionWatch, WarningSink, Watcher};
-use super::display::Shown;
+use super::display::{shown_count, Shown};
 use super::ensemble::{log_ensemble, EnsembleLog};
 use super::palette::{
     class_id, rerun_colour, species_class, DETACHING_CLASS, FORCE_ARROW_RGB, SLIDING_CLASS,
@@ -53,7 +53,7 @@ pub fn estimated_bytes(steps: u64, log_every: u64, n: usize, options: &RecorderO
 impl RecorderOptions {
     /// How many of `n` particles a frame shows: all, or at most `display_points`.
     pub fn shown_count(&self, n: usize) -> usize {
-        self.display_points.map_or(n, |most| most.min(n))
+        shown_count(n, self.display_points)
     }
 }
 
@@ -66,6 +66,9 @@ pub struct RerunRecorder {
     drawn_x_range: (f64, f64),
     visited_x_range: (f64, f64),
     line_radius: f32,
+    /// The scene's particle radius.
+    scene_point_radius: f64,
+    /// The radius particles are drawn with: the scene's, scaled up when a subset is shown.
     point_radius: f64,
     /// Arrow length per unit force, fixed at the first frame so lengths compare across steps.
     arrow_scale: Option<f64>,
@@ -94,6 +97,7 @@ impl RerunRecorder {
             // Walls are drawn thinner than particles so that a particle on the wall stays
             // visible.
             line_radius: (0.35 * scene.view.point_radius) as f32,
+            scene_point_radius: scene.view.point_radius,
             point_radius: scene.view.point_radius,
             arrow_scale: None,
             tracks,
@@ -221,7 +225,8 @@ impl Observer for RerunRecorder {
         self.log_boundary(self.drawn_x_range)?;
         log_track_styles(&self.rec, &self.options.track)?;
         self.shown = Shown::choose(run.initial, self.options.display_points);
-        self.point_radius *= self.shown.radius_scale::<2>(run.initial.len());
+        self.point_radius =
+            self.scene_point_radius * self.shown.radius_scale::<2>(run.initial.len());
         self.shown.log_ids(&self.rec, paths::PARTICLES)?;
         // Colour classes and radius never change: logged once, the per-step data is positions.
         self.rec.log_static(

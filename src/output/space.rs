@@ -177,6 +177,9 @@ pub struct SpaceRecorder {
     slab: Slab,
     x_range: (f64, f64),
     line_radius: f32,
+    /// The scene's particle radius.
+    scene_point_radius: f64,
+    /// The radius particles are drawn with: the scene's, scaled up when a subset is shown.
     point_radius: f64,
     /// Every particle's legend class, fixed by where it starts.
     classes: Vec<u16>,
@@ -210,6 +213,7 @@ impl SpaceRecorder {
             slab: Slab::for_scene(scene),
             x_range: scene.view.wall_x_range,
             line_radius: (0.35 * point_radius) as f32,
+            scene_point_radius: point_radius,
             point_radius,
             classes: Vec::new(),
             shown: Shown::All,
@@ -401,7 +405,8 @@ impl Observer<3> for SpaceRecorder {
             })
             .collect();
         self.shown = Shown::choose(run.initial, self.options.display_points);
-        self.point_radius *= self.shown.radius_scale::<3>(run.initial.len());
+        self.point_radius =
+            self.scene_point_radius * self.shown.radius_scale::<3>(run.initial.len());
         self.shown.log_ids(&self.rec, paths::SPACE_PARTICLES)?;
         self.rec.log_static(
             paths::SPACE_PARTICLES,
