@@ -18,6 +18,19 @@ pub struct TargetSums {
     pub nearest_inverse: f64,
 }
 
+impl TargetSums {
+    /// The planar sums of a kernel written for any dimension, which returns the force sums by
+    /// component, Σ 1/r and max 1/r.
+    pub fn in_plane((force, potential, nearest_inverse): ([f64; 3], f64, f64)) -> TargetSums {
+        TargetSums {
+            fx: force[0],
+            fy: force[1],
+            potential,
+            nearest_inverse,
+        }
+    }
+}
+
 /// Sums of every target over all others (by the pairwise kernel or the tree code), in the
 /// particles' order.
 #[derive(Debug, Clone, PartialEq, Default)]

@@ -18,14 +18,12 @@ pub fn law_sums<T: Terms, const STATS: bool>(
     y: &[f64],
     weights: Option<&[f64]>,
 ) -> TargetSums {
-    let (force, potential, nearest_inverse) =
-        law_sums_in::<T, 2, STATS>(terms, [xi, yi, 0.0], [x, y, x], weights);
-    TargetSums {
-        fx: force[0],
-        fy: force[1],
-        potential,
-        nearest_inverse,
-    }
+    TargetSums::in_plane(law_sums_in::<T, 2, STATS>(
+        terms,
+        [xi, yi, 0.0],
+        [x, y, x],
+        weights,
+    ))
 }
 
 /// [`law_sums`] in the plane (D = 2) or in space (D = 3): the target's coordinates and the

@@ -97,14 +97,9 @@ pub unsafe fn avx512_sums<const STATS: bool, const PRECISE: bool>(
 ) -> TargetSums {
     assert_eq!(x.len(), y.len());
     // SAFETY: as required of the caller; the third components are not read in the plane.
-    let (force, potential, nearest_inverse) =
-        unsafe { avx512_sums_in::<2, STATS, PRECISE, false>([xi, yi, 0.0], [x, y, x], &[]) };
-    TargetSums {
-        fx: force[0],
-        fy: force[1],
-        potential,
-        nearest_inverse,
-    }
+    TargetSums::in_plane(unsafe {
+        avx512_sums_in::<2, STATS, PRECISE, false>([xi, yi, 0.0], [x, y, x], &[])
+    })
 }
 
 /// The paper's law in space, 1/|x| (the Coulomb law): Σ w (x_i − x_j)/r³ by component and with
@@ -248,15 +243,9 @@ pub unsafe fn avx512_law_sums<T: Terms, const STATS: bool, const WEIGHTED: bool>
     weights: &[f64],
 ) -> TargetSums {
     // SAFETY: as required of the caller; the third components are not read in the plane.
-    let (force, potential, nearest_inverse) = unsafe {
+    TargetSums::in_plane(unsafe {
         avx512_law_sums_in::<T, 2, STATS, WEIGHTED>(terms, [xi, yi, 0.0], [x, y, x], weights)
-    };
-    TargetSums {
-        fx: force[0],
-        fy: force[1],
-        potential,
-        nearest_inverse,
-    }
+    })
 }
 
 /// [`avx512_law_sums`] in the plane (D = 2) or in space (D = 3): the target's coordinates and
