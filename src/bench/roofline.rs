@@ -67,6 +67,18 @@ pub const SPACE_PER_TARGET_FORCES: Count = Count {
     ordered_per_pair: 1.0,
 };
 
+/// The each-pair-once tile in space (the Coulomb law) with the energy's sums.
+pub const SPACE_EACH_PAIR_ONCE: Count = Count {
+    operations: 28.0,
+    ordered_per_pair: 2.0,
+};
+
+/// The each-pair-once tile in space, forces only.
+pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = Count {
+    operations: 24.0,
+    ordered_per_pair: 2.0,
+};
+
 /// What the machine does under load on every thread, measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Machine {

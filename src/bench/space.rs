@@ -33,10 +33,10 @@ pub fn uniform_ball(n: usize, seed: u64) -> Positions<3> {
     Positions::new(&points)
 }
 
-/// The pair sums in space at n points of the unit ball: the naive loop, and the direct sum with
-/// the energy's sums (the logged stage) and forces only (the other three RK4 stages), each with
-/// its error against the naive loop and, on AVX-512, its roofline at the clock measured right
-/// after its timing.
+/// The pair sums in space at n points of the unit ball: the naive loop, and the direct sum
+/// target by target and, on AVX-512, each pair once, with the energy's sums (the logged stage)
+/// and forces only (the other three RK4 stages), each with its error against the naive loop
+/// and, on AVX-512, its roofline at the clock measured right after its timing.
 pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
     let energy = Energy::<3>::default();
     let pos = uniform_ball(n, 1);
@@ -53,39 +53,56 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
         max_relative_error: 0.0,
         roofline: None,
     }];
-    let avx512 = Kernel::best() == Kernel::Avx512;
-    let name = if avx512 {
-        format!("space: {}, per target", Kernel::Avx512.name())
-    } else {
-        "space: the laws' terms in lanes, per target".to_string()
-    };
-    for (method, with_energy, count) in [
-        (name.clone(), true, roofline::SPACE_PER_TARGET),
-        (
-            format!("{name}, forces only"),
-            false,
+    let kernel = Kernel::best();
+    let avx512 = kernel == Kernel::Avx512;
+    // (name, kernel choice, counts with and without the energy)
+    let mut methods = vec![(
+        if avx512 {
+            format!("space: {}, per target", kernel.name())
+        } else {
+            "space: the laws' terms in lanes, per target".to_string()
+        },
+        KernelChoice::PerTarget(kernel),
+        [
+            roofline::SPACE_PER_TARGET,
             roofline::SPACE_PER_TARGET_FORCES,
-        ),
-    ] {
-        let mut force = Positions::<3>::zeros(n);
-        let seconds = best_time(budget, || {
-            energy.evaluate(0.0, &pos, &mut force, with_energy);
-        });
-        let roofline = avx512
-            .then(Machine::measure)
-            .flatten()
-            .map(|machine| Roofline {
-                pairs_per_second: machine.roofline(count),
-                clock_hz: machine.clock_hz,
+        ],
+    )];
+    if avx512 {
+        methods.push((
+            format!("space: {}, each pair once", kernel.name()),
+            KernelChoice::Use(kernel),
+            [
+                roofline::SPACE_EACH_PAIR_ONCE,
+                roofline::SPACE_EACH_PAIR_ONCE_FORCES,
+            ],
+        ));
+    }
+    for (name, choice, [with_energy_count, forces_count]) in methods {
+        for (method, with_energy, count) in [
+            (name.clone(), true, with_energy_count),
+            (format!("{name}, forces only"), false, forces_count),
+        ] {
+            let mut force = Positions::<3>::zeros(n);
+            let seconds = best_time(budget, || {
+                energy.evaluate_with(choice, 0.0, &pos, &mut force, with_energy);
             });
-        rows.push(Row {
-            method,
-            n,
-            seconds,
-            pairs_per_second: pairs / seconds,
-            max_relative_error: relative_error(&reference.1, &force),
-            roofline,
-        });
+            let roofline = avx512
+                .then(Machine::measure)
+                .flatten()
+                .map(|machine| Roofline {
+                    pairs_per_second: machine.roofline(count),
+                    clock_hz: machine.clock_hz,
+                });
+            rows.push(Row {
+                method,
+                n,
+                seconds,
+                pairs_per_second: pairs / seconds,
+                max_relative_error: relative_error(&reference.1, &force),
+                roofline,
+            });
+        }
     }
     rows
 }

@@ -4,7 +4,8 @@
 
 use confine::bench::roofline::{
     Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS, NEAR_FIELD_PAIRS_FORCES,
-    PER_TARGET, SPACE_PER_TARGET, SPACE_PER_TARGET_FORCES,
+    PER_TARGET, SPACE_EACH_PAIR_ONCE, SPACE_EACH_PAIR_ONCE_FORCES, SPACE_PER_TARGET,
+    SPACE_PER_TARGET_FORCES,
 };
 use std::process::Command;
 
@@ -57,7 +58,7 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         }
     };
     // Every loop of the tiles, off the diagonal and on it, main loops and tails; the rows
-    // serve both the direct sum's tile and the tree's near-field tile.
+    // serve the direct sum's tiles in the plane and in space and the tree's near-field tile.
     check(
         &["avx512_tile"],
         "forces only",
@@ -77,16 +78,27 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         &[NEAR_FIELD_PAIRS],
         true,
     );
+    // In space the rows with the energy's sums are all in `avx512_rows`, counted below.
+    check(
+        &["avx512_space_tile"],
+        "forces only",
+        &[SPACE_EACH_PAIR_ONCE_FORCES],
+        true,
+    );
     check(
         &["avx512_rows"],
         "forces only",
-        &[EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS_FORCES],
+        &[
+            EACH_PAIR_ONCE_FORCES,
+            NEAR_FIELD_PAIRS_FORCES,
+            SPACE_EACH_PAIR_ONCE_FORCES,
+        ],
         true,
     );
     check(
         &["avx512_rows"],
         "with energy",
-        &[EACH_PAIR_ONCE, NEAR_FIELD_PAIRS],
+        &[EACH_PAIR_ONCE, NEAR_FIELD_PAIRS, SPACE_EACH_PAIR_ONCE],
         true,
     );
     // The per-target kernel also has the tree's one-Newton-step versions.

@@ -167,7 +167,9 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
         .into_iter()
         .filter(|m| m.starts_with("space: "))
         .collect();
-    assert_eq!(space.len(), 3, "{out}");
+    // The naive loop; per target, and on AVX-512 each pair once, with and without the energy.
+    let has_avx512 = kernels.iter().any(|r| r[0].starts_with("AVX-512"));
+    assert_eq!(space.len(), if has_avx512 { 5 } else { 3 }, "{out}");
     assert_eq!(space[0], "space: naive double loop (1 thread)", "{out}");
     assert!(space[2].ends_with(", forces only"), "{out}");
     for row in &kernels {
@@ -190,7 +192,6 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
             assert_eq!((row[5].as_str(), row[6].as_str()), ("–", "–"), "{row:?}");
         }
     }
-    let has_avx512 = kernels.iter().any(|r| r[0].starts_with("AVX-512"));
     let clock = out
         .lines()
         .find(|l| l.starts_with("rooflines: "))

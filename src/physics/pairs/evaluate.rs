@@ -8,7 +8,7 @@
 use super::cells;
 use super::direct::direct_sums;
 use super::interpolation;
-use super::kernel::{all_pairs_of, Kernel, KernelChoice};
+use super::kernel::{all_pairs_in_space, all_pairs_of, Kernel, KernelChoice};
 use super::plan::PairPlan;
 use super::summation::Summation;
 use super::sums::{PairSums, TargetSums};
@@ -21,9 +21,10 @@ const BLOCK: usize = 64;
 
 /// The per-target sums of `plan` over the particles at `pos`, strengths included; `stats` adds
 /// the potential and the nearest neighbour. The plane has its specialised kernels, trees and
-/// cell list; space has the direct sum written for any dimension ([`direct_sums`]) and the
-/// interpolation treecode over an octree for every law (the cell list is planar, and the scene
-/// refuses it in space; here it falls back to the direct sum).
+/// cell list; space has the direct sum written for any dimension ([`direct_sums`]), the paper's
+/// law each pair once where the CPU has AVX-512, and the interpolation treecode over an octree
+/// for every law (the cell list is planar, and the scene refuses it in space; here it falls
+/// back to the direct sum).
 pub fn pair_sums<const D: usize>(
     plan: &PairPlan,
     summation: Summation,
@@ -43,7 +44,17 @@ pub fn pair_sums<const D: usize>(
             Summation::Tree(params) => {
                 interpolation::sums(plan, pos, params, choice.kernel(), stats)
             }
-            Summation::Direct | Summation::Cells => direct_sums(plan, choice.kernel(), pos, stats),
+            Summation::Direct | Summation::Cells => {
+                let pairwise = || {
+                    let space: &Positions<3> = (pos as &dyn std::any::Any).downcast_ref()?;
+                    let sums = all_pairs_in_space(choice.kernel(), space, stats)?;
+                    same_type(sums)
+                };
+                (choice.pairwise_allowed() && plan.is_paper())
+                    .then(pairwise)
+                    .flatten()
+                    .unwrap_or_else(|| direct_sums(plan, choice.kernel(), pos, stats))
+            }
         },
     }
 }

@@ -16,7 +16,9 @@ pub mod tree;
 
 pub use direct::direct_sums;
 pub use evaluate::{pair_sums, target_sums};
-pub use kernel::{all_pairs, all_pairs_of, release_accumulators, Kernel, KernelChoice};
+pub use kernel::{
+    all_pairs, all_pairs_in_space, all_pairs_of, release_accumulators, Kernel, KernelChoice,
+};
 pub use morton::morton_sorted;
 pub use plan::{PairPlan, PlannedTerm};
 pub use summation::{ForcesChoice, Summation, AUTO_TREE_FROM};

@@ -430,6 +430,61 @@ mod tests {
         }
     }
 
+    /// n points filling a ball of radius `spread`, on a spiral.
+    fn ball_cloud(n: usize, spread: f64) -> Vec<[f64; 3]> {
+        (0..n)
+            .map(|k| {
+                let u = (k as f64 + 0.5) / n as f64;
+                let (z, a) = (1.0 - 2.0 * u, k as f64 * 2.399_963_229_728_653);
+                let r = spread * u.cbrt();
+                let rho = (1.0 - z * z).sqrt();
+                [r * rho * a.cos(), r * rho * a.sin(), r * z]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn each_pair_once_in_space_agrees_with_the_per_target_coulomb_sums_to_1e_13() {
+        use super::super::pairwise::all_pairs_in_space;
+        use crate::physics::interaction::COULOMB;
+        use crate::physics::vectors::{Positions, Vec3};
+        if !Kernel::available().contains(&Kernel::Avx512) {
+            let pos = Positions::new(&[Vec3::zeros(), Vec3::new(1.0, 0.0, 0.0)]);
+            assert!(all_pairs_in_space(Kernel::Avx512, &pos, true).is_none());
+            return;
+        }
+        let terms = LawTerms::new(COULOMB);
+        // Sizes around the tile edges, the 8- and 16-lane blocks and the rows.
+        for n in [2, 3, 9, 17, 255, 256, 257, 513, 700] {
+            let points = ball_cloud(n, 1.0);
+            let pos = Positions::new(&points.iter().map(|p| Vec3::from(*p)).collect::<Vec<_>>());
+            let sources = [&pos.x[..], &pos.y[..], &pos.z[..]];
+            for stats in [false, true] {
+                let sums = all_pairs_in_space(Kernel::Avx512, &pos, stats).unwrap();
+                for (i, target) in points.iter().enumerate() {
+                    let (force, potential, nearest) =
+                        Kernel::Exact.law_sums_in::<3>(&terms, *target, sources, None, true);
+                    let scale: f64 = points
+                        .iter()
+                        .map(|p| (0..3).map(|k| (target[k] - p[k]).powi(2)).sum::<f64>())
+                        .filter(|&r2| r2 > 0.0)
+                        .map(|r2| 1.0 / r2)
+                        .sum();
+                    let got = [sums.x[i], sums.y[i], sums.z[i]];
+                    for k in 0..3 {
+                        assert!((got[k] - force[k]).abs() <= 1e-13 * scale, "n={n} i={i}");
+                    }
+                    if stats {
+                        assert!((sums.potential[i] - potential).abs() <= 1e-13 * potential);
+                        assert!((sums.nearest_inverse[i] - nearest).abs() <= 1e-13 * nearest);
+                    } else {
+                        assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
+                    }
+                }
+            }
+        }
+    }
+
     #[test]
     fn the_coulomb_kernel_in_space_agrees_with_the_portable_law_loop_to_1e_13() {
         use crate::physics::interaction::COULOMB;
@@ -438,15 +493,7 @@ mod tests {
         // Sizes that exercise full blocks and every remainder length, from clustered to wide:
         // points filling a ball, the target among them.
         for (n, spread) in [(1, 1.0), (7, 1.0), (16, 1e-3), (23, 1.0), (1001, 50.0)] {
-            let points: Vec<[f64; 3]> = (0..n)
-                .map(|k| {
-                    let u = (k as f64 + 0.5) / n as f64;
-                    let (z, a) = (1.0 - 2.0 * u, k as f64 * 2.399_963_229_728_653);
-                    let r = spread * u.cbrt();
-                    let rho = (1.0 - z * z).sqrt();
-                    [r * rho * a.cos(), r * rho * a.sin(), r * z]
-                })
-                .collect();
+            let points = ball_cloud(n, spread);
             let column = |axis: usize| points.iter().map(|p| p[axis]).collect::<Vec<_>>();
             let (x, y, z) = (column(0), column(1), column(2));
             let weights: Vec<f64> = (0..n).map(|k| 0.5 + (k % 3) as f64).collect();

@@ -11,4 +11,4 @@ mod tile;
 
 pub use dispatch::{Kernel, KernelChoice};
 pub use exact::LANES;
-pub use pairwise::{all_pairs, all_pairs_of, release_accumulators};
+pub use pairwise::{all_pairs, all_pairs_in_space, all_pairs_of, release_accumulators};

@@ -76,18 +76,46 @@ pub(super) fn scaled_inverse_distance<const PRECISE: bool>(
     )
 }
 
-/// Where the sums of n particles start in `acc`: Σ dx/r³, Σ dy/r³, and with STATS Σ 1/r and
-/// max 1/r (without, the last two are the first, and unused).
-fn accumulators<const STATS: bool>(acc: &mut [f64], n: usize) -> [*mut f64; 4] {
-    assert!(acc.len() >= if STATS { 4 * n } else { 2 * n });
+/// The accumulators' length for n particles in D dimensions, in multiples of n: the D force
+/// sums, and with STATS Σ 1/r and max 1/r.
+pub(super) const fn sums_per_particle(d: usize, stats: bool) -> usize {
+    d + if stats { 2 } else { 0 }
+}
+
+/// Where the sums of n particles start in `acc`: Σ dx/r³, Σ dy/r³, in space Σ dz/r³, and with
+/// STATS Σ 1/r and max 1/r, one after the other (the ones not kept point at the first, unused).
+fn accumulators<const D: usize, const STATS: bool>(acc: &mut [f64], n: usize) -> [*mut f64; 5] {
+    assert!(acc.len() >= sums_per_particle(D, STATS) * n);
     let base = acc.as_mut_ptr();
     // SAFETY: every offset lies within `acc`, as just checked.
     unsafe {
+        let z = if D == 3 { base.add(2 * n) } else { base };
         if STATS {
-            [base, base.add(n), base.add(2 * n), base.add(3 * n)]
+            [base, base.add(n), z, base.add(D * n), base.add((D + 1) * n)]
         } else {
-            [base, base.add(n), base, base]
+            [base, base.add(n), z, base, base]
         }
+    }
+}
+
+/// Targets whose rows share one pass over the sources off the diagonal, in D dimensions: as
+/// many as the 32 registers hold with their positions and chains.
+const fn rows(d: usize, stats: bool) -> usize {
+    match (d, stats) {
+        (2, false) => ROWS,
+        (2, true) => ROWS_WITH_STATS,
+        _ => 2,
+    }
+}
+
+/// Chains each target's sums are split into, by block: two hide the adds' latency, but in
+/// space with the energy's sums two rows of two chains would not fit the registers, and two
+/// rows of one chain keep the ports busier than one row of two.
+const fn chains(d: usize, stats: bool) -> usize {
+    if d == 3 && stats {
+        1
+    } else {
+        2
     }
 }
 
@@ -108,7 +136,27 @@ pub unsafe fn avx512_tile<const STATS: bool>(
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<STATS, true>(x, y, targets, sources, same, acc) }
+    unsafe { tile::<2, STATS, true>([x, y, x], targets, sources, same, acc) }
+}
+
+/// [`avx512_tile`] in space, for the Coulomb law 1/|x|: the pairs (i, j), i in `targets`, j in
+/// `sources` (j > i when `same`), added to both particles' scaled sums in `acc`: Σ dx/r³,
+/// Σ dy/r³ and Σ dz/r³ in acc[..n], acc[n..2n], acc[2n..3n], and with STATS Σ 1/r and max 1/r
+/// in acc[3n..4n] and acc[4n..5n].
+///
+/// # Safety
+/// The CPU must support AVX-512F; `x`, `y`, `z` have one length n, `acc` holds 3n values, 5n
+/// with STATS, and the ranges lie within 0..n.
+#[target_feature(enable = "avx512f")]
+pub unsafe fn avx512_space_tile<const STATS: bool>(
+    [x, y, z]: [&[f64]; 3],
+    targets: std::ops::Range<usize>,
+    sources: std::ops::Range<usize>,
+    same: bool,
+    acc: &mut [f64],
+) {
+    // SAFETY: as required of the caller.
+    unsafe { tile::<3, STATS, true>([x, y, z], targets, sources, same, acc) }
 }
 
 /// [`avx512_tile`] for the tree's near field: one Newton step (4e-9 per pair), so the sums
@@ -126,74 +174,79 @@ pub unsafe fn avx512_near_tile<const STATS: bool>(
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<STATS, false>(x, y, targets, sources, same, acc) }
+    unsafe { tile::<2, STATS, false>([x, y, x], targets, sources, same, acc) }
 }
 
-/// [`avx512_tile`] with two Newton steps (PRECISE) or one.
+/// [`avx512_tile`] in the plane (D = 2, the third coordinate never read) or in space, with two
+/// Newton steps (PRECISE) or one.
 ///
 /// # Safety
-/// As [`avx512_tile`].
+/// As [`avx512_tile`], with the first D coordinate arrays of one length.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn tile<const STATS: bool, const PRECISE: bool>(
-    x: &[f64],
-    y: &[f64],
+unsafe fn tile<const D: usize, const STATS: bool, const PRECISE: bool>(
+    coordinates: [&[f64]; 3],
     targets: std::ops::Range<usize>,
     sources: std::ops::Range<usize>,
     same: bool,
     acc: &mut [f64],
 ) {
-    debug_assert_eq!(acc.len(), if STATS { 4 * x.len() } else { 2 * x.len() });
+    let n = coordinates[0].len();
+    debug_assert_eq!(acc.len(), sums_per_particle(D, STATS) * n);
     let mut i = targets.start;
     // SAFETY (all calls): as required of the caller.
     if same {
         // Each target's row starts past itself, so rows cannot share their blocks.
         for i in targets {
-            unsafe { avx512_rows::<1, STATS, PRECISE>(x, y, i, i + 1..sources.end, acc) };
+            unsafe { avx512_rows::<1, D, STATS, PRECISE>(coordinates, i, i + 1..sources.end, acc) };
         }
         return;
     }
-    if STATS {
-        while i + ROWS_WITH_STATS <= targets.end {
-            unsafe {
-                avx512_rows::<ROWS_WITH_STATS, STATS, PRECISE>(x, y, i, sources.clone(), acc)
-            };
-            i += ROWS_WITH_STATS;
+    if rows(D, STATS) == 4 {
+        while i + 4 <= targets.end {
+            unsafe { avx512_rows::<4, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
+            i += 4;
         }
-    } else {
-        while i + ROWS <= targets.end {
-            unsafe { avx512_rows::<ROWS, STATS, PRECISE>(x, y, i, sources.clone(), acc) };
-            i += ROWS;
+    } else if rows(D, STATS) == 2 {
+        while i + 2 <= targets.end {
+            unsafe { avx512_rows::<2, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
+            i += 2;
         }
     }
     for i in i..targets.end {
-        unsafe { avx512_rows::<1, STATS, PRECISE>(x, y, i, sources.clone(), acc) };
+        unsafe { avx512_rows::<1, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
     }
 }
 
 /// The pairs of the R targets from `first` on with every source in `sources`, in the order a
 /// target at a time would add them: each source's sums take the targets' terms in increasing
-/// target order, and each target's terms go to two chains by block (even blocks of the main
-/// loop and the tail to the first, odd blocks to the second).
+/// target order, and each target's terms go to [`chains`] by block (with two, even blocks of
+/// the main loop and the tail to the first, odd blocks to the second).
 ///
 /// # Safety
 /// As [`avx512_tile`]; `first + R <= n` and no target lies in `sources`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
-    x: &[f64],
-    y: &[f64],
+unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const PRECISE: bool>(
+    [x, y, z]: [&[f64]; 3],
     first: usize,
     sources: std::ops::Range<usize>,
     acc: &mut [f64],
 ) {
     let n = x.len();
     let zero = _mm512_setzero_pd();
-    let [ax_ptr, ay_ptr, phi_ptr, near_ptr] = accumulators::<STATS>(acc, n);
+    let [ax_ptr, ay_ptr, az_ptr, phi_ptr, near_ptr] = accumulators::<D, STATS>(acc, n);
     let vxi: [__m512d; R] = std::array::from_fn(|r| _mm512_set1_pd(x[first + r]));
     let vyi: [__m512d; R] = std::array::from_fn(|r| _mm512_set1_pd(y[first + r]));
-    // Per target and chain: Σ dx/r³, Σ dy/r³, Σ 1/r, max 1/r.
-    let mut sums = [[[zero; 4]; 2]; R];
+    let vzi: [__m512d; R] = std::array::from_fn(|r| {
+        if D == 3 {
+            _mm512_set1_pd(z[first + r])
+        } else {
+            zero
+        }
+    });
+    // Per target and chain: Σ dx/r³, Σ dy/r³, Σ dz/r³, Σ 1/r, max 1/r.
+    let mut sums = [[[zero; 5]; 2]; R];
     // One block of up to 8 sources at j; lanes outside the mask load nothing and add zero.
     let mut block = |j: usize, mask: __mmask8, chain: usize| {
         // SAFETY: the mask keeps every access within [j, j + 8) ∩ [0, n).
@@ -202,6 +255,14 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
             let yj = _mm512_maskz_loadu_pd(mask, y.as_ptr().add(j));
             let mut jx = _mm512_maskz_loadu_pd(mask, ax_ptr.add(j));
             let mut jy = _mm512_maskz_loadu_pd(mask, ay_ptr.add(j));
+            let (zj, mut jz) = if D == 3 {
+                (
+                    _mm512_maskz_loadu_pd(mask, z.as_ptr().add(j)),
+                    _mm512_maskz_loadu_pd(mask, az_ptr.add(j)),
+                )
+            } else {
+                (zero, zero)
+            };
             let (mut jphi, mut jnear) = if STATS {
                 (
                     _mm512_maskz_loadu_pd(mask, phi_ptr.add(j)),
@@ -213,7 +274,14 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
             for r in 0..R {
                 let dx = _mm512_sub_pd(vxi[r], xj);
                 let dy = _mm512_sub_pd(vyi[r], yj);
-                let r2 = _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy));
+                let (dz, r2) = if D == 3 {
+                    let dz = _mm512_sub_pd(vzi[r], zj);
+                    let r2 =
+                        _mm512_fmadd_pd(dx, dx, _mm512_fmadd_pd(dy, dy, _mm512_mul_pd(dz, dz)));
+                    (dz, r2)
+                } else {
+                    (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
+                };
                 let inv = scaled_inverse_distance::<PRECISE>(r2, mask);
                 let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
                 let fx = _mm512_mul_pd(dx, inv3);
@@ -223,15 +291,23 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
                 s[1] = _mm512_add_pd(s[1], fy);
                 jx = _mm512_sub_pd(jx, fx);
                 jy = _mm512_sub_pd(jy, fy);
+                if D == 3 {
+                    let fz = _mm512_mul_pd(dz, inv3);
+                    s[2] = _mm512_add_pd(s[2], fz);
+                    jz = _mm512_sub_pd(jz, fz);
+                }
                 if STATS {
-                    s[2] = _mm512_add_pd(s[2], inv);
-                    s[3] = _mm512_max_pd(s[3], inv);
+                    s[3] = _mm512_add_pd(s[3], inv);
+                    s[4] = _mm512_max_pd(s[4], inv);
                     jphi = _mm512_add_pd(jphi, inv);
                     jnear = _mm512_max_pd(jnear, inv);
                 }
             }
             _mm512_mask_storeu_pd(ax_ptr.add(j), mask, jx);
             _mm512_mask_storeu_pd(ay_ptr.add(j), mask, jy);
+            if D == 3 {
+                _mm512_mask_storeu_pd(az_ptr.add(j), mask, jz);
+            }
             if STATS {
                 _mm512_mask_storeu_pd(phi_ptr.add(j), mask, jphi);
                 _mm512_mask_storeu_pd(near_ptr.add(j), mask, jnear);
@@ -242,7 +318,7 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
     // Two blocks per iteration give the out-of-order core two independent chains.
     while j + 16 <= j1 {
         block(j, 0xFF, 0);
-        block(j + 8, 0xFF, 1);
+        block(j + 8, 0xFF, chains(D, STATS) - 1);
         j += 16;
     }
     while j < j1 {
@@ -257,12 +333,15 @@ unsafe fn avx512_rows<const R: usize, const STATS: bool, const PRECISE: bool>(
             let total = |q: usize| _mm512_reduce_add_pd(_mm512_add_pd(chains[0][q], chains[1][q]));
             *ax_ptr.add(i) += total(0);
             *ay_ptr.add(i) += total(1);
+            if D == 3 {
+                *az_ptr.add(i) += total(2);
+            }
             if STATS {
-                *phi_ptr.add(i) += total(2);
+                *phi_ptr.add(i) += total(3);
                 let near = near_ptr.add(i);
                 *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(
-                    chains[0][3],
-                    chains[1][3],
+                    chains[0][4],
+                    chains[1][4],
                 )));
             }
         }
@@ -294,7 +373,7 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
     // The scales are powers of two, so the scaled terms round exactly as the plain ones.
     let scale = _mm512_set1_pd(strength * FORCE_SCALE);
     let potential_scale = _mm512_set1_pd(strength * INVERSE_SCALE);
-    let [ax_ptr, ay_ptr, phi_ptr, near_ptr] = accumulators::<STATS>(acc, n);
+    let [ax_ptr, ay_ptr, _, phi_ptr, near_ptr] = accumulators::<2, STATS>(acc, n);
     let j1 = sources.end;
     for i in targets {
         let (vxi, vyi) = (_mm512_set1_pd(x[i]), _mm512_set1_pd(y[i]));
