@@ -6,6 +6,8 @@ mod pairwise;
 mod portable_law;
 #[cfg(target_arch = "x86_64")]
 mod simd;
+#[cfg(test)]
+mod tests;
 #[cfg(target_arch = "x86_64")]
 mod tile;
 
