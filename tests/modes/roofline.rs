@@ -78,11 +78,16 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         &[NEAR_FIELD_PAIRS],
         true,
     );
-    // In space the rows with the energy's sums are all in `avx512_rows`, counted below.
     check(
         &["avx512_space_tile"],
         "forces only",
         &[SPACE_EACH_PAIR_ONCE_FORCES],
+        true,
+    );
+    check(
+        &["avx512_space_tile"],
+        "with energy",
+        &[SPACE_EACH_PAIR_ONCE],
         true,
     );
     check(
