@@ -173,6 +173,16 @@ impl Kernel {
     /// Σ 1/r, max 1/r in its accumulators: 8 and 2.
     pub const NEAR_FIELD_SCALES: (f64, f64) = (8.0, 2.0);
 
+    /// The sums per particle that [`Kernel::near_field_pairs`] keeps: the two force sums, and
+    /// with `stats` Σ 1/r and max 1/r.
+    pub const fn near_field_sums_per_particle(stats: bool) -> usize {
+        if stats {
+            4
+        } else {
+            2
+        }
+    }
+
     /// The tree code's near field between the particles `targets` and `sources` of (x, y),
     /// each pair once, to [`Kernel::near_field_sums`]' 4e-9 per pair: every pair (i, j), i in
     /// `targets` and j in `sources` (j > i when `same`, one range with itself), added to i's sums
@@ -199,7 +209,7 @@ impl Kernel {
             "{self:?} has no near-field tile"
         );
         assert!(y.len() == n && targets.end <= n && sources.end <= n);
-        assert_eq!(acc.len(), if stats { 4 * n } else { 2 * n });
+        assert_eq!(acc.len(), Kernel::near_field_sums_per_particle(stats) * n);
         #[cfg(target_arch = "x86_64")]
         // SAFETY: the CPU has AVX-512F, and the ranges and `acc` fit, as just checked.
         unsafe {

@@ -149,14 +149,14 @@ pub unsafe fn avx512_tile<const STATS: bool>(
 /// with STATS, and the ranges lie within 0..n.
 #[target_feature(enable = "avx512f")]
 pub unsafe fn avx512_space_tile<const STATS: bool>(
-    [x, y, z]: [&[f64]; 3],
+    coordinates: [&[f64]; 3],
     targets: std::ops::Range<usize>,
     sources: std::ops::Range<usize>,
     same: bool,
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<3, STATS, true>([x, y, z], targets, sources, same, acc) }
+    unsafe { tile::<3, STATS, true>(coordinates, targets, sources, same, acc) }
 }
 
 /// [`avx512_tile`] for the tree's near field: one Newton step (4e-9 per pair), so the sums

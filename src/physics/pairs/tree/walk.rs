@@ -183,7 +183,7 @@ fn evaluate_subtree(
     };
     let tiled = kernel.has_near_field_pairs();
     let once = |a: u32, b: u32| tiled && (root..end).contains(&b) && both_ways(a, b);
-    let width = if with_potential { 4 } else { 2 };
+    let width = Kernel::near_field_sums_per_particle(with_potential);
     let mut once_sums = vec![0.0; if tiled { width * piece_x.len() } else { 0 }];
     for &(a, b) in near.iter().filter(|&&(a, b)| a <= b && once(a, b)) {
         kernel.near_field_pairs(
