@@ -31,9 +31,10 @@ pub const PER_TARGET: Count = Count {
     ordered_per_pair: 1.0,
 };
 
-/// The each-pair-once tile with the energy's sums (the first RK4 stage and every logged step).
+/// The each-pair-once tile with the energy's sums (the first RK4 stage and every logged step),
+/// which go to the target alone.
 pub const EACH_PAIR_ONCE: Count = Count {
-    operations: 23.0,
+    operations: 21.0,
     ordered_per_pair: 2.0,
 };
 
@@ -67,9 +68,10 @@ pub const SPACE_PER_TARGET_FORCES: Count = Count {
     ordered_per_pair: 1.0,
 };
 
-/// The each-pair-once tile in space (the Coulomb law) with the energy's sums.
+/// The each-pair-once tile in space (the Coulomb law) with the energy's sums, to the target
+/// alone.
 pub const SPACE_EACH_PAIR_ONCE: Count = Count {
-    operations: 28.0,
+    operations: 26.0,
     ordered_per_pair: 2.0,
 };
 

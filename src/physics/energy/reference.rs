@@ -375,6 +375,15 @@ mod tests {
                     "{law} {name}: closest {} against {closest}",
                     one.closest_distance
                 );
+                let p = one.closest_particle;
+                let partner = (0..n)
+                    .filter(|&j| j != p)
+                    .map(|j| (pos.get(p) - pos.get(j)).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(
+                    partner, closest,
+                    "{law} {name}: particle {p} is not in the pair"
+                );
             }
         }
     }

@@ -41,10 +41,14 @@ pub struct PairSums<const D: usize = 2> {
     pub y: Vec<f64>,
     /// Σ_j (z_i − z_j)/r³ in space; empty in the plane.
     pub z: Vec<f64>,
-    /// Σ_j 1/r (zero unless asked for).
+    /// Σ_j 1/r (zero unless asked for). The each-pair-once sum adds each pair to the earlier
+    /// particle alone, twice: its entries are not each particle's own sum, but they add up
+    /// over the particles to Σ_i Σ_{j≠i} 1/r as every other summation's do, all the energy needs.
     pub potential: Vec<f64>,
     /// max_j 1/r (zero unless asked for); from the tree, over the neighbouring leaves, where the
-    /// nearest neighbour lies unless a particle is far from every other one.
+    /// nearest neighbour lies unless a particle is far from every other one; from the
+    /// each-pair-once sum over the later particles j > i alone, so that the largest entry is
+    /// still the closest pair's and the first particle holding it is that pair's earlier one.
     pub nearest_inverse: Vec<f64>,
 }
 

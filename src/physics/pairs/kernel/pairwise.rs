@@ -201,7 +201,14 @@ fn each_pair_once<const D: usize>(
         over_chunks(&mut total.z, 2 * n, |a, b| a + b, FORCE_SCALE);
     }
     if stats {
-        over_chunks(&mut total.potential, D * n, |a, b| a + b, INVERSE_SCALE);
+        // The tiles add each pair's V to its target alone: twice those sums (half the scale,
+        // exact) add up over the particles to Σ_i Σ_{j≠i} V, as the per-target sums do.
+        over_chunks(
+            &mut total.potential,
+            D * n,
+            |a, b| a + b,
+            INVERSE_SCALE / 2.0,
+        );
         over_chunks(
             &mut total.nearest_inverse,
             (D + 1) * n,

@@ -84,10 +84,15 @@ fn each_pair_once_agrees_with_the_exact_per_target_sums_to_1e_13() {
                 assert!((sums.x[i] - exact.fx).abs() <= 1e-13 * scale, "n={n} i={i}");
                 assert!((sums.y[i] - exact.fy).abs() <= 1e-13 * scale, "n={n} i={i}");
                 if stats {
-                    assert!((sums.potential[i] - exact.potential).abs() <= 1e-13 * exact.potential);
+                    // Each pair's 1/r goes to its earlier particle, twice, and the nearest is
+                    // over the later ones (`PairSums`).
+                    let later = Kernel::Exact.sums(x[i], y[i], &x[i + 1..], &y[i + 1..]);
+                    let phi = 2.0 * later.potential;
+                    assert!((sums.potential[i] - phi).abs() <= 1e-13 * exact.potential);
                     assert!(
-                        (sums.nearest_inverse[i] - exact.nearest_inverse).abs()
-                            <= 1e-13 * exact.nearest_inverse
+                        (sums.nearest_inverse[i] - later.nearest_inverse).abs()
+                            <= 1e-13 * later.nearest_inverse,
+                        "n={n} i={i}"
                     );
                 } else {
                     assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
@@ -183,8 +188,12 @@ fn each_pair_once_in_space_agrees_with_the_per_target_coulomb_sums_to_1e_13() {
                     assert!((got[k] - force[k]).abs() <= 1e-13 * scale, "n={n} i={i}");
                 }
                 if stats {
-                    assert!((sums.potential[i] - potential).abs() <= 1e-13 * potential);
-                    assert!((sums.nearest_inverse[i] - nearest).abs() <= 1e-13 * nearest);
+                    // As in the plane: each pair to its earlier particle, twice.
+                    let later = [&pos.x[i + 1..], &pos.y[i + 1..], &pos.z[i + 1..]];
+                    let (_, phi, near) =
+                        Kernel::Exact.law_sums_in::<3>(&terms, *target, later, None, true);
+                    assert!((sums.potential[i] - 2.0 * phi).abs() <= 1e-13 * potential);
+                    assert!((sums.nearest_inverse[i] - near).abs() <= 1e-13 * nearest);
                 } else {
                     assert_eq!((sums.potential[i], sums.nearest_inverse[i]), (0.0, 0.0));
                 }

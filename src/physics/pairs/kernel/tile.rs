@@ -1,6 +1,11 @@
 //! The AVX-512 tiles of the each-pair-once sum: every pair (i, j) of a target tile and a source
-//! tile, added to the target's sums and subtracted from the source's. One cohesive set of
-//! intrinsics; only [`super::pairwise`] calls it, after checking the CPU's features.
+//! tile, its force added to the target's sums and subtracted from the source's. One cohesive set
+//! of intrinsics; only [`super::pairwise`] calls it, after checking the CPU's features.
+//!
+//! The energy's sums (Σ V and the nearest) go to the target alone in the direct sum, which needs
+//! only their totals over the particles: the energy and the closest pair. That saves the
+//! sources' two loads, two operations and two stores per block. The tree's near field keeps
+//! them for both particles, whose potentials it adds to far-field ones particle by particle.
 //!
 //! The accumulators hold the sums scaled by powers of two, Σ dx/r³ by [`FORCE_SCALE`] and
 //! Σ 1/r and max 1/r by [`INVERSE_SCALE`]: the Newton steps then need no r²/2 (see
@@ -120,8 +125,8 @@ const fn chains(d: usize, stats: bool) -> usize {
 }
 
 /// Adds the pairs (i, j), i in `targets`, j in `sources` (j > i when `same`: one tile with
-/// itself), to both particles' scaled sums in `acc`: Σ dx/r³ in acc[..n], Σ dy/r³ in
-/// acc[n..2n], and with STATS Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
+/// itself), to both particles' scaled Σ dx/r³ in acc[..n] and Σ dy/r³ in acc[n..2n], and with
+/// STATS to the target's Σ 1/r and max 1/r in acc[2n..3n] and acc[3n..4n].
 ///
 /// # Safety
 /// The CPU must support AVX-512F; `acc` must hold 2n values, 4n with STATS, and the ranges lie
@@ -136,13 +141,13 @@ pub unsafe fn avx512_tile<const STATS: bool>(
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<2, STATS, true>([x, y, x], targets, sources, same, acc) }
+    unsafe { tile::<2, STATS, true, false>([x, y, x], targets, sources, same, acc) }
 }
 
 /// [`avx512_tile`] in space, for the Coulomb law 1/|x|: the pairs (i, j), i in `targets`, j in
-/// `sources` (j > i when `same`), added to both particles' scaled sums in `acc`: Σ dx/r³,
-/// Σ dy/r³ and Σ dz/r³ in acc[..n], acc[n..2n], acc[2n..3n], and with STATS Σ 1/r and max 1/r
-/// in acc[3n..4n] and acc[4n..5n].
+/// `sources` (j > i when `same`), added to both particles' scaled Σ dx/r³, Σ dy/r³ and Σ dz/r³
+/// in acc[..n], acc[n..2n], acc[2n..3n], and with STATS to the target's Σ 1/r and max 1/r in
+/// acc[3n..4n] and acc[4n..5n].
 ///
 /// # Safety
 /// The CPU must support AVX-512F; `x`, `y`, `z` have one length n, `acc` holds 3n values, 5n
@@ -156,11 +161,12 @@ pub unsafe fn avx512_space_tile<const STATS: bool>(
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<3, STATS, true>(coordinates, targets, sources, same, acc) }
+    unsafe { tile::<3, STATS, true, false>(coordinates, targets, sources, same, acc) }
 }
 
 /// [`avx512_tile`] for the tree's near field: one Newton step (4e-9 per pair), so the sums
-/// are scaled by [`inverse_scale`]`(false)` = 2 and its cube instead.
+/// are scaled by [`inverse_scale`]`(false)` = 2 and its cube instead, and with STATS Σ 1/r and
+/// max 1/r added to both particles.
 ///
 /// # Safety
 /// As [`avx512_tile`].
@@ -174,17 +180,18 @@ pub unsafe fn avx512_near_tile<const STATS: bool>(
     acc: &mut [f64],
 ) {
     // SAFETY: as required of the caller.
-    unsafe { tile::<2, STATS, false>([x, y, x], targets, sources, same, acc) }
+    unsafe { tile::<2, STATS, false, true>([x, y, x], targets, sources, same, acc) }
 }
 
 /// [`avx512_tile`] in the plane (D = 2, the third coordinate never read) or in space, with two
-/// Newton steps (PRECISE) or one.
+/// Newton steps (PRECISE) or one, with STATS the energy's sums to the target alone or, with
+/// SOURCE_STATS, to the source too.
 ///
 /// # Safety
 /// As [`avx512_tile`], with the first D coordinate arrays of one length.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn tile<const D: usize, const STATS: bool, const PRECISE: bool>(
+unsafe fn tile<const D: usize, const STATS: bool, const PRECISE: bool, const SOURCE_STATS: bool>(
     coordinates: [&[f64]; 3],
     targets: std::ops::Range<usize>,
     sources: std::ops::Range<usize>,
@@ -198,23 +205,46 @@ unsafe fn tile<const D: usize, const STATS: bool, const PRECISE: bool>(
     if same {
         // Each target's row starts past itself, so rows cannot share their blocks.
         for i in targets {
-            unsafe { avx512_rows::<1, D, STATS, PRECISE>(coordinates, i, i + 1..sources.end, acc) };
+            unsafe {
+                avx512_rows::<1, D, STATS, PRECISE, SOURCE_STATS>(
+                    coordinates,
+                    i,
+                    i + 1..sources.end,
+                    acc,
+                )
+            };
         }
         return;
     }
     if rows(D, STATS) == 4 {
         while i + 4 <= targets.end {
-            unsafe { avx512_rows::<4, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
+            unsafe {
+                avx512_rows::<4, D, STATS, PRECISE, SOURCE_STATS>(
+                    coordinates,
+                    i,
+                    sources.clone(),
+                    acc,
+                )
+            };
             i += 4;
         }
     } else if rows(D, STATS) == 2 {
         while i + 2 <= targets.end {
-            unsafe { avx512_rows::<2, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
+            unsafe {
+                avx512_rows::<2, D, STATS, PRECISE, SOURCE_STATS>(
+                    coordinates,
+                    i,
+                    sources.clone(),
+                    acc,
+                )
+            };
             i += 2;
         }
     }
     for i in i..targets.end {
-        unsafe { avx512_rows::<1, D, STATS, PRECISE>(coordinates, i, sources.clone(), acc) };
+        unsafe {
+            avx512_rows::<1, D, STATS, PRECISE, SOURCE_STATS>(coordinates, i, sources.clone(), acc)
+        };
     }
 }
 
@@ -227,7 +257,13 @@ unsafe fn tile<const D: usize, const STATS: bool, const PRECISE: bool>(
 /// As [`avx512_tile`]; `first + R <= n` and no target lies in `sources`.
 #[target_feature(enable = "avx512f")]
 #[inline]
-unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const PRECISE: bool>(
+unsafe fn avx512_rows<
+    const R: usize,
+    const D: usize,
+    const STATS: bool,
+    const PRECISE: bool,
+    const SOURCE_STATS: bool,
+>(
     [x, y, z]: [&[f64]; 3],
     first: usize,
     sources: std::ops::Range<usize>,
@@ -263,7 +299,7 @@ unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const P
             } else {
                 (zero, zero)
             };
-            let (mut jphi, mut jnear) = if STATS {
+            let (mut jphi, mut jnear) = if STATS && SOURCE_STATS {
                 (
                     _mm512_maskz_loadu_pd(mask, phi_ptr.add(j)),
                     _mm512_maskz_loadu_pd(mask, near_ptr.add(j)),
@@ -299,6 +335,8 @@ unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const P
                 if STATS {
                     s[3] = _mm512_add_pd(s[3], inv);
                     s[4] = _mm512_max_pd(s[4], inv);
+                }
+                if STATS && SOURCE_STATS {
                     jphi = _mm512_add_pd(jphi, inv);
                     jnear = _mm512_max_pd(jnear, inv);
                 }
@@ -308,7 +346,7 @@ unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const P
             if D == 3 {
                 _mm512_mask_storeu_pd(az_ptr.add(j), mask, jz);
             }
-            if STATS {
+            if STATS && SOURCE_STATS {
                 _mm512_mask_storeu_pd(phi_ptr.add(j), mask, jphi);
                 _mm512_mask_storeu_pd(near_ptr.add(j), mask, jnear);
             }
@@ -349,8 +387,9 @@ unsafe fn avx512_rows<const R: usize, const D: usize, const STATS: bool, const P
 }
 
 /// [`avx512_tile`] for any law, with every pair's terms multiplied by `strength`: the pairs
-/// (i, j) with i in `targets`, j in `sources` (j > i when `same`), added to both particles'
-/// accumulators, scaled as [`FORCE_SCALE`] and [`INVERSE_SCALE`] say.
+/// (i, j) with i in `targets`, j in `sources` (j > i when `same`), the forces added to both
+/// particles' accumulators and with STATS Σ V and max 1/r to the target's, scaled as
+/// [`FORCE_SCALE`] and [`INVERSE_SCALE`] say.
 ///
 /// # Safety
 /// The CPU must support AVX-512F; `acc` must hold 2n values, 4n with STATS, and the ranges lie
@@ -370,6 +409,7 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
     let n = x.len();
     debug_assert_eq!(acc.len(), if STATS { 4 * n } else { 2 * n });
     let zero = _mm512_setzero_pd();
+    let infinity = _mm512_set1_pd(f64::INFINITY);
     // The scales are powers of two, so the scaled terms round exactly as the plain ones.
     let scale = _mm512_set1_pd(strength * FORCE_SCALE);
     let potential_scale = _mm512_set1_pd(strength * INVERSE_SCALE);
@@ -404,22 +444,21 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
                     let jy = _mm512_mask_loadu_pd(zero, mask, ay_ptr.add(j));
                     _mm512_mask_storeu_pd(ay_ptr.add(j), mask, _mm512_sub_pd(jy, fy));
                     if STATS {
+                        // The pair's V and r² go to the target's sums alone; r² where the
+                        // source is apart from the target (+∞ elsewhere), so the nearest
+                        // costs no square root per pair.
                         let v = _mm512_maskz_mov_pd(valid, _mm512_mul_pd(v.0, potential_scale));
-                        let inv = sixteen_over_distance(r2, mask);
-                        let jphi = _mm512_mask_loadu_pd(zero, mask, phi_ptr.add(j));
-                        _mm512_mask_storeu_pd(phi_ptr.add(j), mask, _mm512_add_pd(jphi, v));
-                        let jnear = _mm512_mask_loadu_pd(zero, mask, near_ptr.add(j));
-                        _mm512_mask_storeu_pd(near_ptr.add(j), mask, _mm512_max_pd(jnear, inv));
-                        (fx, fy, v, inv)
+                        let apart = mask & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(r2, zero);
+                        (fx, fy, v, _mm512_mask_mov_pd(infinity, apart, r2))
                     } else {
-                        (fx, fy, zero, zero)
+                        (fx, fy, zero, infinity)
                     }
                 }
             }};
         }
-        // Two chains of named accumulators, kept in registers: Σ g dx, Σ g dy, Σ V, max 1/r.
-        let (mut fx0, mut fy0, mut phi0, mut near0) = (zero, zero, zero, zero);
-        let (mut fx1, mut fy1, mut phi1, mut near1) = (zero, zero, zero, zero);
+        // Two chains of named accumulators, kept in registers: Σ g dx, Σ g dy, Σ V, min r².
+        let (mut fx0, mut fy0, mut phi0, mut near0) = (zero, zero, zero, infinity);
+        let (mut fx1, mut fy1, mut phi1, mut near1) = (zero, zero, zero, infinity);
         let mut j = if same { i + 1 } else { sources.start };
         while j + 16 <= j1 {
             let (a, b, c, d) = block!(j, 0xFF);
@@ -430,9 +469,9 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
             fy1 = _mm512_add_pd(fy1, f);
             if STATS {
                 phi0 = _mm512_add_pd(phi0, c);
-                near0 = _mm512_max_pd(near0, d);
+                near0 = _mm512_min_pd(near0, d);
                 phi1 = _mm512_add_pd(phi1, g);
-                near1 = _mm512_max_pd(near1, h);
+                near1 = _mm512_min_pd(near1, h);
             }
             j += 16;
         }
@@ -443,7 +482,7 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
             fy0 = _mm512_add_pd(fy0, b);
             if STATS {
                 phi0 = _mm512_add_pd(phi0, c);
-                near0 = _mm512_max_pd(near0, d);
+                near0 = _mm512_min_pd(near0, d);
             }
             j += 8;
         }
@@ -454,8 +493,10 @@ pub unsafe fn avx512_law_tile<T: Terms, const STATS: bool>(
             *ay_ptr.add(i) += total(fy0, fy1);
             if STATS {
                 *phi_ptr.add(i) += total(phi0, phi1);
+                // 16/√r² rounds as 16 × (1/√r²), the scale being a power of two; +∞ gives 0.
+                let nearest_r2 = _mm512_reduce_min_pd(_mm512_min_pd(near0, near1));
                 let near = near_ptr.add(i);
-                *near = (*near).max(_mm512_reduce_max_pd(_mm512_max_pd(near0, near1)));
+                *near = (*near).max(INVERSE_SCALE / nearest_r2.sqrt());
             }
         }
     }
