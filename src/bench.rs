@@ -201,13 +201,26 @@ pub fn table(rows: &[Row]) -> String {
 /// How the rooflines are reckoned, in words, for the line above the table.
 pub fn machine_line(machine: Option<Machine>) -> String {
     match machine {
-        Some(m) => format!(
-            "rooflines: {} threads, {} vector ports, vrsqrt14pd {:.2} port slots, the clock timed on \
-             dependent FMAs with every thread loaded",
-            m.threads,
-            roofline::VECTOR_PORTS,
-            m.rsqrt_slots
-        ),
+        Some(m) => {
+            let c = m.costs;
+            let classes: Vec<String> = [
+                ("multiply", c.multiply),
+                ("add", c.add),
+                ("min/max", c.min_max),
+                ("compare", c.compare),
+                ("vrsqrt14pd", c.root),
+            ]
+            .iter()
+            .map(|(name, cost)| format!("{name} {:.2} and {:.2}", cost.on_multiplies, cost.on_adds))
+            .collect();
+            format!(
+                "rooflines: {} threads; cycles per operation on the multiplies' and the adds' \
+                 pipes, measured: {}; the clock timed on a chain of dependent FMAs with every \
+                 thread loaded",
+                m.threads,
+                classes.join(", ")
+            )
+        }
         None => "rooflines: only for the AVX-512 kernels, which this CPU lacks".to_string(),
     }
 }

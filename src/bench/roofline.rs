@@ -1,8 +1,17 @@
-//! The roofline of the AVX-512 pair kernels: the pairs per second the two 512-bit vector ports
-//! allow, from each kernel's vector operations per block of 8 pairs (counted in the machine code
-//! by `scripts/count-kernel-ops`) and the clock measured here under load, so that `confine bench`
-//! can say what fraction of it each kernel reaches. This machine's virtual CPUs expose no cycle
-//! counters, so the clock is timed on a chain of dependent fused multiply-adds of known latency.
+//! The roofline of the AVX-512 pair kernels: the pairs per second the machine's vector pipes
+//! allow, from each kernel's vector operations per block of 8 pairs (counted by class in the
+//! machine code by `scripts/count-kernel-ops`), what each class of operation costs on this
+//! machine's pipes, and its clock, both measured here under load, so that `confine bench` can
+//! say what fraction of it each kernel reaches.
+//!
+//! Cores differ in where 512-bit operations go. On Intel's (Skylake-SP to Sapphire Rapids) two
+//! ports take any of them, two per cycle; on AMD's Zen 4 one pair of pipes takes the multiplies,
+//! fused multiply-adds, reciprocal square roots and compares, another the adds and min/max, one
+//! 512-bit operation per cycle each. So each class's cost is measured against a stream of
+//! multiplies and a stream of adds that fill their pipes: the cycles it adds to each. A block
+//! takes at least as long as the busier of the two, which bounds a kernel on either kind of
+//! core. This machine's virtual CPUs expose no cycle counters, so the clock is timed on a chain
+//! of dependent fused multiply-adds of known latency.
 
 use std::time::Instant;
 
@@ -10,85 +19,112 @@ use std::time::Instant;
 /// AVX-512 (Skylake-SP to Sapphire Rapids, Zen 4).
 const FMA_LATENCY: f64 = 4.0;
 
-/// Tries of each timing, a few milliseconds each.
+/// Tries of each timing, a fraction of a millisecond each.
 const TRIES: usize = 30;
 
-/// Vector operations per cycle: ports 0 and 5 take 512-bit work.
-pub const VECTOR_PORTS: f64 = 2.0;
-
-/// A kernel's inner loop as `scripts/count-kernel-ops` counts it.
+/// A kernel's inner loop as `scripts/count-kernel-ops` counts it: its vector operations per block
+/// of 8 pairs by class, besides its one `vrsqrt14pd`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Count {
-    /// Vector operations per block of 8 pairs besides the one `vrsqrt14pd`.
-    pub operations: f64,
+    /// Multiplies and fused multiply-adds.
+    pub multiplies: f64,
+    /// Adds and subtractions.
+    pub adds: f64,
+    /// Min and max.
+    pub min_max: f64,
+    /// Compares into a mask.
+    pub compares: f64,
     /// Ordered pairs each computed pair stands for: 2 when it is added to both particles.
     pub ordered_per_pair: f64,
 }
 
+impl Count {
+    /// Vector operations per block besides the `vrsqrt14pd`.
+    pub fn operations(&self) -> f64 {
+        self.multiplies + self.adds + self.min_max + self.compares
+    }
+}
+
+/// A count of `multiplies`, `adds`, `min_max` and `compares` for pairs computed once each
+/// (`ordered_per_pair` 1) or added to both particles (2).
+const fn count(
+    multiplies: u32,
+    adds: u32,
+    min_max: u32,
+    compares: u32,
+    ordered_per_pair: u32,
+) -> Count {
+    Count {
+        multiplies: multiplies as f64,
+        adds: adds as f64,
+        min_max: min_max as f64,
+        compares: compares as f64,
+        ordered_per_pair: ordered_per_pair as f64,
+    }
+}
+
 /// The per-target kernel with the energy's sums, two Newton steps.
-pub const PER_TARGET: Count = Count {
-    operations: 17.0,
-    ordered_per_pair: 1.0,
-};
+pub const PER_TARGET: Count = count(12, 3, 1, 1, 1);
 
 /// The each-pair-once tile with the energy's sums (the first RK4 stage and every logged step),
 /// which go to the target alone.
-pub const EACH_PAIR_ONCE: Count = Count {
-    operations: 21.0,
-    ordered_per_pair: 2.0,
-};
+pub const EACH_PAIR_ONCE: Count = count(12, 7, 1, 1, 2);
 
 /// The each-pair-once tile, forces only (three of the four RK4 stages).
-pub const EACH_PAIR_ONCE_FORCES: Count = Count {
-    operations: 19.0,
-    ordered_per_pair: 2.0,
-};
+pub const EACH_PAIR_ONCE_FORCES: Count = count(12, 6, 0, 1, 2);
 
-/// The tree's near-field tile (one Newton step) with the energy's sums.
-pub const NEAR_FIELD_PAIRS: Count = Count {
-    operations: 20.0,
-    ordered_per_pair: 2.0,
-};
+/// The tree's near-field tile (one Newton step) with the energy's sums, to both particles.
+pub const NEAR_FIELD_PAIRS: Count = count(9, 8, 2, 1, 2);
 
 /// The tree's near-field tile, forces only.
-pub const NEAR_FIELD_PAIRS_FORCES: Count = Count {
-    operations: 16.0,
-    ordered_per_pair: 2.0,
-};
+pub const NEAR_FIELD_PAIRS_FORCES: Count = count(9, 6, 0, 1, 2);
 
 /// The per-target kernel in space (1/|x|, the Coulomb law) with the energy's sums.
-pub const SPACE_PER_TARGET: Count = Count {
-    operations: 20.0,
-    ordered_per_pair: 1.0,
-};
+pub const SPACE_PER_TARGET: Count = count(14, 4, 1, 1, 1);
 
 /// The per-target kernel in space, forces only.
-pub const SPACE_PER_TARGET_FORCES: Count = Count {
-    operations: 18.0,
-    ordered_per_pair: 1.0,
-};
+pub const SPACE_PER_TARGET_FORCES: Count = count(14, 3, 0, 1, 1);
 
 /// The each-pair-once tile in space (the Coulomb law) with the energy's sums, to the target
 /// alone.
-pub const SPACE_EACH_PAIR_ONCE: Count = Count {
-    operations: 26.0,
-    ordered_per_pair: 2.0,
-};
+pub const SPACE_EACH_PAIR_ONCE: Count = count(14, 10, 1, 1, 2);
 
 /// The each-pair-once tile in space, forces only.
-pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = Count {
-    operations: 24.0,
-    ordered_per_pair: 2.0,
-};
+pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = count(14, 9, 0, 1, 2);
+
+/// What one operation of a class costs: the cycles it adds to a stream of multiplies that fills
+/// the pipes multiplies go to, and to a stream of adds that fills theirs.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Cost {
+    /// Cycles added to the multiplies' pipes.
+    pub on_multiplies: f64,
+    /// Cycles added to the adds' pipes.
+    pub on_adds: f64,
+}
+
+/// The measured cost of each class of operation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Costs {
+    /// `vmulpd`, standing for every multiply and fused multiply-add (the same units on every
+    /// core with AVX-512).
+    pub multiply: Cost,
+    /// `vaddpd`, standing for adds and subtractions.
+    pub add: Cost,
+    /// `vmaxpd`, standing for min and max.
+    pub min_max: Cost,
+    /// `vcmppd` into a mask register.
+    pub compare: Cost,
+    /// `vrsqrt14pd`.
+    pub root: Cost,
+}
 
 /// What the machine does under load on every thread, measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Machine {
-    /// The core clock, Hz, while every thread keeps three quarters of the vector ports busy.
+    /// The core clock, Hz, while every thread streams 512-bit fused multiply-adds.
     pub clock_hz: f64,
-    /// Port slots one `vrsqrt14pd` of 8 lanes takes, from the time it adds to a stream of
-    /// multiplies.
-    pub rsqrt_slots: f64,
+    /// What each class of operation costs on the pipes.
+    pub costs: Costs,
     /// Threads the kernels run on.
     pub threads: usize,
 }
@@ -99,146 +135,192 @@ impl Machine {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx512f") {
             // Every thread at once, as the kernels run: a lone core may clock higher.
-            let measured: Vec<(f64, f64)> = rayon::broadcast(|_| {
+            let measured: Vec<(f64, Costs)> = rayon::broadcast(|_| {
                 // SAFETY: AVX-512F was detected above.
-                unsafe {
-                    let clock = x86::clock_hz();
-                    (clock, x86::rsqrt_slots(clock))
-                }
+                unsafe { x86::measure() }
             });
             let threads = measured.len();
-            let mean =
-                |f: fn(&(f64, f64)) -> f64| measured.iter().map(f).sum::<f64>() / threads as f64;
+            // A disturbed timing only adds to a cost, so each is the least any thread measured.
+            let least =
+                |f: &dyn Fn(&(f64, Costs)) -> f64| measured.iter().map(f).fold(f64::MAX, f64::min);
+            let cost = |class: fn(&Costs) -> Cost| Cost {
+                on_multiplies: least(&|m| class(&m.1).on_multiplies),
+                on_adds: least(&|m| class(&m.1).on_adds),
+            };
             return Some(Machine {
-                clock_hz: mean(|m| m.0),
-                rsqrt_slots: mean(|m| m.1),
+                clock_hz: measured.iter().map(|m| m.0).sum::<f64>() / threads as f64,
+                costs: Costs {
+                    multiply: cost(|c| c.multiply),
+                    add: cost(|c| c.add),
+                    min_max: cost(|c| c.min_max),
+                    compare: cost(|c| c.compare),
+                    root: cost(|c| c.root),
+                },
                 threads,
             });
         }
         None
     }
 
+    /// The cycles a block of `count` takes at least: the busier pipes' share.
+    pub fn cycles_per_block(&self, count: Count) -> f64 {
+        let c = &self.costs;
+        let on = |pipes: fn(&Cost) -> f64| {
+            count.multiplies * pipes(&c.multiply)
+                + count.adds * pipes(&c.add)
+                + count.min_max * pipes(&c.min_max)
+                + count.compares * pipes(&c.compare)
+                + pipes(&c.root)
+        };
+        on(|c| c.on_multiplies).max(on(|c| c.on_adds))
+    }
+
     /// The most ordered pairs per second a kernel with `count` can reach on every thread.
     pub fn roofline(&self, count: Count) -> f64 {
-        let slots_per_block = count.operations + self.rsqrt_slots;
-        self.threads as f64 * self.clock_hz * VECTOR_PORTS / slots_per_block
+        self.threads as f64 * self.clock_hz / self.cycles_per_block(count)
             * 8.0
             * count.ordered_per_pair
     }
 }
 
-/// Times `f`, which runs `iterations` loops, at its best of many short tries, in seconds per
-/// loop: a try that another process shared the core with takes longer, and some of the tries
-/// fall between the scheduler's slices.
-fn best_per_iteration(iterations: u64, f: impl Fn(u64)) -> f64 {
-    (0..TRIES)
-        .map(|_| {
+/// Times each of `loops`, each running the given number of iterations, at its best of many
+/// short tries, in seconds per iteration: a try that another process shared the core with, or
+/// that ran while the clock dipped, takes longer. The tries go round the loops, so that a
+/// spell of either touches one try of every loop and not all the tries of one.
+fn best_per_iteration(iterations: u64, loops: &[&dyn Fn(u64)]) -> Vec<f64> {
+    let mut best = vec![f64::INFINITY; loops.len()];
+    for _ in 0..TRIES {
+        for (f, best) in loops.iter().zip(&mut best) {
             let started = Instant::now();
             f(iterations);
-            started.elapsed().as_secs_f64() / iterations as f64
-        })
-        .fold(f64::INFINITY, f64::min)
+            *best = best.min(started.elapsed().as_secs_f64() / iterations as f64);
+        }
+    }
+    best
 }
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{best_per_iteration, FMA_LATENCY, VECTOR_PORTS};
+    use super::{best_per_iteration, Cost, Costs, FMA_LATENCY};
     use std::arch::asm;
 
     const ITERATIONS: u64 = 20_000;
 
-    /// The clock: each loop is 50 steps of six chains of dependent fused multiply-adds on
-    /// zeros, so a step takes one FMA latency and keeps 6 of the 8 port slots busy, the load
-    /// the kernels put on the ports.
+    /// Operations of each kind per loop of the cost measurements.
+    const PER_LOOP: f64 = 12.0;
+
+    /// The clock: each loop is 50 steps of one fused multiply-add that depends on the step
+    /// before and one multiply that does not, so a step takes one FMA latency on any core
+    /// (two operations in four cycles fill no core's pipes) while the 512-bit units stay busy.
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn clock_hz() -> f64 {
-        let seconds = best_per_iteration(ITERATIONS, |n| {
-            // SAFETY: AVX-512F, as the caller ensures; the loop touches only named registers.
-            unsafe {
-                asm!(
-                    "vxorpd zmm0, zmm0, zmm0",
-                    "vxorpd zmm1, zmm1, zmm1",
-                    "vxorpd zmm2, zmm2, zmm2",
-                    "vxorpd zmm3, zmm3, zmm3",
-                    "vxorpd zmm4, zmm4, zmm4",
-                    "vxorpd zmm5, zmm5, zmm5",
-                    "vxorpd zmm6, zmm6, zmm6",
-                    "2:",
-                    ".rept 50",
-                    "vfmadd231pd zmm0, zmm6, zmm6",
-                    "vfmadd231pd zmm1, zmm6, zmm6",
-                    "vfmadd231pd zmm2, zmm6, zmm6",
-                    "vfmadd231pd zmm3, zmm6, zmm6",
-                    "vfmadd231pd zmm4, zmm6, zmm6",
-                    "vfmadd231pd zmm5, zmm6, zmm6",
-                    ".endr",
-                    "dec {n}",
-                    "jnz 2b",
-                    n = inout(reg) n => _,
-                    out("zmm0") _, out("zmm1") _, out("zmm2") _, out("zmm3") _,
-                    out("zmm4") _, out("zmm5") _, out("zmm6") _,
-                    options(nostack, nomem),
-                );
-            }
-        });
-        50.0 * FMA_LATENCY / seconds
+    unsafe fn clock_loop(n: u64) {
+        // SAFETY: AVX-512F, as the caller ensures; the loop touches only named registers.
+        unsafe {
+            asm!(
+                "vxorpd zmm0, zmm0, zmm0",
+                "vxorpd zmm6, zmm6, zmm6",
+                "2:",
+                ".rept 50",
+                "vfmadd231pd zmm0, zmm6, zmm6",
+                "vmulpd zmm1, zmm6, zmm6",
+                ".endr",
+                "dec {n}",
+                "jnz 2b",
+                n = inout(reg) n => _,
+                out("zmm0") _, out("zmm1") _, out("zmm6") _,
+                options(nostack, nomem),
+            );
+        }
     }
 
-    /// The port slots of one `vrsqrt14pd`: 8 of them with 16 independent multiplies per loop
-    /// fill the two ports for (8 s + 16) / 2 cycles, s the slots of one, at `clock` Hz.
+    /// A loop of `PER_LOOP` copies of `$first` interleaved with as many of `$second` (or
+    /// `$first` alone), each writing its own register from the constant zmm14 and zmm15, so
+    /// that nothing waits on anything but the pipes.
+    macro_rules! stream {
+        ($name:ident: $($op:literal),+) => {
+            /// # Safety
+            /// The CPU must support AVX-512F.
+            #[target_feature(enable = "avx512f")]
+            unsafe fn $name(n: u64) {
+                // SAFETY: AVX-512F, as the caller ensures; the loop touches only named
+                // registers.
+                unsafe {
+                    asm!(
+                        "vxorpd zmm14, zmm14, zmm14",
+                        "vxorpd zmm15, zmm15, zmm15",
+                        "2:",
+                        ".rept 12",
+                        $($op,)+
+                        ".endr",
+                        "dec {n}",
+                        "jnz 2b",
+                        n = inout(reg) n => _,
+                        out("zmm0") _, out("zmm8") _, out("zmm14") _, out("zmm15") _,
+                        out("k1") _,
+                        options(nostack, nomem),
+                    );
+                }
+            }
+        };
+    }
+
+    stream!(multiplies: "vmulpd zmm0, zmm15, zmm15");
+    stream!(adds: "vaddpd zmm0, zmm15, zmm14");
+    stream!(multiply_multiplies: "vmulpd zmm8, zmm15, zmm15", "vmulpd zmm0, zmm15, zmm15");
+    stream!(multiply_adds: "vmulpd zmm8, zmm15, zmm15", "vaddpd zmm0, zmm15, zmm14");
+    stream!(add_multiplies: "vaddpd zmm8, zmm15, zmm14", "vmulpd zmm0, zmm15, zmm15");
+    stream!(add_adds: "vaddpd zmm8, zmm15, zmm14", "vaddpd zmm0, zmm15, zmm14");
+    stream!(max_multiplies: "vmaxpd zmm8, zmm15, zmm14", "vmulpd zmm0, zmm15, zmm15");
+    stream!(max_adds: "vmaxpd zmm8, zmm15, zmm14", "vaddpd zmm0, zmm15, zmm14");
+    stream!(compare_multiplies: "vcmppd k1, zmm15, zmm14, 14", "vmulpd zmm0, zmm15, zmm15");
+    stream!(compare_adds: "vcmppd k1, zmm15, zmm14, 14", "vaddpd zmm0, zmm15, zmm14");
+    stream!(root_multiplies: "vrsqrt14pd zmm8, zmm15", "vmulpd zmm0, zmm15, zmm15");
+    stream!(root_adds: "vrsqrt14pd zmm8, zmm15", "vaddpd zmm0, zmm15, zmm14");
+
+    /// The clock, Hz, and the cost of each class: the cycles `PER_LOOP` of its operations add
+    /// to a loop of as many multiplies and to one of as many adds (a small negative difference
+    /// of two timings is noise, and read as zero).
     ///
     /// # Safety
     /// The CPU must support AVX-512F.
-    #[target_feature(enable = "avx512f")]
-    pub unsafe fn rsqrt_slots(clock: f64) -> f64 {
-        let seconds = best_per_iteration(ITERATIONS, |n| {
-            // SAFETY: as above.
-            unsafe {
-                asm!(
-                    "vxorpd zmm8, zmm8, zmm8",
-                    "2:",
-                    ".rept 10",
-                    "vrsqrt14pd zmm0, zmm8",
-                    "vmulpd zmm10, zmm8, zmm8",
-                    "vmulpd zmm11, zmm8, zmm8",
-                    "vrsqrt14pd zmm1, zmm8",
-                    "vmulpd zmm12, zmm8, zmm8",
-                    "vmulpd zmm13, zmm8, zmm8",
-                    "vrsqrt14pd zmm2, zmm8",
-                    "vmulpd zmm14, zmm8, zmm8",
-                    "vmulpd zmm15, zmm8, zmm8",
-                    "vrsqrt14pd zmm3, zmm8",
-                    "vmulpd zmm10, zmm8, zmm8",
-                    "vmulpd zmm11, zmm8, zmm8",
-                    "vrsqrt14pd zmm4, zmm8",
-                    "vmulpd zmm12, zmm8, zmm8",
-                    "vmulpd zmm13, zmm8, zmm8",
-                    "vrsqrt14pd zmm5, zmm8",
-                    "vmulpd zmm14, zmm8, zmm8",
-                    "vmulpd zmm15, zmm8, zmm8",
-                    "vrsqrt14pd zmm6, zmm8",
-                    "vmulpd zmm10, zmm8, zmm8",
-                    "vmulpd zmm11, zmm8, zmm8",
-                    "vrsqrt14pd zmm7, zmm8",
-                    "vmulpd zmm12, zmm8, zmm8",
-                    "vmulpd zmm13, zmm8, zmm8",
-                    ".endr",
-                    "dec {n}",
-                    "jnz 2b",
-                    n = inout(reg) n => _,
-                    out("zmm0") _, out("zmm1") _, out("zmm2") _, out("zmm3") _,
-                    out("zmm4") _, out("zmm5") _, out("zmm6") _, out("zmm7") _,
-                    out("zmm8") _, out("zmm10") _, out("zmm11") _, out("zmm12") _,
-                    out("zmm13") _, out("zmm14") _, out("zmm15") _,
-                    options(nostack, nomem),
-                );
-            }
-        });
-        let cycles_per_eight = seconds * clock / 10.0;
-        (cycles_per_eight * VECTOR_PORTS - 16.0) / 8.0
+    pub unsafe fn measure() -> (f64, Costs) {
+        // SAFETY (every loop): AVX-512F, as the caller ensures.
+        let t = best_per_iteration(
+            ITERATIONS,
+            &[
+                &|n| unsafe { clock_loop(n) },
+                &|n| unsafe { multiplies(n) },
+                &|n| unsafe { adds(n) },
+                &|n| unsafe { multiply_multiplies(n) },
+                &|n| unsafe { multiply_adds(n) },
+                &|n| unsafe { add_multiplies(n) },
+                &|n| unsafe { add_adds(n) },
+                &|n| unsafe { max_multiplies(n) },
+                &|n| unsafe { max_adds(n) },
+                &|n| unsafe { compare_multiplies(n) },
+                &|n| unsafe { compare_adds(n) },
+                &|n| unsafe { root_multiplies(n) },
+                &|n| unsafe { root_adds(n) },
+            ],
+        );
+        let clock = 50.0 * FMA_LATENCY / t[0];
+        let cost = |k: usize| Cost {
+            on_multiplies: ((t[k] - t[1]) * clock / PER_LOOP).max(0.0),
+            on_adds: ((t[k + 1] - t[2]) * clock / PER_LOOP).max(0.0),
+        };
+        (
+            clock,
+            Costs {
+                multiply: cost(3),
+                add: cost(5),
+                min_max: cost(7),
+                compare: cost(9),
+                root: cost(11),
+            },
+        )
     }
 }
 
@@ -246,26 +328,88 @@ mod x86 {
 mod tests {
     use super::*;
 
-    #[test]
-    fn the_roofline_is_the_ports_over_the_slots_a_block_takes() {
-        let machine = Machine {
-            clock_hz: 3.0e9,
-            rsqrt_slots: 3.0,
-            threads: 2,
+    /// Two ports that take any operation, two per cycle (Intel's), with a reciprocal square
+    /// root of 3 port slots.
+    fn shared_ports() -> Costs {
+        let half = Cost {
+            on_multiplies: 0.5,
+            on_adds: 0.5,
         };
-        // 22 slots per 8 pairs, each standing for 2 ordered pairs: 2 × 3e9 × 2 / 22 × 16.
-        let expected = 2.0 * 3.0e9 * 2.0 / 22.0 * 16.0;
-        assert!((machine.roofline(EACH_PAIR_ONCE_FORCES) - expected).abs() < 1.0);
-        assert!(machine.roofline(EACH_PAIR_ONCE) < machine.roofline(EACH_PAIR_ONCE_FORCES));
+        Costs {
+            multiply: half,
+            add: half,
+            min_max: half,
+            compare: half,
+            root: Cost {
+                on_multiplies: 1.5,
+                on_adds: 1.5,
+            },
+        }
+    }
+
+    /// One pipe pair for multiplies, roots and compares, one for adds and min/max (Zen 4's).
+    fn split_pipes() -> Costs {
+        let (multiply, add) = (
+            Cost {
+                on_multiplies: 1.0,
+                on_adds: 0.0,
+            },
+            Cost {
+                on_multiplies: 0.0,
+                on_adds: 1.0,
+            },
+        );
+        Costs {
+            multiply,
+            add,
+            min_max: add,
+            compare: multiply,
+            root: multiply,
+        }
     }
 
     #[test]
-    fn the_measured_clock_and_root_are_plausible_where_avx512_runs() {
+    fn the_roofline_is_the_clock_over_the_busier_pipes_cycles_per_block() {
+        let machine = |costs| Machine {
+            clock_hz: 3.0e9,
+            costs,
+            threads: 2,
+        };
+        // Shared ports: (12 + 6 + 1 operations + 3 slots) / 2 = 11 cycles for 8 pairs, each
+        // standing for 2 ordered pairs: 2 × 3e9 / 11 × 16.
+        let shared = machine(shared_ports());
+        assert_eq!(shared.cycles_per_block(EACH_PAIR_ONCE_FORCES), 11.0);
+        let expected = 2.0 * 3.0e9 / 11.0 * 16.0;
+        assert!((shared.roofline(EACH_PAIR_ONCE_FORCES) - expected).abs() < 1.0);
+        // Split pipes: the multiplies' 12 + 1 compare + 1 root outweigh the 6 adds.
+        let split = machine(split_pipes());
+        assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE_FORCES), 14.0);
+        // The energy's adds and max go to the pipes that had room.
+        assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE), 14.0);
+        assert!(shared.roofline(EACH_PAIR_ONCE) < shared.roofline(EACH_PAIR_ONCE_FORCES));
+        assert_eq!(EACH_PAIR_ONCE_FORCES.operations(), 19.0);
+    }
+
+    #[test]
+    fn the_measured_clock_and_costs_are_plausible_where_avx512_runs() {
         let Some(machine) = Machine::measure() else {
             return;
         };
         assert!((0.8e9..6.0e9).contains(&machine.clock_hz), "{machine:?}");
-        // One to four slots on every core with AVX-512 documented so far.
-        assert!((0.5..5.0).contains(&machine.rsqrt_slots), "{machine:?}");
+        let c = machine.costs;
+        // A 512-bit multiply or add: between a quarter of a cycle and two on its own pipes,
+        // as on every core with AVX-512 documented so far.
+        assert!(
+            (0.25..2.0).contains(&c.multiply.on_multiplies),
+            "{machine:?}"
+        );
+        assert!((0.25..2.0).contains(&c.add.on_adds), "{machine:?}");
+        // Every class takes some pipe.
+        for cost in [c.multiply, c.add, c.min_max, c.compare, c.root] {
+            assert!(
+                cost.on_multiplies.max(cost.on_adds) > 0.2,
+                "{cost:?} in {machine:?}"
+            );
+        }
     }
 }

@@ -1,6 +1,7 @@
 //! The rooflines' counts against the machine code: `scripts/count-kernel-ops`, run on the built
-//! binary, must find in the kernels' inner loops the vector operations that `confine bench`
-//! reckons its rooflines with, so that a changed kernel cannot leave a stale roofline.
+//! binary, must find in the kernels' inner loops the vector operations, class by class, that
+//! `confine bench` reckons its rooflines with, so that a changed kernel cannot leave a stale
+//! roofline.
 
 use confine::bench::roofline::{
     Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS, NEAR_FIELD_PAIRS_FORCES,
@@ -9,16 +10,33 @@ use confine::bench::roofline::{
 };
 use std::process::Command;
 
-/// The operations per block the script reports for the loops of `kernel` with `sums`.
-fn counted(report: &str, kernel: &str, sums: &str) -> Vec<f64> {
+/// The operations per block by class (multiply, add, min/max, compare, other) that the script
+/// reports for the loops of `kernel` with `sums`.
+fn counted(report: &str, kernel: &str, sums: &str) -> Vec<[f64; 5]> {
     report
         .lines()
         .filter(|l| l.starts_with(kernel) && l.contains(sums))
         .filter_map(|l| {
-            let (_, after) = l.split_once("per block of 8 pairs ")?;
-            after.split_whitespace().next()?.parse().ok()
+            let (_, after) = l.split_once(" vector operations (")?;
+            let (classes, _) = after.split_once(')')?;
+            let numbers: Vec<f64> = classes
+                .split(", ")
+                .filter_map(|c| c.rsplit_once(' ')?.1.parse().ok())
+                .collect();
+            numbers.try_into().ok()
         })
         .collect()
+}
+
+/// A count as the script reports it, with no operation outside the counted classes.
+fn classes(count: &Count) -> [f64; 5] {
+    [
+        count.multiplies,
+        count.adds,
+        count.min_max,
+        count.compares,
+        0.0,
+    ]
 }
 
 #[test]
@@ -39,11 +57,11 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
     // Every loop of `kernels` with `sums` must take one of `counts`, and with `every_count`
     // each of them must be found; otherwise at least the first.
     let check = |kernels: &[&str], sums: &str, counts: &[Count], every_count: bool| {
-        let found: Vec<f64> = kernels
+        let found: Vec<[f64; 5]> = kernels
             .iter()
             .flat_map(|k| counted(&report, k, sums))
             .collect();
-        let wanted: Vec<f64> = counts.iter().map(|c| c.operations).collect();
+        let wanted: Vec<[f64; 5]> = counts.iter().map(classes).collect();
         assert!(
             !found.is_empty(),
             "no {kernels:?} {sums} loop in:\n{report}"

@@ -196,7 +196,11 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
         .lines()
         .find(|l| l.starts_with("rooflines: "))
         .unwrap_or_else(|| panic!("no roofline line: {out}"));
-    assert_eq!(clock.contains(" port slots"), has_avx512, "{clock}");
+    assert_eq!(
+        clock.contains("cycles per operation on the multiplies'"),
+        has_avx512,
+        "{clock}"
+    );
     let tree = table(&out, "| n | θ |");
     let keys: Vec<(String, String)> = tree.iter().map(|r| (r[0].clone(), r[1].clone())).collect();
     let expected: Vec<(String, String)> = ["2000", "3000"]
