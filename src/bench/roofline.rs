@@ -71,26 +71,26 @@ pub const PER_TARGET: Count = count(12, 3, 1, 1, 1);
 pub const EACH_PAIR_ONCE: Count = count(12, 7, 1, 1, 2);
 
 /// The each-pair-once tile, forces only (three of the four RK4 stages).
-pub const EACH_PAIR_ONCE_FORCES: Count = count(12, 6, 0, 1, 2);
+pub const EACH_PAIR_ONCE_FORCES: Count = count(12, 6, 1, 0, 2);
 
 /// The tree's near-field tile (one Newton step) with the energy's sums, to both particles.
 pub const NEAR_FIELD_PAIRS: Count = count(9, 8, 2, 1, 2);
 
 /// The tree's near-field tile, forces only.
-pub const NEAR_FIELD_PAIRS_FORCES: Count = count(9, 6, 0, 1, 2);
+pub const NEAR_FIELD_PAIRS_FORCES: Count = count(9, 6, 1, 0, 2);
 
 /// The per-target kernel in space (1/|x|, the Coulomb law) with the energy's sums.
 pub const SPACE_PER_TARGET: Count = count(14, 4, 1, 1, 1);
 
 /// The per-target kernel in space, forces only.
-pub const SPACE_PER_TARGET_FORCES: Count = count(14, 3, 0, 1, 1);
+pub const SPACE_PER_TARGET_FORCES: Count = count(14, 3, 1, 0, 1);
 
 /// The each-pair-once tile in space (the Coulomb law) with the energy's sums, to the target
 /// alone.
 pub const SPACE_EACH_PAIR_ONCE: Count = count(14, 10, 1, 1, 2);
 
 /// The each-pair-once tile in space, forces only.
-pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = count(14, 9, 0, 1, 2);
+pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = count(14, 9, 1, 0, 2);
 
 /// What one operation of a class costs: the cycles it adds to a stream of multiplies that fills
 /// the pipes multiplies go to, and to a stream of adds that fills theirs.
@@ -381,10 +381,11 @@ mod tests {
         assert_eq!(shared.cycles_per_block(EACH_PAIR_ONCE_FORCES), 11.0);
         let expected = 2.0 * 3.0e9 / 11.0 * 16.0;
         assert!((shared.roofline(EACH_PAIR_ONCE_FORCES) - expected).abs() < 1.0);
-        // Split pipes: the multiplies' 12 + 1 compare + 1 root outweigh the 6 adds.
+        // Split pipes: the 12 multiplies and the root outweigh the 6 adds and the min.
         let split = machine(split_pipes());
-        assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE_FORCES), 14.0);
-        // The energy's adds and max go to the pipes that had room.
+        assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE_FORCES), 13.0);
+        // With the energy a compare joins the multiplies, and the adds and max go to the
+        // pipes that had room.
         assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE), 14.0);
         assert!(shared.roofline(EACH_PAIR_ONCE) < shared.roofline(EACH_PAIR_ONCE_FORCES));
         assert_eq!(EACH_PAIR_ONCE_FORCES.operations(), 19.0);

@@ -158,7 +158,7 @@ unsafe fn avx512_sums_in<
         } else {
             (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
         };
-        let inv = scaled_inverse_distance::<PRECISE>(r2, 0xFF);
+        let inv = scaled_inverse_distance::<PRECISE, STATS>(r2, 0xFF);
         let mut inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
         if WEIGHTED {
             inv3 = _mm512_mul_pd(inv3, w);

@@ -9,7 +9,7 @@
 //!
 //! The accumulators hold the sums scaled by powers of two, Σ dx/r³ by [`FORCE_SCALE`] and
 //! Σ 1/r and max 1/r by [`INVERSE_SCALE`]: the Newton steps then need no r²/2 (see
-//! [`sixteen_over_distance`]). Scaling by a power of two commutes with rounding, so once
+//! [`scaled_inverse_distance`]). Scaling by a power of two commutes with rounding, so once
 //! [`super::pairwise`] divides the scales out the sums are the unscaled sums bit for bit.
 
 use crate::physics::pairs::lanes::F64x8;
@@ -28,25 +28,12 @@ pub(super) const INVERSE_SCALE: f64 = 16.0;
 const ROWS: usize = 4;
 const ROWS_WITH_STATS: usize = 2;
 
-/// 16/√r² in the lanes of `lanes` where r² > 0, zero elsewhere: the `rsqrt14` estimate y₀
-/// (2⁻¹⁴) refined by the Newton steps z₁ = y₀(3 − r² y₀²) and z₂ = z₁(12 − r² z₁²). These are
-/// the steps y ← y(3/2 − (r²/2) y²) on 2y₁ and 16y₂, so z₂ is 16 times the twice refined
-/// estimate bit for bit, at one multiply less per pair.
-#[target_feature(enable = "avx512f")]
-#[inline]
-pub(super) fn sixteen_over_distance(r2: __m512d, lanes: __mmask8) -> __m512d {
-    let y0 = _mm512_rsqrt14_pd(r2);
-    let z1 = _mm512_mul_pd(
-        y0,
-        _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0)),
-    );
-    let apart = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(lanes, r2, _mm512_setzero_pd());
-    _mm512_maskz_mul_pd(
-        apart,
-        z1,
-        _mm512_fnmadd_pd(r2, _mm512_mul_pd(z1, z1), _mm512_set1_pd(12.0)),
-    )
-}
+/// The largest `rsqrt14` estimate the forces-only kernels keep. At r² = 0 (a lane past the
+/// sources' end or a coincident pair, both with dx = 0) the estimate is +∞; 2⁶⁰ keeps the
+/// Newton steps finite there, so the force dx/r³ is zero without a compare. On Zen 4 a compare
+/// takes a multiply's pipe, the busier one in these kernels, and the min an add's. Only pairs
+/// closer than 2⁻⁶⁰ (10⁻¹⁸) have an estimate that large.
+const LARGEST_ESTIMATE: f64 = (1u64 << 60) as f64;
 
 /// The scale of [`scaled_inverse_distance`]: 16 after two Newton steps, 2 after one.
 pub(super) const fn inverse_scale(precise: bool) -> f64 {
@@ -57,27 +44,39 @@ pub(super) const fn inverse_scale(precise: bool) -> f64 {
     }
 }
 
-/// 1/√r² times [`inverse_scale`] in the lanes of `lanes` where r² > 0, zero elsewhere (the
-/// target itself, whose estimate is infinite): the `rsqrt14` estimate y₀ (2⁻¹⁴) refined, with
-/// `PRECISE`, by the two steps of [`sixteen_over_distance`] to f64 round-off, without it by the
-/// first alone, z₁ = y₀(3 − r² y₀²) = 2y₁, to 4e-9 (the tree's near field). The scale is a
-/// power of two, so the sums divided by it at the end are those of the unscaled steps bit for
-/// bit, and no r²/2 is formed.
+/// 1/√r² times [`inverse_scale`] in the lanes of `lanes`, zero in the others: the `rsqrt14`
+/// estimate y₀ (2⁻¹⁴) refined, with `PRECISE`, by the Newton steps z₁ = y₀(3 − r² y₀²) and
+/// z₂ = z₁(12 − r² z₁²) to f64 round-off, without it by the first alone, z₁ = 2y₁, to 4e-9 (the
+/// tree's near field). These are the steps y ← y(3/2 − (r²/2) y²) on 2y₁ and 16y₂, so z₂ is 16
+/// times the twice refined estimate bit for bit, at one multiply less per pair, and the sums
+/// divided by the scale at the end are those of the unscaled steps bit for bit.
+///
+/// With `ZERO_AT_ORIGIN` the lanes where r² = 0 are zero too, as Σ 1/r and max 1/r need (the
+/// target itself, whose estimate is infinite); without it they hold a finite value from
+/// [`LARGEST_ESTIMATE`], which the forces multiply by dx = 0.
 #[target_feature(enable = "avx512f")]
 #[inline]
-pub(super) fn scaled_inverse_distance<const PRECISE: bool>(
+pub(super) fn scaled_inverse_distance<const PRECISE: bool, const ZERO_AT_ORIGIN: bool>(
     r2: __m512d,
     lanes: __mmask8,
 ) -> __m512d {
-    if PRECISE {
-        return sixteen_over_distance(r2, lanes);
+    let estimate = _mm512_rsqrt14_pd(r2);
+    let (y0, lanes) = if ZERO_AT_ORIGIN {
+        let apart = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(lanes, r2, _mm512_setzero_pd());
+        (estimate, apart)
+    } else {
+        let largest = _mm512_set1_pd(LARGEST_ESTIMATE);
+        (_mm512_min_pd(estimate, largest), lanes)
+    };
+    let first = _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0));
+    if !PRECISE {
+        return _mm512_maskz_mul_pd(lanes, y0, first);
     }
-    let y0 = _mm512_rsqrt14_pd(r2);
-    let apart = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(lanes, r2, _mm512_setzero_pd());
+    let z1 = _mm512_mul_pd(y0, first);
     _mm512_maskz_mul_pd(
-        apart,
-        y0,
-        _mm512_fnmadd_pd(r2, _mm512_mul_pd(y0, y0), _mm512_set1_pd(3.0)),
+        lanes,
+        z1,
+        _mm512_fnmadd_pd(r2, _mm512_mul_pd(z1, z1), _mm512_set1_pd(12.0)),
     )
 }
 
@@ -318,7 +317,7 @@ unsafe fn avx512_rows<
                 } else {
                     (zero, _mm512_fmadd_pd(dx, dx, _mm512_mul_pd(dy, dy)))
                 };
-                let inv = scaled_inverse_distance::<PRECISE>(r2, mask);
+                let inv = scaled_inverse_distance::<PRECISE, STATS>(r2, mask);
                 let inv3 = _mm512_mul_pd(_mm512_mul_pd(inv, inv), inv);
                 let fx = _mm512_mul_pd(dx, inv3);
                 let fy = _mm512_mul_pd(dy, inv3);
