@@ -236,9 +236,9 @@ mod x86 {
         }
     }
 
-    /// A loop of `PER_LOOP` copies of `$first` interleaved with as many of `$second` (or
-    /// `$first` alone), each writing its own register from the constant zmm14 and zmm15, so
-    /// that nothing waits on anything but the pipes.
+    /// A loop of `PER_LOOP` copies of the operations given (one, or two interleaved), each
+    /// writing its own register from the constant zmm14 and zmm15, so that nothing waits on
+    /// anything but the pipes. (`.rept` takes a literal: 12 is `PER_LOOP`.)
     macro_rules! stream {
         ($name:ident: $($op:literal),+) => {
             /// # Safety
