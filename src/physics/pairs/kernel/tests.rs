@@ -254,3 +254,42 @@ fn the_target_itself_contributes_nothing() {
         assert!((s.potential - 0.7).abs() < 1e-15 && (s.nearest_inverse - 0.5).abs() < 1e-15);
     }
 }
+
+#[test]
+fn a_coincident_pair_adds_no_force_in_every_forces_only_kernel() {
+    use crate::physics::interaction::COULOMB;
+    // Particle 5 sits on particle 2; the forces-only kernels skip r = 0 by keeping the
+    // reciprocal square root finite there, not by a compare.
+    let n = 37;
+    let (mut x, mut y) = cloud(n, 1.0);
+    (x[5], y[5]) = (x[2], y[2]);
+    let scale = |i: usize| -> f64 {
+        (0..n)
+            .map(|j| (x[i] - x[j]).powi(2) + (y[i] - y[j]).powi(2))
+            .filter(|&r2| r2 > 0.0)
+            .map(|r2| 1.0 / r2)
+            .sum()
+    };
+    let exact: Vec<TargetSums> = (0..n)
+        .map(|i| Kernel::Exact.sums(x[i], y[i], &x, &y))
+        .collect();
+    if let Some(sums) = all_pairs(Kernel::Avx512, &x, &y, false) {
+        for i in 0..n {
+            assert!((sums.x[i] - exact[i].fx).abs() <= 1e-13 * scale(i), "i={i}");
+            assert!((sums.y[i] - exact[i].fy).abs() <= 1e-13 * scale(i), "i={i}");
+        }
+    }
+    let terms = LawTerms::new(COULOMB);
+    for i in [2, 5, 9] {
+        let near = Kernel::Avx512.near_field_sums(x[i], y[i], &x, &y, false);
+        assert!((near.fx - exact[i].fx).abs() <= 1e-8 * scale(i), "i={i}");
+        assert!((near.fy - exact[i].fy).abs() <= 1e-8 * scale(i), "i={i}");
+        // In space, on the plane z = 0.
+        let z = vec![0.0; n];
+        let (force, _, _) =
+            Kernel::Avx512.law_sums_in::<3>(&terms, [x[i], y[i], 0.0], [&x, &y, &z], None, false);
+        assert!((force[0] - exact[i].fx).abs() <= 1e-13 * scale(i), "i={i}");
+        assert!((force[1] - exact[i].fy).abs() <= 1e-13 * scale(i), "i={i}");
+        assert_eq!(force[2], 0.0);
+    }
+}
