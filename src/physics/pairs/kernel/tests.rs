@@ -274,9 +274,9 @@ fn a_coincident_pair_adds_no_force_in_every_forces_only_kernel() {
         .map(|i| Kernel::Exact.sums(x[i], y[i], &x, &y))
         .collect();
     if let Some(sums) = all_pairs(Kernel::Avx512, &x, &y, false) {
-        for i in 0..n {
-            assert!((sums.x[i] - exact[i].fx).abs() <= 1e-13 * scale(i), "i={i}");
-            assert!((sums.y[i] - exact[i].fy).abs() <= 1e-13 * scale(i), "i={i}");
+        for (i, want) in exact.iter().enumerate() {
+            assert!((sums.x[i] - want.fx).abs() <= 1e-13 * scale(i), "i={i}");
+            assert!((sums.y[i] - want.fy).abs() <= 1e-13 * scale(i), "i={i}");
         }
     }
     let terms = LawTerms::new(COULOMB);
