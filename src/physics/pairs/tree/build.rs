@@ -5,6 +5,7 @@
 use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
 use crate::physics::pairs::morton::{child_ranges, morton_order, MortonOrder, MAX_LEVEL};
 use crate::physics::vectors::Positions;
+use rayon::prelude::*;
 
 #[derive(Debug, Clone)]
 pub(super) struct Node {
@@ -96,26 +97,33 @@ impl Tree {
     }
 
     fn compute_moments(&mut self) {
+        // The leaves hold every particle, so their moments are nearly all the work: they are
+        // computed in parallel, each from its own particles alone (the same sums for any
+        // thread count). The inner nodes then shift their children's, children first.
+        let mut leaf_moments = self
+            .leaves
+            .par_iter()
+            .map(|&id| {
+                let node = &self.nodes[id as usize];
+                leaf_moments(&self.x[node.start..node.end], &self.y[node.start..node.end])
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev();
         let mut moments = vec![[0.0; TERMS]; self.nodes.len()];
-        // Children always have larger indices than their parent: visit in reverse.
+        // Children always have larger indices than their parent, and the leaves are listed in
+        // increasing index: visiting in reverse meets them from the last.
         for id in (0..self.nodes.len()).rev() {
             let node = &self.nodes[id];
-            let (start, end) = (node.start, node.end);
-            let count = (end - start) as f64;
-            let cx = self.x[start..end].iter().sum::<f64>() / count;
-            let cy = self.y[start..end].iter().sum::<f64>() / count;
-            let mut m = [0.0; TERMS];
-            let mut radius: f64 = 0.0;
-            if node.is_leaf() {
-                for k in start..end {
-                    let (ux, uy) = (self.x[k] - cx, self.y[k] - cy);
-                    radius = radius.max(ux.hypot(uy));
-                    let powers = monomials(ux, uy);
-                    for (mi, p) in m.iter_mut().zip(powers) {
-                        *mi += p;
-                    }
-                }
+            let (centre, radius, m) = if node.is_leaf() {
+                leaf_moments.next().expect("one set of moments per leaf")
             } else {
+                let (start, end) = (node.start, node.end);
+                let count = (end - start) as f64;
+                let cx = self.x[start..end].iter().sum::<f64>() / count;
+                let cy = self.y[start..end].iter().sum::<f64>() / count;
+                let mut m = [0.0; TERMS];
+                let mut radius: f64 = 0.0;
                 for &child in &node.children {
                     let c = &self.nodes[child as usize];
                     let (dx, dy) = (c.centre.0 - cx, c.centre.1 - cy);
@@ -127,14 +135,34 @@ impl Tree {
                         &mut m,
                     );
                 }
-            }
+                ((cx, cy), radius, m)
+            };
             moments[id] = m;
             let node = &mut self.nodes[id];
-            node.centre = (cx, cy);
+            node.centre = centre;
             node.radius = radius;
         }
         self.moments = moments;
     }
+}
+
+/// The centroid of a leaf's particles, their largest distance from it and their moments about
+/// it.
+fn leaf_moments(x: &[f64], y: &[f64]) -> ((f64, f64), f64, [f64; TERMS]) {
+    let count = x.len() as f64;
+    let cx = x.iter().sum::<f64>() / count;
+    let cy = y.iter().sum::<f64>() / count;
+    let mut m = [0.0; TERMS];
+    let mut radius: f64 = 0.0;
+    for (&xk, &yk) in x.iter().zip(y) {
+        let (ux, uy) = (xk - cx, yk - cy);
+        radius = radius.max(ux.hypot(uy));
+        let powers = monomials(ux, uy);
+        for (mi, p) in m.iter_mut().zip(powers) {
+            *mi += p;
+        }
+    }
+    ((cx, cy), radius, m)
 }
 
 /// Depth at which the tree is cut into independent pieces of work: up to 4⁴ = 256 subtrees,

@@ -6,7 +6,7 @@
 //! vectors, to the same bits.
 
 use super::build::Tree;
-use super::expansion::{index, multipole_to_local_terms, TERMS};
+use super::expansion::{exponents, index, multipole_to_local_terms, TERMS};
 use super::params::ORDER;
 use crate::physics::pairs::kernel::Kernel;
 
@@ -120,6 +120,109 @@ pub(super) fn taylor_coefficients(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
         }
     }
     a
+}
+
+/// The local expansion φ(v) = Σ L_β v^β about `centre` and its gradient at every particle
+/// (x[k], y[k]) of a leaf, as (φ, ∂φ/∂x, ∂φ/∂y) in `out`; φ is left at zero without
+/// `with_potential`. Eight particles run side by side, one per lane, each adding the same
+/// products in the same order as one particle at a time would.
+pub(super) fn local_field(
+    local: &[f64; TERMS],
+    centre: (f64, f64),
+    x: &[f64],
+    y: &[f64],
+    with_potential: bool,
+    kernel: Kernel,
+    out: &mut Vec<(f64, f64, f64)>,
+) {
+    out.clear();
+    #[cfg(target_arch = "x86_64")]
+    if kernel == Kernel::Avx512 && kernel.is_supported() {
+        // SAFETY: `is_supported` checked that the CPU has AVX-512F.
+        unsafe { local_field_avx512(local, centre, x, y, with_potential, out) };
+        return;
+    }
+    let _ = kernel;
+    local_field_lanes(local, centre, x, y, with_potential, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn local_field_avx512(
+    local: &[f64; TERMS],
+    centre: (f64, f64),
+    x: &[f64],
+    y: &[f64],
+    with_potential: bool,
+    out: &mut Vec<(f64, f64, f64)>,
+) {
+    local_field_lanes(local, centre, x, y, with_potential, out);
+}
+
+#[inline(always)]
+fn local_field_lanes(
+    local: &[f64; TERMS],
+    centre: (f64, f64),
+    x: &[f64],
+    y: &[f64],
+    with_potential: bool,
+    out: &mut Vec<(f64, f64, f64)>,
+) {
+    // The gradient as expansions of degree ORDER − 1: ∂φ/∂x has coefficient a L_β at the
+    // monomial of (a − 1, b), ∂φ/∂y b L_β at (a, b − 1). Both maps keep the graded order.
+    let (mut gradient_x, mut gradient_y) = ([0.0; TERMS], [0.0; TERMS]);
+    for (beta, &(a, b)) in exponents().iter().enumerate() {
+        if a > 0 {
+            gradient_x[index(a - 1, b)] = local[beta] * a as f64;
+        }
+        if b > 0 {
+            gradient_y[index(a, b - 1)] = local[beta] * b as f64;
+        }
+    }
+    let lower = index(0, ORDER);
+    for (xs, ys) in x.chunks(LANES).zip(y.chunks(LANES)) {
+        let (mut vx, mut vy) = ([0.0; LANES], [0.0; LANES]);
+        for lane in 0..xs.len() {
+            vx[lane] = xs[lane] - centre.0;
+            vy[lane] = ys[lane] - centre.1;
+        }
+        let powers = monomial_lanes(&vx, &vy);
+        let dot = |coefficients: &[f64]| {
+            let mut sum = [0.0; LANES];
+            for (c, p) in coefficients.iter().zip(&powers) {
+                for lane in 0..LANES {
+                    sum[lane] += c * p[lane];
+                }
+            }
+            sum
+        };
+        let phi = if with_potential {
+            dot(local)
+        } else {
+            [0.0; LANES]
+        };
+        let (gx, gy) = (dot(&gradient_x[..lower]), dot(&gradient_y[..lower]));
+        out.extend((0..xs.len()).map(|lane| (phi[lane], gx[lane], gy[lane])));
+    }
+}
+
+/// x^a y^b of every monomial of degree ≤ ORDER at every lane's (x, y), by the recurrence of
+/// `monomials`.
+#[inline(always)]
+fn monomial_lanes(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
+    let mut out = [[0.0; LANES]; TERMS];
+    out[0] = [1.0; LANES];
+    for k in 1..=ORDER {
+        for b in 0..k {
+            for lane in 0..LANES {
+                out[index(k - b, b)][lane] = x[lane] * out[index(k - 1 - b, b)][lane];
+            }
+        }
+        for lane in 0..LANES {
+            out[index(0, k)][lane] = y[lane] * out[index(0, k - 1)][lane];
+        }
+    }
+    out
 }
 
 #[cfg(test)]

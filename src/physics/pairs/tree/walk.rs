@@ -21,9 +21,10 @@
 //! pair of the near-field kernel (one Newton step: far below the expansions' error).
 
 use super::build::Tree;
-use super::expansion::{apply, exponents, index, local_shift_terms, monomials, TERMS};
+use super::expansion::{apply, local_shift_terms, monomials, TERMS};
 use super::far::add_far_field;
-use super::params::{TreeParams, ORDER};
+use super::far::local_field;
+use super::params::TreeParams;
 use crate::physics::pairs::kernel::Kernel;
 use crate::physics::pairs::sums::{PairSums, TargetSums};
 use crate::physics::vectors::Positions;
@@ -206,7 +207,7 @@ fn evaluate_subtree(
         }
     };
     let (mut near_x, mut near_y) = (Vec::new(), Vec::new());
-    let exps = exponents();
+    let mut far_field = Vec::new();
     for group in near.chunk_by(|p, q| p.0 == q.0) {
         let leaf = group[0].0;
         let target = tree.node(leaf);
@@ -218,22 +219,16 @@ fn evaluate_subtree(
             near_y.extend_from_slice(&tree.y[source.start..source.end]);
         }
         let local = &piece.locals[(leaf - root) as usize];
-        // The gradient of φ(v) = Σ L_β v^β as expansions of degree ORDER − 1: ∂φ/∂x has
-        // coefficient a L_β at the monomial of (a − 1, b), ∂φ/∂y b L_β at (a, b − 1). Both maps
-        // keep the graded order, so the sums below add the same products in the same order as
-        // term by term.
-        let (mut gradient_x, mut gradient_y) = ([0.0; TERMS], [0.0; TERMS]);
-        for (beta, &(a, b)) in exps.iter().enumerate() {
-            if a > 0 {
-                gradient_x[index(a - 1, b)] = local[beta] * a as f64;
-            }
-            if b > 0 {
-                gradient_y[index(a, b - 1)] = local[beta] * b as f64;
-            }
-        }
-        let lower = index(0, ORDER);
-        let (tx, ty) = target.centre;
-        for k in target.start..target.end {
+        local_field(
+            local,
+            target.centre,
+            &tree.x[target.start..target.end],
+            &tree.y[target.start..target.end],
+            with_potential,
+            kernel,
+            &mut far_field,
+        );
+        for (k, &(far_phi, far_gx, far_gy)) in (target.start..target.end).zip(&far_field) {
             let (xi, yi) = (tree.x[k], tree.y[k]);
             let gathered = if near_x.is_empty() {
                 TargetSums::default()
@@ -241,16 +236,6 @@ fn evaluate_subtree(
                 kernel.near_field_sums(xi, yi, &near_x, &near_y, with_potential)
             };
             let local_k = k - first_particle;
-            // The local expansion φ(v) = Σ L_β v^β and its gradient at v = x_i − c_T.
-            let powers = monomials(xi - tx, yi - ty);
-            let dot = |coefficients: &[f64]| {
-                coefficients
-                    .iter()
-                    .zip(&powers)
-                    .fold(0.0, |sum, (c, p)| sum + c * p)
-            };
-            let far_phi = if with_potential { dot(local) } else { 0.0 };
-            let (far_gx, far_gy) = (dot(&gradient_x[..lower]), dot(&gradient_y[..lower]));
             // Σ (x_i − x_j)/r³ = −∇_i Σ 1/r.
             out[local_k] = TargetSums {
                 fx: gathered.fx + once_sum(local_k, 0, force_scale) - far_gx,
