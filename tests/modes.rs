@@ -18,7 +18,7 @@ use std::path::Path;
 
 /// The rms force error of the tree code at the default θ on every distribution tested (README,
 /// `--help`, src/physics/pairs/tree/params.rs).
-const TREE_FORCE_ERROR: f64 = 7.2e-5;
+const TREE_FORCE_ERROR: f64 = 7.9e-5;
 
 /// Far enough outside Ω to be a real escape: positions are recorded in f32, whose rounding at
 /// |x| ≤ 10 is below 1e-6.
@@ -284,10 +284,10 @@ fn largest_gap(a: &[(u64, f64)], b: &[(u64, f64)]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The tree code changes E(X) by its energy error (≤ 2e-6 relative at the default θ) and the
-/// trajectory by its force error ε (rms, relative: ≤ 7.2e-5): to first order the flow's energy
+/// The tree code changes E(X) by its energy error (≤ 5e-6 relative at the default θ) and the
+/// trajectory by its force error ε (rms, relative: ≤ 7.9e-5): to first order the flow's energy
 /// then differs by ∫ F·δF dt ≤ ε ∫ |F|² dt = ε (E₀ − E), its own descent (Cauchy–Schwarz). So
-/// step k of the tree's run is within 2e-6 E_k + 2ε (E₀ − E_k) of the direct run (a factor 2 for
+/// step k of the tree's run is within 5e-6 E_k + 2ε (E₀ − E_k) of the direct run (a factor 2 for
 /// the second-order terms). A smaller θ agrees more closely, a larger one less; `auto` is the
 /// direct sum below 20 000 particles.
 #[test]
@@ -318,12 +318,12 @@ fn tree_and_auto_forces_give_the_direct_energies_to_the_tree_accuracy_ordered_by
         largest_gap(&coarse, &direct),
     ];
     eprintln!(
-        "largest energy gap to the direct sum at θ = 0.2, 0.45, 0.9: {:.2e} {:.2e} {:.2e}",
+        "largest energy gap to the direct sum at θ = 0.2, {DEFAULT_THETA}, 0.9: {:.2e} {:.2e} {:.2e}",
         gaps[0], gaps[1], gaps[2]
     );
     assert!(
         gaps[0] < gaps[1] && gaps[1] < gaps[2],
-        "θ = 0.2, 0.45, 0.9: {gaps:?}"
+        "θ = 0.2, {DEFAULT_THETA}, 0.9: {gaps:?}"
     );
     assert!(gaps[2] > 0.0);
     // Below AUTO_TREE_FROM particles auto is the direct sum, to the bit.

@@ -128,7 +128,7 @@ pub struct Args {
     pub forces: Option<String>,
 
     /// Opening angle θ of the tree code, in [0, 1): smaller is more accurate and slower
-    /// (default 0.45: rms force error at most 7.2e-5 on the distributions tested).
+    /// (default 0.58: rms force error at most 7.9e-5 on the distributions tested).
     #[arg(long)]
     pub theta: Option<f64>,
 

@@ -165,9 +165,10 @@ fn leaf_moments(x: &[f64], y: &[f64]) -> ((f64, f64), f64, [f64; TERMS]) {
     ((cx, cy), radius, m)
 }
 
-/// Depth at which the tree is cut into independent pieces of work: up to 4⁴ = 256 subtrees,
-/// enough to balance any thread count this runs on.
-pub(super) const WORK_LEVEL: u32 = 4;
+/// Depth at which the tree is cut into independent pieces of work: up to 4³ = 64 subtrees,
+/// enough to balance the thread counts this runs on, and large enough that most near pairs of
+/// leaves lie within one piece, where the near field computes them once for both leaves.
+pub(super) const WORK_LEVEL: u32 = 3;
 
 impl Tree {
     /// The roots of the pieces of work: nodes at WORK_LEVEL and leaves above it, in pre-order.

@@ -1,7 +1,9 @@
 //! The tree code's parameters and the accuracy they give.
 
-/// Total degree of the multipole and local expansions; the error falls like θ^(ORDER+1).
-pub const ORDER: usize = 6;
+/// Total degree of the multipole and local expansions; the error falls like θ^(ORDER+1). Degree
+/// 8 reaches the accuracy of degree 6 at θ = 0.45 with a wider θ, which leaves the near field,
+/// most of the work, two thirds of the pairs; the conversions it makes dearer cost less than that.
+pub const ORDER: usize = 8;
 
 /// How the tree is built and how far it reaches.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -17,14 +19,15 @@ pub struct TreeParams {
     pub degree: usize,
 }
 
-/// θ = 0.45 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
-/// a regular grid, whose forces nearly cancel (7.2e-5; a uniform disk: 6e-7), at about 1.2 × 10⁶
-/// particles/s for n = 10⁶ on 2 cores. Error and speed for other θ: `confine bench`.
-pub const DEFAULT_THETA: f64 = 0.45;
+/// θ = 0.58 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
+/// a regular grid, whose forces nearly cancel (7.9e-5; a uniform disk of 10⁴: 6.3e-7, of 10⁶:
+/// 7.0e-7), at about 2.4 × 10⁶ particles/s for n = 10⁶ on 2 cores. Error and speed for other θ:
+/// `confine bench`.
+pub const DEFAULT_THETA: f64 = 0.58;
 
-/// A bound on the relative energy error at [`DEFAULT_THETA`] (measured: at most 7.3e-7 on the
+/// A bound on the relative energy error at [`DEFAULT_THETA`] (measured: at most 1.9e-6 on the
 /// distributions of tests/scale.rs, which checks it).
-pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 2e-6;
+pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 5e-6;
 
 /// The interpolation degree of the treecode for laws other than the paper's. With
 /// [`DEFAULT_INTERPOLATION_THETA`] it keeps the rms force error on a uniform disk of 10⁵
