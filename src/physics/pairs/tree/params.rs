@@ -20,7 +20,7 @@ pub struct TreeParams {
 }
 
 /// θ = 0.58 keeps the rms force error below 1e-4 on every distribution tested, the hardest being
-/// a regular grid, whose forces nearly cancel (7.9e-5; a uniform disk of 10⁴: 6.3e-7, of 10⁶:
+/// a regular grid, whose forces nearly cancel (7.9e-5; a uniform disk of 2 × 10⁴: 6.3e-7, of 10⁶:
 /// 7.0e-7), at about 2.4 × 10⁶ particles/s for n = 10⁶ on 2 cores. Error and speed for other θ:
 /// `confine bench`.
 pub const DEFAULT_THETA: f64 = 0.58;
@@ -32,7 +32,7 @@ pub const ENERGY_ERROR_AT_DEFAULT_THETA: f64 = 5e-6;
 /// The interpolation degree of the treecode for laws other than the paper's. With
 /// [`DEFAULT_INTERPOLATION_THETA`] it keeps the rms force error on a uniform disk of 10⁵
 /// particles at 2.4e-7 (Riesz s = 0.5), 3.8e-7 (log), 3.6e-9 (Yukawa λ = 0.2) and 7.8e-11
-/// (Riesz s = 1.5), next to the paper's tree code's 5e-8; degree 8 at θ = 0.45 is 100 times
+/// (Riesz s = 1.5), next to the paper's tree code's 7e-8; degree 8 at θ = 0.45 is 100 times
 /// more accurate at twice the time (`confine bench`, tests/laws.rs).
 pub const DEFAULT_DEGREE: usize = 6;
 
