@@ -60,11 +60,18 @@ pub fn morton_order(x: &[f64], y: &[f64]) -> MortonOrder {
 /// the same for any thread count.
 pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
     let n = coordinates[0].len();
+    // The least and the greatest coordinate do not depend on the order they are taken in, so
+    // the threads may split the scan.
     let bounds = coordinates.map(|c| {
-        c.iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                (lo.min(v), hi.max(v))
-            })
+        c.par_iter()
+            .fold(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), &v| (lo.min(v), hi.max(v)),
+            )
+            .reduce(
+                || (f64::INFINITY, f64::NEG_INFINITY),
+                |(lo, hi), (l, h)| (lo.min(l), hi.max(h)),
+            )
     });
     let side = bounds.iter().map(|(lo, hi)| hi - lo).fold(0.0, f64::max);
     let cells = (1u64 << max_level::<D>()) as f64;
@@ -85,10 +92,10 @@ pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
         })
         .collect();
     keyed.par_sort_unstable();
-    let (codes, order): (Vec<u64>, Vec<usize>) = keyed.into_iter().unzip();
+    let (codes, order): (Vec<u64>, Vec<usize>) = keyed.into_par_iter().unzip();
     let sorted = |k: usize| -> Vec<f64> {
         if k < D {
-            order.iter().map(|&i| coordinates[k][i]).collect()
+            order.par_iter().map(|&i| coordinates[k][i]).collect()
         } else {
             Vec::new()
         }
