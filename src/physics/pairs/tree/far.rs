@@ -2,8 +2,9 @@
 //! pair of a target node; the conversions of eight sources into one target's expansion then run
 //! side by side, one source per lane: the Taylor coefficients of 1/|x| at the eight offsets by
 //! the recurrence, and every term of the conversion table as one multiply-add across the lanes.
-//! With AVX-512 the lanes are one register; elsewhere the same arithmetic runs in narrower
-//! vectors, to the same bits.
+//! The local expansions are then evaluated at a leaf's particles eight at a time, one particle
+//! per lane. With AVX-512 the lanes are one register; elsewhere the same arithmetic runs in
+//! narrower vectors, to the same bits.
 
 use super::build::Tree;
 use super::expansion::{exponents, index, multipole_to_local_terms, TERMS};
