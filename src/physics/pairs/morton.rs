@@ -82,16 +82,15 @@ pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
     } else {
         spread_bits
     };
-    let mut keyed: Vec<(u64, usize)> = (0..n)
+    let codes: Vec<u64> = (0..n)
         .into_par_iter()
         .map(|i| {
-            let code = (0..D).fold(0u64, |code, k| {
+            (0..D).fold(0u64, |code, k| {
                 code | (spread(quantise(coordinates[k][i], bounds[k].0)) << k)
-            });
-            (code, i)
+            })
         })
         .collect();
-    keyed.par_sort_unstable();
+    let keyed = sort_by_code(&codes, D as u32 * max_level::<D>());
     let (codes, order): (Vec<u64>, Vec<usize>) = keyed.into_par_iter().unzip();
     let sorted = |k: usize| -> Vec<f64> {
         if k < D {
@@ -107,6 +106,103 @@ pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
         codes,
         order,
     }
+}
+
+/// Points per bucket of [`sort_by_code`], about: few enough that sorting a bucket is a short
+/// insertion sort.
+const POINTS_PER_BUCKET: usize = 16;
+
+/// Most buckets of [`sort_by_code`]: their counts stay in the cache.
+const MOST_BUCKET_BITS: u32 = 16;
+
+/// Points beyond which a bucket of [`sort_by_code`] (points clustered in one coarse cell) is
+/// sorted on every thread.
+const CROWDED_BUCKET: usize = 1 << 14;
+
+/// One thread's share of the points in [`sort_by_code`]: its (code, index) pairs grouped by
+/// bucket, and where each bucket's group starts (`starts[b]..starts[b + 1]`).
+struct Share {
+    grouped: Vec<(u64, usize)>,
+    starts: Vec<usize>,
+}
+
+/// Every (code, index) pair of `codes` (each below 2^`bits`), ascending. The points are dealt
+/// into buckets by their codes' leading bits (their cell of a coarse level) by a counting sort
+/// of each thread's share of the indices, the shares are joined bucket by bucket, and each
+/// bucket is sorted on its own, all in parallel: one pass over the points where a comparison
+/// sort takes about log₂ n. The pairs are distinct, so the result is the one order however the
+/// work is split.
+fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
+    let n = codes.len();
+    let bucket_bits = (n / POINTS_PER_BUCKET).max(1).ilog2().min(MOST_BUCKET_BITS);
+    let buckets = 1usize << bucket_bits;
+    let bucket = |code: u64| (code >> (bits - bucket_bits)) as usize;
+    let share = n.div_ceil(rayon::current_num_threads()).max(1);
+    let shares: Vec<Share> = (0..n.div_ceil(share))
+        .into_par_iter()
+        .map(|part| {
+            let indices = part * share..((part + 1) * share).min(n);
+            let mut starts = vec![0; buckets + 1];
+            for &code in &codes[indices.clone()] {
+                starts[bucket(code) + 1] += 1;
+            }
+            for b in 0..buckets {
+                starts[b + 1] += starts[b];
+            }
+            let mut next = starts.clone();
+            let mut grouped = vec![(0, 0); indices.len()];
+            for i in indices {
+                let b = bucket(codes[i]);
+                grouped[next[b]] = (codes[i], i);
+                next[b] += 1;
+            }
+            Share { grouped, starts }
+        })
+        .collect();
+    let mut keyed = vec![(0, 0); n];
+    let mut rest = &mut keyed[..];
+    let mut slices = Vec::with_capacity(buckets);
+    for b in 0..buckets {
+        let size = shares.iter().map(|s| s.starts[b + 1] - s.starts[b]).sum();
+        let (slice, tail) = rest.split_at_mut(size);
+        slices.push(slice);
+        rest = tail;
+    }
+    slices.into_par_iter().enumerate().for_each(|(b, slice)| {
+        let mut at = 0;
+        for Share { grouped, starts } in &shares {
+            let group = &grouped[starts[b]..starts[b + 1]];
+            slice[at..at + group.len()].copy_from_slice(group);
+            at += group.len();
+        }
+        if slice.len() > CROWDED_BUCKET {
+            slice.par_sort_unstable();
+        } else {
+            slice.sort_unstable();
+        }
+    });
+    keyed
+}
+
+/// The sorted position of every point: `ranks(order)[order[k]] == k`. The threads split the
+/// points by their index, each scanning the whole order for its own, so that the writes, which
+/// land all over the array, are shared without two threads writing one entry.
+pub fn ranks(order: &[usize]) -> Vec<usize> {
+    let n = order.len();
+    let mut ranks = vec![0; n];
+    let share = n.div_ceil(rayon::current_num_threads()).max(1);
+    ranks
+        .par_chunks_mut(share)
+        .enumerate()
+        .for_each(|(part, mine)| {
+            let first = part * share;
+            for (k, &i) in order.iter().enumerate() {
+                if let Some(rank) = i.checked_sub(first).and_then(|at| mine.get_mut(at)) {
+                    *rank = k;
+                }
+            }
+        });
+    ranks
 }
 
 /// The children of the quadtree node sorted[start..end] at `level`.
@@ -148,6 +244,33 @@ mod tests {
         assert_eq!(spread_bits(u32::MAX as u64), 0x5555_5555_5555_5555);
         assert_eq!(spread_bits_by_three(0b1011), 0b1_000_001_001);
         assert_eq!(spread_bits_by_three(0x1F_FFFF), 0x1249_2492_4924_9249);
+    }
+
+    #[test]
+    fn the_bucketed_sort_sorts_every_pair() {
+        // Codes crowded into one bucket, spread over many, and repeated, so that ties fall to
+        // the index.
+        for n in [0, 1, 5, 1000, 40_000] {
+            let codes: Vec<u64> = (0..n as u64)
+                .map(|i| match i % 3 {
+                    0 => (i * 2_654_435_761) % (1 << 62),
+                    1 => 12_345 + i % 7,
+                    _ => (1 << 61) + i % 50,
+                })
+                .collect();
+            let mut expected: Vec<(u64, usize)> = codes.iter().copied().zip(0..).collect();
+            expected.sort_unstable();
+            assert_eq!(sort_by_code(&codes, 62), expected, "n = {n}");
+        }
+    }
+
+    #[test]
+    fn ranks_invert_the_order() {
+        let x: Vec<f64> = (0..1000).map(|i| ((i * 7919) % 1000) as f64).collect();
+        let y: Vec<f64> = (0..1000).map(|i| ((i * 104_729) % 997) as f64).collect();
+        let order = morton_order(&x, &y).order;
+        let ranks = ranks(&order);
+        assert!(order.iter().enumerate().all(|(k, &i)| ranks[i] == k));
     }
 
     #[test]

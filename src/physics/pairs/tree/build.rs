@@ -97,72 +97,119 @@ impl Tree {
     }
 
     fn compute_moments(&mut self) {
-        // The leaves hold every particle, so their moments are nearly all the work: they are
-        // computed in parallel, each from its own particles alone (the same sums for any
-        // thread count). The inner nodes then shift their children's, children first.
-        let mut leaf_moments = self
+        // Every node's moments are its own sums: the leaves' from their particles, an inner
+        // node's from its children's, shifted. So the leaves are computed in parallel, then the
+        // inner nodes level by level from the deepest, each level in parallel (the same sums
+        // for any thread count).
+        let mut moments = vec![[0.0; TERMS]; self.nodes.len()];
+        let leaves = self
             .leaves
             .par_iter()
             .map(|&id| {
                 let node = &self.nodes[id as usize];
                 leaf_moments(&self.x[node.start..node.end], &self.y[node.start..node.end])
             })
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev();
-        let mut moments = vec![[0.0; TERMS]; self.nodes.len()];
-        // Children always have larger indices than their parent, and the leaves are listed in
-        // increasing index: visiting in reverse meets them from the last.
-        for id in (0..self.nodes.len()).rev() {
-            let node = &self.nodes[id];
-            let (centre, radius, m) = if node.is_leaf() {
-                leaf_moments.next().expect("one set of moments per leaf")
-            } else {
-                let (start, end) = (node.start, node.end);
-                let count = (end - start) as f64;
-                let cx = self.x[start..end].iter().sum::<f64>() / count;
-                let cy = self.y[start..end].iter().sum::<f64>() / count;
-                let mut m = [0.0; TERMS];
-                let mut radius: f64 = 0.0;
-                for &child in &node.children {
-                    let c = &self.nodes[child as usize];
-                    let (dx, dy) = (c.centre.0 - cx, c.centre.1 - cy);
-                    radius = radius.max(dx.hypot(dy) + c.radius);
-                    apply(
-                        multipole_shift_terms(),
-                        &moments[child as usize],
-                        &monomials(dx, dy),
-                        &mut m,
-                    );
-                }
-                ((cx, cy), radius, m)
-            };
-            moments[id] = m;
-            let node = &mut self.nodes[id];
-            node.centre = centre;
-            node.radius = radius;
+            .collect::<Vec<_>>();
+        for (&id, found) in self.leaves.iter().zip(leaves) {
+            store(&mut self.nodes, id, found, &mut moments);
+        }
+        let deepest = self.nodes.iter().map(|node| node.level).max().unwrap_or(0);
+        for level in (0..=deepest).rev() {
+            let inner: Vec<u32> = (0..self.nodes.len() as u32)
+                .filter(|&id| {
+                    let node = &self.nodes[id as usize];
+                    node.level == level && !node.is_leaf()
+                })
+                .collect();
+            let found = inner
+                .par_iter()
+                .map(|&id| self.inner_moments(id, &moments))
+                .collect::<Vec<_>>();
+            for (&id, found) in inner.iter().zip(found) {
+                store(&mut self.nodes, id, found, &mut moments);
+            }
         }
         self.moments = moments;
     }
+
+    /// An inner node's centroid, radius and moments, from its particles' centroid and its
+    /// children's (already in `moments`).
+    fn inner_moments(&self, id: u32, moments: &[[f64; TERMS]]) -> Moments {
+        let node = &self.nodes[id as usize];
+        let (cx, cy) = centroid(&self.x[node.start..node.end], &self.y[node.start..node.end]);
+        let mut m = [0.0; TERMS];
+        let mut radius: f64 = 0.0;
+        for &child in &node.children {
+            let c = &self.nodes[child as usize];
+            let (dx, dy) = (c.centre.0 - cx, c.centre.1 - cy);
+            radius = radius.max(dx.hypot(dy) + c.radius);
+            apply(
+                multipole_shift_terms(),
+                &moments[child as usize],
+                &monomials(dx, dy),
+                &mut m,
+            );
+        }
+        ((cx, cy), radius, m)
+    }
+}
+
+/// A node's centroid, the largest distance of its particles from it (for an inner node, a
+/// bound) and its moments about it.
+type Moments = ((f64, f64), f64, [f64; TERMS]);
+
+/// Node `id`'s centroid and radius into `nodes`, and its moments into `moments`.
+fn store(nodes: &mut [Node], id: u32, (centre, radius, m): Moments, moments: &mut [[f64; TERMS]]) {
+    moments[id as usize] = m;
+    let node = &mut nodes[id as usize];
+    node.centre = centre;
+    node.radius = radius;
+}
+
+/// The centroid of the particles at (x, y).
+fn centroid(x: &[f64], y: &[f64]) -> (f64, f64) {
+    let count = x.len() as f64;
+    (x.iter().sum::<f64>() / count, y.iter().sum::<f64>() / count)
 }
 
 /// The centroid of a leaf's particles, their largest distance from it and their moments about
 /// it.
-fn leaf_moments(x: &[f64], y: &[f64]) -> ((f64, f64), f64, [f64; TERMS]) {
-    let count = x.len() as f64;
-    let cx = x.iter().sum::<f64>() / count;
-    let cy = y.iter().sum::<f64>() / count;
+fn leaf_moments(x: &[f64], y: &[f64]) -> Moments {
+    let (cx, cy) = centroid(x, y);
     let mut m = [0.0; TERMS];
-    let mut radius: f64 = 0.0;
+    let mut farthest_squared: f64 = 0.0;
     for (&xk, &yk) in x.iter().zip(y) {
         let (ux, uy) = (xk - cx, yk - cy);
-        radius = radius.max(ux.hypot(uy));
+        farthest_squared = farthest_squared.max(ux * ux + uy * uy);
         let powers = monomials(ux, uy);
         for (mi, p) in m.iter_mut().zip(powers) {
             *mi += p;
         }
     }
-    ((cx, cy), radius, m)
+    (
+        (cx, cy),
+        largest_distance(x, y, (cx, cy), farthest_squared),
+        m,
+    )
+}
+
+/// The largest `hypot` of the particles' offsets from `centre`, given the largest of their
+/// squared distances. `hypot` costs ten times a squared distance, so it is taken only of the
+/// particles whose squared distance could round to the largest hypot: each is within 2.3e-16
+/// of the true value, so those within 1e-14 of the largest square hold it (all of them where
+/// squares under- or overflow).
+fn largest_distance(x: &[f64], y: &[f64], centre: (f64, f64), farthest_squared: f64) -> f64 {
+    let reliable = (1e-290..1e300).contains(&farthest_squared);
+    let threshold = if reliable {
+        farthest_squared * (1.0 - 1e-14)
+    } else {
+        f64::NEG_INFINITY
+    };
+    x.iter()
+        .zip(y)
+        .map(|(&xk, &yk)| (xk - centre.0, yk - centre.1))
+        .filter(|&(ux, uy)| ux * ux + uy * uy >= threshold)
+        .fold(0.0, |radius: f64, (ux, uy)| radius.max(ux.hypot(uy)))
 }
 
 /// Depth at which the tree is cut into independent pieces of work: up to 4³ = 64 subtrees,

@@ -26,6 +26,7 @@ use super::far::add_far_field;
 use super::far::local_field;
 use super::params::TreeParams;
 use crate::physics::pairs::kernel::Kernel;
+use crate::physics::pairs::morton;
 use crate::physics::pairs::sums::{PairSums, TargetSums};
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
@@ -120,13 +121,22 @@ pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel, with_potential:
     pieces.par_iter_mut().for_each(|(piece, out)| {
         evaluate_subtree(&tree, piece, theta2, kernel, with_potential, out);
     });
+    // Back to the particles' order: each particle reads its sums where the tree put it, so
+    // that every thread writes its own stretch of each array.
+    let ranks = morton::ranks(&tree.order);
     let mut result = PairSums::zeros(n);
-    for (k, s) in sorted.into_iter().enumerate() {
-        let i = tree.order[k];
-        result.x[i] = s.fx;
-        result.y[i] = s.fy;
-        result.potential[i] = s.potential;
-        result.nearest_inverse[i] = s.nearest_inverse;
+    let forces = result.x.par_iter_mut().zip(&mut result.y).zip(&ranks);
+    if with_potential {
+        forces
+            .zip(&mut result.potential)
+            .zip(&mut result.nearest_inverse)
+            .for_each(|((((x, y), &k), potential), nearest_inverse)| {
+                let s = &sorted[k];
+                (*x, *y, *potential, *nearest_inverse) =
+                    (s.fx, s.fy, s.potential, s.nearest_inverse);
+            });
+    } else {
+        forces.for_each(|((x, y), &k)| (*x, *y) = (sorted[k].fx, sorted[k].fy));
     }
     result
 }
