@@ -3,6 +3,7 @@
 //! parents by shifting their children's).
 
 use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
+use super::far::{monomial_lanes, Lanes, LANES};
 use crate::physics::pairs::morton::{child_ranges, morton_order, MortonOrder, MAX_LEVEL};
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
@@ -175,15 +176,39 @@ fn centroid(x: &[f64], y: &[f64]) -> (f64, f64) {
 /// The centroid of a leaf's particles, their largest distance from it and their moments about
 /// it.
 fn leaf_moments(x: &[f64], y: &[f64]) -> Moments {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx512f") {
+        // SAFETY: the CPU has AVX-512F, checked above.
+        return unsafe { leaf_moments_avx512(x, y) };
+    }
+    leaf_moments_lanes(x, y)
+}
+
+/// [`leaf_moments`] in AVX-512 registers.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn leaf_moments_avx512(x: &[f64], y: &[f64]) -> Moments {
+    leaf_moments_lanes(x, y)
+}
+
+/// [`leaf_moments`], the monomials of eight particles at a time, one per lane; each particle's
+/// are then added in the particles' order, the sums of one particle at a time to the bit.
+#[inline(always)]
+fn leaf_moments_lanes(x: &[f64], y: &[f64]) -> Moments {
     let (cx, cy) = centroid(x, y);
     let mut m = [0.0; TERMS];
     let mut farthest_squared: f64 = 0.0;
-    for (&xk, &yk) in x.iter().zip(y) {
-        let (ux, uy) = (xk - cx, yk - cy);
-        farthest_squared = farthest_squared.max(ux * ux + uy * uy);
-        let powers = monomials(ux, uy);
-        for (mi, p) in m.iter_mut().zip(powers) {
-            *mi += p;
+    for (xs, ys) in x.chunks(LANES).zip(y.chunks(LANES)) {
+        let (mut ux, mut uy): (Lanes, Lanes) = ([0.0; LANES], [0.0; LANES]);
+        for lane in 0..xs.len() {
+            (ux[lane], uy[lane]) = (xs[lane] - cx, ys[lane] - cy);
+        }
+        let powers = monomial_lanes(&ux, &uy);
+        for lane in 0..xs.len() {
+            farthest_squared = farthest_squared.max(ux[lane] * ux[lane] + uy[lane] * uy[lane]);
+            for (mi, p) in m.iter_mut().zip(&powers) {
+                *mi += p[lane];
+            }
         }
     }
     (

@@ -12,10 +12,10 @@ use super::params::ORDER;
 use crate::physics::pairs::kernel::Kernel;
 
 /// Conversions done side by side: a register of AVX-512 doubles.
-const LANES: usize = 8;
+pub(super) const LANES: usize = 8;
 
 /// A quantity of every lane.
-type Lanes = [f64; LANES];
+pub(super) type Lanes = [f64; LANES];
 
 /// Adds to `local`, the expansion about the centroid of the pairs' target node, the far field
 /// of the moments of every pair's source node, eight sources at a time, in the lanes `kernel`
@@ -210,7 +210,7 @@ fn local_field_lanes(
 /// x^a y^b of every monomial of degree ≤ ORDER at every lane's (x, y), by the recurrence of
 /// `monomials`.
 #[inline(always)]
-fn monomial_lanes(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
+pub(super) fn monomial_lanes(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
     let mut out = [[0.0; LANES]; TERMS];
     out[0] = [1.0; LANES];
     for k in 1..=ORDER {
