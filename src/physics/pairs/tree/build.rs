@@ -2,8 +2,9 @@
 //! of the sorted arrays, with the multipole moments of every node (leaves from their particles,
 //! parents by shifting their children's).
 
-use super::expansion::{apply, monomials, multipole_shift_terms, TERMS};
-use super::far::{monomial_lanes, Lanes, LANES};
+use super::expansion::{
+    apply, monomial_lanes, monomials, multipole_shift_terms, Lanes, LANES, TERMS,
+};
 use crate::physics::pairs::morton::{child_ranges, morton_order, MortonOrder, MAX_LEVEL};
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;

@@ -1,7 +1,7 @@
-//! The Cartesian expansions of 1/|x| in the plane: monomials in graded order and the translation
-//! tables (multipole to multipole, multipole to local, local to local) as lists of terms; the
-//! Taylor coefficients of 1/|x| (the recurrence of Lindsay and Krasny) are in `far.rs`, which
-//! converts eight far sources at a time.
+//! The Cartesian expansions of 1/|x| in the plane: monomials in graded order (of one point, or of
+//! eight side by side, one per lane) and the translation tables (multipole to multipole,
+//! multipole to local, local to local) as lists of terms; the Taylor coefficients of 1/|x| (the
+//! recurrence of Lindsay and Krasny) are in `far.rs`, which converts eight far sources at a time.
 
 use super::params::ORDER;
 use std::sync::OnceLock;
@@ -43,6 +43,31 @@ pub(super) fn monomials(x: f64, y: f64) -> [f64; TERMS] {
             out[index(k - b, b)] = x * out[index(k - 1 - b, b)];
         }
         out[index(0, k)] = y * out[index(0, k - 1)];
+    }
+    out
+}
+
+/// Points whose expansions are computed side by side: a register of AVX-512 doubles.
+pub(super) const LANES: usize = 8;
+
+/// A quantity of every lane.
+pub(super) type Lanes = [f64; LANES];
+
+/// x^a y^b of every monomial of degree ≤ ORDER at every lane's (x, y), by the recurrence of
+/// `monomials`.
+#[inline(always)]
+pub(super) fn monomial_lanes(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
+    let mut out = [[0.0; LANES]; TERMS];
+    out[0] = [1.0; LANES];
+    for k in 1..=ORDER {
+        for b in 0..k {
+            for lane in 0..LANES {
+                out[index(k - b, b)][lane] = x[lane] * out[index(k - 1 - b, b)][lane];
+            }
+        }
+        for lane in 0..LANES {
+            out[index(0, k)][lane] = y[lane] * out[index(0, k - 1)][lane];
+        }
     }
     out
 }

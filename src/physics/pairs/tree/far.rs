@@ -7,15 +7,11 @@
 //! narrower vectors, to the same bits.
 
 use super::build::Tree;
-use super::expansion::{exponents, index, multipole_to_local_terms, TERMS};
+use super::expansion::{
+    exponents, index, monomial_lanes, multipole_to_local_terms, Lanes, LANES, TERMS,
+};
 use super::params::ORDER;
 use crate::physics::pairs::kernel::Kernel;
-
-/// Conversions done side by side: a register of AVX-512 doubles.
-pub(super) const LANES: usize = 8;
-
-/// A quantity of every lane.
-pub(super) type Lanes = [f64; LANES];
 
 /// Adds to `local`, the expansion about the centroid of the pairs' target node, the far field
 /// of the moments of every pair's source node, eight sources at a time, in the lanes `kernel`
@@ -123,15 +119,24 @@ pub(super) fn taylor_coefficients(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
     a
 }
 
-/// The local expansion φ(v) = Σ L_β v^β about `centre` and its gradient at every particle
-/// (x[k], y[k]) of a leaf, as (φ, ∂φ/∂x, ∂φ/∂y) in `out`; φ is left at zero without
-/// `with_potential`. Eight particles run side by side, one per lane, each adding the same
-/// products in the same order as one particle at a time would.
+/// A leaf's local expansion φ(v) = Σ L_β v^β about its centroid, and its particles.
+#[derive(Clone, Copy)]
+pub(super) struct LeafExpansion<'a> {
+    /// The coefficients L_β.
+    pub(super) local: &'a [f64; TERMS],
+    /// The centroid the expansion is about.
+    pub(super) centre: (f64, f64),
+    /// The particles' coordinates.
+    pub(super) x: &'a [f64],
+    pub(super) y: &'a [f64],
+}
+
+/// The local expansion and its gradient at every particle (x[k], y[k]) of a leaf, as (φ,
+/// ∂φ/∂x, ∂φ/∂y) in `out`; φ is left at zero without `with_potential`. Eight particles run side
+/// by side, one per lane, each adding the same products in the same order as one particle at a
+/// time would.
 pub(super) fn local_field(
-    local: &[f64; TERMS],
-    centre: (f64, f64),
-    x: &[f64],
-    y: &[f64],
+    leaf: LeafExpansion,
     with_potential: bool,
     kernel: Kernel,
     out: &mut Vec<(f64, f64, f64)>,
@@ -140,35 +145,31 @@ pub(super) fn local_field(
     #[cfg(target_arch = "x86_64")]
     if kernel == Kernel::Avx512 && kernel.is_supported() {
         // SAFETY: `is_supported` checked that the CPU has AVX-512F.
-        unsafe { local_field_avx512(local, centre, x, y, with_potential, out) };
+        unsafe { local_field_avx512(leaf, with_potential, out) };
         return;
     }
     let _ = kernel;
-    local_field_lanes(local, centre, x, y, with_potential, out);
+    local_field_lanes(leaf, with_potential, out);
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
 unsafe fn local_field_avx512(
-    local: &[f64; TERMS],
-    centre: (f64, f64),
-    x: &[f64],
-    y: &[f64],
+    leaf: LeafExpansion,
     with_potential: bool,
     out: &mut Vec<(f64, f64, f64)>,
 ) {
-    local_field_lanes(local, centre, x, y, with_potential, out);
+    local_field_lanes(leaf, with_potential, out);
 }
 
 #[inline(always)]
-fn local_field_lanes(
-    local: &[f64; TERMS],
-    centre: (f64, f64),
-    x: &[f64],
-    y: &[f64],
-    with_potential: bool,
-    out: &mut Vec<(f64, f64, f64)>,
-) {
+fn local_field_lanes(leaf: LeafExpansion, with_potential: bool, out: &mut Vec<(f64, f64, f64)>) {
+    let LeafExpansion {
+        local,
+        centre,
+        x,
+        y,
+    } = leaf;
     // The gradient as expansions of degree ORDER − 1: ∂φ/∂x has coefficient a L_β at the
     // monomial of (a − 1, b), ∂φ/∂y b L_β at (a, b − 1). Both maps keep the graded order.
     let (mut gradient_x, mut gradient_y) = ([0.0; TERMS], [0.0; TERMS]);
@@ -205,25 +206,6 @@ fn local_field_lanes(
         let (gx, gy) = (dot(&gradient_x[..lower]), dot(&gradient_y[..lower]));
         out.extend((0..xs.len()).map(|lane| (phi[lane], gx[lane], gy[lane])));
     }
-}
-
-/// x^a y^b of every monomial of degree ≤ ORDER at every lane's (x, y), by the recurrence of
-/// `monomials`.
-#[inline(always)]
-pub(super) fn monomial_lanes(x: &Lanes, y: &Lanes) -> [Lanes; TERMS] {
-    let mut out = [[0.0; LANES]; TERMS];
-    out[0] = [1.0; LANES];
-    for k in 1..=ORDER {
-        for b in 0..k {
-            for lane in 0..LANES {
-                out[index(k - b, b)][lane] = x[lane] * out[index(k - 1 - b, b)][lane];
-            }
-        }
-        for lane in 0..LANES {
-            out[index(0, k)][lane] = y[lane] * out[index(0, k - 1)][lane];
-        }
-    }
-    out
 }
 
 #[cfg(test)]

@@ -23,7 +23,7 @@
 use super::build::Tree;
 use super::expansion::{apply, local_shift_terms, monomials, TERMS};
 use super::far::add_far_field;
-use super::far::local_field;
+use super::far::{local_field, LeafExpansion};
 use super::params::TreeParams;
 use crate::physics::pairs::kernel::Kernel;
 use crate::physics::pairs::morton;
@@ -229,15 +229,13 @@ fn evaluate_subtree(
             near_y.extend_from_slice(&tree.y[source.start..source.end]);
         }
         let local = &piece.locals[(leaf - root) as usize];
-        local_field(
+        let leaf = LeafExpansion {
             local,
-            target.centre,
-            &tree.x[target.start..target.end],
-            &tree.y[target.start..target.end],
-            with_potential,
-            kernel,
-            &mut far_field,
-        );
+            centre: target.centre,
+            x: &tree.x[target.start..target.end],
+            y: &tree.y[target.start..target.end],
+        };
+        local_field(leaf, with_potential, kernel, &mut far_field);
         for (k, &(far_phi, far_gx, far_gy)) in (target.start..target.end).zip(&far_field) {
             let (xi, yi) = (tree.x[k], tree.y[k]);
             let gathered = if near_x.is_empty() {
