@@ -263,3 +263,83 @@ impl Tree {
         &self.nodes[id as usize]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Points of the plane from a fixed sequence, scaled by `scale` about `origin`.
+    fn scattered(count: usize, origin: f64, scale: f64) -> (Vec<f64>, Vec<f64>) {
+        (0..count)
+            .map(|k| {
+                let t = k as f64;
+                (
+                    origin + scale * ((t * 0.618_034).fract() - 0.5),
+                    origin + scale * ((t * 0.414_214).fract() - 0.5),
+                )
+            })
+            .unzip()
+    }
+
+    #[test]
+    fn the_largest_distance_is_the_largest_hypot_to_the_bit() {
+        let largest_of = |x: &[f64], y: &[f64], centre: (f64, f64)| {
+            let offsets = || x.iter().zip(y).map(|(&a, &b)| (a - centre.0, b - centre.1));
+            let farthest_squared = offsets().map(|(u, v)| u * u + v * v).fold(0.0, f64::max);
+            let largest = offsets().map(|(u, v)| u.hypot(v)).fold(0.0, f64::max);
+            (largest_distance(x, y, centre, farthest_squared), largest)
+        };
+        // Pairs of points of the unit circle whose squared distances from the centre round
+        // one way and whose hypots the other: the case the margin is for.
+        let circle: Vec<(f64, f64)> = (0..20_000)
+            .map(|k| (k as f64 * 0.754_877_666).fract() * std::f64::consts::TAU)
+            .map(|t| (t.cos(), t.sin()))
+            .collect();
+        let mut disagreeing = 0;
+        for pair in circle.windows(2) {
+            let [(a, b), (c, d)] = [pair[0], pair[1]];
+            if (a * a + b * b > c * c + d * d) == (a.hypot(b) > c.hypot(d)) {
+                continue;
+            }
+            disagreeing += 1;
+            let (found, largest) = largest_of(&[a, c], &[b, d], (0.0, 0.0));
+            assert_eq!(
+                found.to_bits(),
+                largest.to_bits(),
+                "{found} against {largest}"
+            );
+        }
+        assert!(disagreeing > 0, "no pair tests the margin");
+        // Leaves about their centroids, of offsets whose squares are normal, underflow and
+        // overflow, and of one particle.
+        for (x, y) in [
+            scattered(128, 0.3, 1.0),
+            scattered(5, -2.0, 1e-160),
+            scattered(7, 0.0, 1e160),
+            (vec![0.25], vec![-0.5]),
+        ] {
+            let (found, largest) = largest_of(&x, &y, centroid(&x, &y));
+            assert_eq!(
+                found.to_bits(),
+                largest.to_bits(),
+                "{found} against {largest}"
+            );
+        }
+    }
+
+    #[test]
+    fn leaf_moments_eight_at_a_time_are_one_particle_at_a_time_to_the_bit() {
+        // Two full blocks of eight and a part.
+        let (x, y) = scattered(21, 0.7, 0.05);
+        let (cx, cy) = centroid(&x, &y);
+        let mut one_at_a_time = [0.0; TERMS];
+        for (&xk, &yk) in x.iter().zip(&y) {
+            for (m, p) in one_at_a_time.iter_mut().zip(monomials(xk - cx, yk - cy)) {
+                *m += p;
+            }
+        }
+        for (_, _, m) in [leaf_moments(&x, &y), leaf_moments_lanes(&x, &y)] {
+            assert_eq!(m.map(f64::to_bits), one_at_a_time.map(f64::to_bits));
+        }
+    }
+}
