@@ -7,8 +7,8 @@ use std::hash::{BuildHasher, BuildHasherDefault, Hasher};
 
 /// A hasher for the bit patterns of coordinates, which need no protection against chosen
 /// collisions: the check runs every step (on one thread below `PARALLEL_FROM` particles), where
-/// the standard SipHash cost about 2 % of a run at n = 3000. Each word is mixed in by a multiply with an odd constant
-/// (Fibonacci hashing) and a rotation.
+/// the standard SipHash cost about 2 % of a run at n = 3000. Each word is mixed in by a multiply
+/// with an odd constant (Fibonacci hashing) and a rotation.
 #[derive(Default)]
 struct BitsHasher(u64);
 

@@ -228,14 +228,13 @@ fn evaluate_subtree(
             near_x.extend_from_slice(&tree.x[source.start..source.end]);
             near_y.extend_from_slice(&tree.y[source.start..source.end]);
         }
-        let local = &piece.locals[(leaf - root) as usize];
-        let leaf = LeafExpansion {
-            local,
+        let expansion = LeafExpansion {
+            local: &piece.locals[(leaf - root) as usize],
             centre: target.centre,
             x: &tree.x[target.start..target.end],
             y: &tree.y[target.start..target.end],
         };
-        local_field(leaf, with_potential, kernel, &mut far_field);
+        local_field(expansion, with_potential, kernel, &mut far_field);
         for (k, &(far_phi, far_gx, far_gy)) in (target.start..target.end).zip(&far_field) {
             let (xi, yi) = (tree.x[k], tree.y[k]);
             let gathered = if near_x.is_empty() {
