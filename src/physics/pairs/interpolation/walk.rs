@@ -16,6 +16,7 @@
 use super::clusters::ClusterTree;
 use super::proxies::Chebyshev;
 use crate::physics::pairs::kernel::Kernel;
+use crate::physics::pairs::morton;
 use crate::physics::pairs::plan::{PairPlan, PlannedTerm};
 use crate::physics::pairs::sums::PairSums;
 use crate::physics::pairs::tree::TreeParams;
@@ -181,45 +182,73 @@ pub fn sums<const D: usize>(
     let mut result = PairSums::zeros(n);
     for (a, range) in plan.ranges.iter().enumerate() {
         let targets = &trees[a];
-        let batches: Vec<Vec<Sums<D>>> = targets
-            .leaves
-            .par_iter()
-            .map(|&leaf| {
-                let mut out = vec![Sums::default(); targets.node(leaf).len()];
-                for (b, sources) in trees.iter().enumerate() {
-                    let term = plan.term(a, b);
-                    if term.strength != 0.0 {
-                        add_species(
-                            targets,
-                            leaf,
-                            sources,
-                            term,
-                            theta2,
-                            proxy_count,
-                            kernel,
-                            stats,
-                            &mut out,
-                        );
-                    }
-                }
-                out
-            })
-            .collect();
-        for (&leaf, out) in targets.leaves.iter().zip(batches) {
-            let batch = targets.node(leaf);
-            for (k, s) in (batch.start..batch.end).zip(out) {
-                let i = range.start + targets.order[k];
-                result.x[i] = s.force[0];
-                result.y[i] = s.force[1];
-                if D == 3 {
-                    result.z[i] = s.force[2];
-                }
-                if stats {
-                    result.potential[i] = s.potential;
-                    result.nearest_inverse[i] = s.nearest_inverse;
+        // Every target's sums in the tree's order, each leaf's batch a stretch of its own: the
+        // leaves are split off depth first, so they follow one another through that order.
+        let mut sorted = vec![Sums::default(); range.len()];
+        let mut batches = Vec::with_capacity(targets.leaves.len());
+        let mut rest = &mut sorted[..];
+        for &leaf in &targets.leaves {
+            let (out, tail) = rest.split_at_mut(targets.node(leaf).len());
+            batches.push((leaf, out));
+            rest = tail;
+        }
+        debug_assert!(rest.is_empty());
+        batches.par_iter_mut().for_each(|(leaf, out)| {
+            for (b, sources) in trees.iter().enumerate() {
+                let term = plan.term(a, b);
+                if term.strength != 0.0 {
+                    add_species(
+                        targets,
+                        *leaf,
+                        sources,
+                        term,
+                        theta2,
+                        proxy_count,
+                        kernel,
+                        stats,
+                        out,
+                    );
                 }
             }
-        }
+        });
+        write_back(
+            &sorted,
+            &morton::ranks(&targets.order),
+            range,
+            stats,
+            &mut result,
+        );
     }
     result
+}
+
+/// The species' sums in `sorted` (the tree's order) back to the particles of `range` in
+/// `result`: each particle reads its sums at its rank in the tree, so that every thread writes
+/// its own stretch of each array.
+fn write_back<const D: usize>(
+    sorted: &[Sums<D>],
+    ranks: &[usize],
+    range: &std::ops::Range<usize>,
+    stats: bool,
+    result: &mut PairSums<D>,
+) {
+    let component = |axis: usize, out: &mut [f64]| {
+        out.par_iter_mut()
+            .zip(ranks)
+            .for_each(|(o, &k)| *o = sorted[k].force[axis]);
+    };
+    component(0, &mut result.x[range.clone()]);
+    component(1, &mut result.y[range.clone()]);
+    if D == 3 {
+        component(2, &mut result.z[range.clone()]);
+    }
+    if stats {
+        result.potential[range.clone()]
+            .par_iter_mut()
+            .zip(&mut result.nearest_inverse[range.clone()])
+            .zip(ranks)
+            .for_each(|((potential, nearest_inverse), &k)| {
+                (*potential, *nearest_inverse) = (sorted[k].potential, sorted[k].nearest_inverse);
+            });
+    }
 }
