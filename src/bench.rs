@@ -39,13 +39,39 @@ pub struct Row {
     pub roofline: Option<Roofline>,
 }
 
-/// A kernel's roofline at the clock measured next to its timing.
+/// A kernel's roofline: its count, and the machine measured right after its timing.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Roofline {
+    /// The kernel's vector operations per block of 8 pairs.
+    pub count: Count,
+    /// The clock measured right after the kernel's timing, and what each class of operation
+    /// costs (the least measured over the run, once [`least_costs`] has run).
+    pub machine: Machine,
+}
+
+impl Roofline {
     /// Ordered pairs per second.
-    pub pairs_per_second: f64,
-    /// The clock it assumes, Hz.
-    pub clock_hz: f64,
+    pub fn pairs_per_second(&self) -> f64 {
+        self.machine.roofline(self.count)
+    }
+}
+
+/// Gives every row's roofline the least cost of each class of operation measured over the rows
+/// and in `before` (a measurement taken before them), each row keeping the clock measured
+/// right after its timing; returns `before` with those costs, for [`machine_line`]. What an
+/// operation costs on the pipes does not change within a run, but a timing that another
+/// process disturbed only adds to it: one disturbed measurement once doubled a row's cost and
+/// put that kernel at 162 % of its roofline. The clock does drift, so it stays each row's own.
+pub fn least_costs(rows: &mut [Row], before: Option<Machine>) -> Option<Machine> {
+    let least = rows
+        .iter()
+        .filter_map(|row| row.roofline.map(|r| r.machine.costs))
+        .chain(before.map(|m| m.costs))
+        .reduce(|a, b| a.least(&b))?;
+    for roofline in rows.iter_mut().filter_map(|row| row.roofline.as_mut()) {
+        roofline.machine.costs = least;
+    }
+    before.map(|m| Machine { costs: least, ..m })
 }
 
 /// n points uniform in the unit disk.
@@ -77,8 +103,8 @@ fn best_time(budget: Duration, mut f: impl FnMut()) -> f64 {
 }
 
 /// Measures every kernel this CPU has, and the naive loop, at each n; the AVX-512 kernels with
-/// their rooflines, the clock measured right after each kernel's timing, since this machine's
-/// clock drifts over a run.
+/// their rooflines, the machine measured right after each kernel's timing, since this machine's
+/// clock drifts over a run (see [`least_costs`] for the costs).
 pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
     let energy = Energy::default();
     let mut rows = Vec::new();
@@ -132,11 +158,7 @@ pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
             });
             let error = relative_error(&reference.1, &force);
             let roofline = count
-                .and_then(|count| Machine::measure().map(|machine| (machine, count)))
-                .map(|(machine, count)| Roofline {
-                    pairs_per_second: machine.roofline(count),
-                    clock_hz: machine.clock_hz,
-                });
+                .and_then(|count| Machine::measure().map(|machine| Roofline { count, machine }));
             rows.push(Row {
                 method: name,
                 n,
@@ -179,10 +201,13 @@ pub fn table(rows: &[Row]) -> String {
                     (
                         format!(
                             "{:.2} G at {:.2} GHz",
-                            r.pairs_per_second / 1e9,
-                            r.clock_hz / 1e9
+                            r.pairs_per_second() / 1e9,
+                            r.machine.clock_hz / 1e9
                         ),
-                        format!("{:.0} %", 100.0 * row.pairs_per_second / r.pairs_per_second),
+                        format!(
+                            "{:.0} %",
+                            100.0 * row.pairs_per_second / r.pairs_per_second()
+                        ),
                     )
                 });
         out.push_str(&format!(
@@ -328,4 +353,64 @@ pub fn tree_table(rows: &[TreeRow]) -> String {
         ));
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use roofline::{Cost, Costs, EACH_PAIR_ONCE_FORCES};
+
+    fn machine(clock_hz: f64, multiply: f64) -> Machine {
+        let on = |on_multiplies, on_adds| Cost {
+            on_multiplies,
+            on_adds,
+        };
+        Machine {
+            clock_hz,
+            costs: Costs {
+                multiply: on(multiply, 0.0),
+                add: on(0.0, 1.0),
+                min_max: on(0.0, 1.0),
+                compare: on(1.0, 0.0),
+                root: on(1.0, 0.0),
+            },
+            threads: 2,
+        }
+    }
+
+    fn row(machine: Machine) -> Row {
+        Row {
+            method: "AVX-512".to_string(),
+            n: 3000,
+            seconds: 1e-3,
+            pairs_per_second: 5e9,
+            max_relative_error: 0.0,
+            roofline: Some(Roofline {
+                count: EACH_PAIR_ONCE_FORCES,
+                machine,
+            }),
+        }
+    }
+
+    #[test]
+    fn every_row_takes_the_least_costs_of_the_run_and_keeps_its_own_clock() {
+        // The second row's measurement was disturbed: its multiplies read two cycles.
+        let mut rows = vec![row(machine(3.0e9, 1.0)), row(machine(3.3e9, 2.0))];
+        let disturbed = rows[1].roofline.unwrap().pairs_per_second();
+        let before = machine(3.1e9, 1.5);
+        let settled = least_costs(&mut rows, Some(before)).unwrap();
+        assert_eq!(settled.clock_hz, 3.1e9);
+        assert_eq!(settled.costs, machine(0.0, 1.0).costs);
+        for (row, clock) in rows.iter().zip([3.0e9, 3.3e9]) {
+            let roofline = row.roofline.unwrap();
+            assert_eq!(roofline.machine.clock_hz, clock);
+            // 12 multiplies and the root at one cycle each: 13 cycles per block of 8 pairs,
+            // each added to both particles.
+            let expected = 2.0 * clock / 13.0 * 16.0;
+            assert!((roofline.pairs_per_second() - expected).abs() < 1.0);
+        }
+        assert!(rows[1].roofline.unwrap().pairs_per_second() > 1.5 * disturbed);
+        // Rows without a roofline leave nothing to settle.
+        assert_eq!(least_costs(&mut [], None), None);
+    }
 }

@@ -118,6 +118,30 @@ pub struct Costs {
     pub root: Cost,
 }
 
+impl Cost {
+    /// The lesser of two measurements on each pipe.
+    fn least(&self, other: &Cost) -> Cost {
+        Cost {
+            on_multiplies: self.on_multiplies.min(other.on_multiplies),
+            on_adds: self.on_adds.min(other.on_adds),
+        }
+    }
+}
+
+impl Costs {
+    /// The lesser of two measurements of each class on each pipe: a disturbed timing only adds
+    /// to a cost.
+    pub fn least(&self, other: &Costs) -> Costs {
+        Costs {
+            multiply: self.multiply.least(&other.multiply),
+            add: self.add.least(&other.add),
+            min_max: self.min_max.least(&other.min_max),
+            compare: self.compare.least(&other.compare),
+            root: self.root.least(&other.root),
+        }
+    }
+}
+
 /// What the machine does under load on every thread, measured.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Machine {

@@ -90,10 +90,7 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
             let roofline = avx512
                 .then(Machine::measure)
                 .flatten()
-                .map(|machine| Roofline {
-                    pairs_per_second: machine.roofline(count),
-                    clock_hz: machine.clock_hz,
-                });
+                .map(|machine| Roofline { count, machine });
             rows.push(Row {
                 method,
                 n,

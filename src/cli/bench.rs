@@ -26,8 +26,10 @@ pub fn run(request: &BenchRequest) -> Result<()> {
             request.budget.as_secs_f64(),
             rayon::current_num_threads()
         ));
-        say(&bench::machine_line(bench::roofline::Machine::measure()))?;
-        let rows = bench::direct_kernels(&request.sizes, request.budget);
+        let before = bench::roofline::Machine::measure();
+        let mut rows = bench::direct_kernels(&request.sizes, request.budget);
+        let machine = bench::least_costs(&mut rows, before);
+        say(&bench::machine_line(machine))?;
         say(bench::table(&rows).trim_end())?;
     }
     if !request.tree_sizes.is_empty() {
