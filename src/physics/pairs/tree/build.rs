@@ -115,14 +115,15 @@ impl Tree {
         for (&id, found) in self.leaves.iter().zip(leaves) {
             store(&mut self.nodes, id, found, &mut moments);
         }
+        // The inner nodes of each level, found in one pass over the nodes.
         let deepest = self.nodes.iter().map(|node| node.level).max().unwrap_or(0);
-        for level in (0..=deepest).rev() {
-            let inner: Vec<u32> = (0..self.nodes.len() as u32)
-                .filter(|&id| {
-                    let node = &self.nodes[id as usize];
-                    node.level == level && !node.is_leaf()
-                })
-                .collect();
+        let mut inner_by_level = vec![Vec::new(); deepest as usize + 1];
+        for (id, node) in self.nodes.iter().enumerate() {
+            if !node.is_leaf() {
+                inner_by_level[node.level as usize].push(id as u32);
+            }
+        }
+        for inner in inner_by_level.iter().rev() {
             let found = inner
                 .par_iter()
                 .map(|&id| self.inner_moments(id, &moments))
