@@ -165,21 +165,10 @@ impl Machine {
             });
             let threads = measured.len();
             // A disturbed timing only adds to a cost, so each is the least any thread measured.
-            let least =
-                |f: &dyn Fn(&(f64, Costs)) -> f64| measured.iter().map(f).fold(f64::MAX, f64::min);
-            let cost = |class: fn(&Costs) -> Cost| Cost {
-                on_multiplies: least(&|m| class(&m.1).on_multiplies),
-                on_adds: least(&|m| class(&m.1).on_adds),
-            };
+            let costs = measured.iter().map(|m| m.1).reduce(|a, b| a.least(&b))?;
             return Some(Machine {
                 clock_hz: measured.iter().map(|m| m.0).sum::<f64>() / threads as f64,
-                costs: Costs {
-                    multiply: cost(|c| c.multiply),
-                    add: cost(|c| c.add),
-                    min_max: cost(|c| c.min_max),
-                    compare: cost(|c| c.compare),
-                    root: cost(|c| c.root),
-                },
+                costs,
                 threads,
             });
         }
