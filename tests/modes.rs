@@ -332,7 +332,8 @@ fn tree_and_auto_forces_give_the_direct_energies_to_the_tree_accuracy_ordered_by
 }
 
 /// From AUTO_TREE_FROM particles on, `auto` is the tree code at its default θ, to the bit; one
-/// particle fewer it is the direct sum.
+/// particle fewer it is the direct sum. The tree's run says how often it built its tree: once,
+/// with the four stages of the step and the last frame's evaluation on the kept one.
 #[test]
 fn auto_forces_switch_from_the_direct_sum_to_the_tree_at_its_threshold() {
     let dir = scratch("modes-auto");
@@ -348,16 +349,19 @@ fn auto_forces_switch_from_the_direct_sum_to_the_tree_at_its_threshold() {
             "--forces",
             forces,
         ];
-        series(
-            &saved_run(&dir, &format!("{n}-{forces}.rrd"), &args).1,
-            "/energy",
-        )
+        let (out, recording) = saved_run(&dir, &format!("{n}-{forces}.rrd"), &args);
+        (out, series(&recording, "/energy"))
     };
-    let at = run(AUTO_TREE_FROM, "auto");
+    let (said, at) = run(AUTO_TREE_FROM, "auto");
     assert_eq!(at.len(), 2);
-    assert_eq!(at, run(AUTO_TREE_FROM, "tree"));
-    let below = run(AUTO_TREE_FROM - 1, "auto");
-    assert_eq!(below, run(AUTO_TREE_FROM - 1, "direct"));
+    assert!(
+        said.contains("The tree code built its tree at 1 evaluation and refitted it at 4."),
+        "{said}"
+    );
+    assert_eq!(at, run(AUTO_TREE_FROM, "tree").1);
+    let (said, below) = run(AUTO_TREE_FROM - 1, "auto");
+    assert!(!said.contains("tree"), "{said}");
+    assert_eq!(below, run(AUTO_TREE_FROM - 1, "direct").1);
 }
 
 #[test]

@@ -1,10 +1,10 @@
-use confine::bench::uniform_disk;
+use confine::bench::{sample_targets, uniform_disk};
 use confine::physics::energy::Energy;
 use confine::physics::geometry::BoundaryQuery;
 use confine::physics::observer::{Frame, Observer, ObserverError};
-use confine::physics::pairs::tree::{self, TreeParams};
-use confine::physics::pairs::Kernel;
+use confine::physics::pairs::tree::{self, KeptTree, TreeParams};
 use confine::physics::pairs::{ForcesChoice, Summation};
+use confine::physics::pairs::{Kernel, PairSums};
 use confine::physics::simulation;
 use confine::physics::Positions;
 use confine::physics::Vec2;
@@ -229,4 +229,127 @@ fn circle_case1_with_100000_particles_runs_by_the_tree_and_stays_inside() {
         assert!(e[k] < e[k - 1], "E rose at step {k}: {e:?}");
     }
     assert!(summary.on_boundary > 0);
+    // The stages and the steps share the tree: four evaluations a step and the last frame's,
+    // nearly all of them on the kept tree.
+    assert_eq!(summary.tree_builds + summary.tree_refits, 4 * 3 + 1);
+    assert!(summary.tree_refits >= 4 * 3 - 2, "{summary:?}");
+}
+
+/// Every force and potential of `s`, as bits.
+fn bits(s: &PairSums) -> Vec<u64> {
+    s.x.iter()
+        .chain(&s.y)
+        .chain(&s.potential)
+        .map(|v| v.to_bits())
+        .collect()
+}
+
+/// Every particle of `pos` moved by a small swirl about the centre (a rotation by `angle`),
+/// as a step of the dynamics moves them all a little.
+fn rotated(pos: &Positions, angle: f64) -> Positions {
+    let (sin, cos) = angle.sin_cos();
+    let mut moved = pos.clone();
+    for i in 0..pos.len() {
+        moved.x[i] = cos * pos.x[i] - sin * pos.y[i];
+        moved.y[i] = sin * pos.x[i] + cos * pos.y[i];
+    }
+    moved
+}
+
+#[test]
+fn a_tree_refitted_where_it_was_built_gives_the_built_trees_sums_to_the_bit() {
+    let pos = uniform_disk(5000, 3);
+    let (params, kernel) = (TreeParams::default(), Kernel::best());
+    let mut kept = KeptTree::default();
+    let first = tree::sums_keeping(&mut kept, &pos, params, kernel, true);
+    let again = tree::sums_keeping(&mut kept, &pos, params, kernel, true);
+    assert_eq!((kept.builds(), kept.refits()), (1, 1));
+    let built = bits(&tree::sums(&pos, params, kernel, true));
+    assert_eq!(bits(&first), built);
+    assert_eq!(bits(&again), built);
+}
+
+#[test]
+fn a_refitted_tree_is_as_accurate_as_one_built_at_the_new_positions() {
+    let n = 20_000;
+    let pos = uniform_disk(n, 4);
+    let (params, kernel) = (TreeParams::default(), Kernel::best());
+    let mut kept = KeptTree::default();
+    tree::sums_keeping(&mut kept, &pos, params, kernel, false);
+    // A leaf of 128 of 20 000 particles spans about a tenth of the disk's radius; a
+    // rotation by 0.004 moves the particles by up to 0.004, well within the margin.
+    let moved = rotated(&pos, 0.004);
+    let refitted = tree::sums_keeping(&mut kept, &moved, params, kernel, false);
+    assert_eq!((kept.builds(), kept.refits()), (1, 1));
+    let built = tree::sums(&moved, params, kernel, false);
+    assert_ne!(
+        bits(&refitted),
+        bits(&built),
+        "the kept structure was not used"
+    );
+    let targets = sample_targets(n, 2000);
+    let reference = tree::direct_sums_for(&moved, &targets, kernel);
+    let (refitted_error, built_error) = (
+        tree::rms_force_error(&refitted, &targets, &reference),
+        tree::rms_force_error(&built, &targets, &reference),
+    );
+    assert!(
+        refitted_error < 1e-6 && refitted_error < 1.5 * built_error,
+        "refitted {refitted_error:e} against built {built_error:e}"
+    );
+}
+
+#[test]
+fn a_particle_leaving_its_leaf_has_the_tree_built_anew() {
+    let pos = uniform_disk(5000, 5);
+    let (params, kernel) = (TreeParams::default(), Kernel::best());
+    let mut kept = KeptTree::default();
+    tree::sums_keeping(&mut kept, &pos, params, kernel, false);
+    // One particle moved across the disk lies far outside its leaf's cell and margin.
+    let mut moved = pos.clone();
+    (moved.x[17], moved.y[17]) = (-pos.x[17], -pos.y[17]);
+    assert!(
+        pos.x[17].hypot(pos.y[17]) > 0.2,
+        "the particle hardly moves"
+    );
+    let after = tree::sums_keeping(&mut kept, &moved, params, kernel, false);
+    assert_eq!((kept.builds(), kept.refits()), (2, 0));
+    assert_eq!(
+        bits(&after),
+        bits(&tree::sums(&moved, params, kernel, false))
+    );
+    // So does a change of the leaf size, and of the number of particles.
+    let smaller = TreeParams {
+        leaf_size: 32,
+        ..params
+    };
+    tree::sums_keeping(&mut kept, &moved, smaller, kernel, false);
+    let fewer = uniform_disk(4000, 5);
+    let after = tree::sums_keeping(&mut kept, &fewer, smaller, kernel, false);
+    assert_eq!((kept.builds(), kept.refits()), (4, 0));
+    assert_eq!(
+        bits(&after),
+        bits(&tree::sums(&fewer, smaller, kernel, false))
+    );
+}
+
+#[test]
+fn the_kept_tree_gives_the_same_bits_on_one_thread_and_on_two() {
+    let pos = uniform_disk(20_000, 6);
+    let moved = rotated(&pos, 0.002);
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("a thread pool");
+        pool.install(|| {
+            let (params, kernel) = (TreeParams::default(), Kernel::best());
+            let mut kept = KeptTree::default();
+            tree::sums_keeping(&mut kept, &pos, params, kernel, true);
+            let refitted = tree::sums_keeping(&mut kept, &moved, params, kernel, true);
+            assert_eq!(kept.refits(), 1);
+            bits(&refitted)
+        })
+    };
+    assert_eq!(run(1), run(2));
 }

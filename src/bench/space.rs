@@ -7,7 +7,7 @@ use super::{
 };
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::interaction::{Interaction, COULOMB};
-use crate::physics::pairs::tree::TreeParams;
+use crate::physics::pairs::tree::{KeptTree, TreeParams};
 use crate::physics::pairs::{pair_sums, Kernel, KernelChoice, PairPlan, PairSums, Summation};
 use crate::physics::vectors::{Positions, Vec3};
 use rand::{Rng, SeedableRng};
@@ -132,7 +132,14 @@ pub fn octree(sizes: &[usize], thetas: &[f64], budget: Duration) -> Vec<TreeRow>
         let plan = PairPlan::new(&Interaction::single(COULOMB), n);
         let direct_seconds = if n <= DIRECT_MEASURED_UP_TO {
             best_time(budget, || {
-                pair_sums(&plan, Summation::Direct, KernelChoice::Best, &pos, false);
+                pair_sums(
+                    &mut KeptTree::default(),
+                    &plan,
+                    Summation::Direct,
+                    KernelChoice::Best,
+                    &pos,
+                    false,
+                );
             })
         } else {
             let sampled = best_time(budget / 4, || reference = reference_of());
@@ -146,6 +153,7 @@ pub fn octree(sizes: &[usize], thetas: &[f64], budget: Duration) -> Vec<TreeRow>
             let mut sums = PairSums::<3>::zeros(0);
             let seconds = best_time(budget, || {
                 sums = pair_sums(
+                    &mut KeptTree::default(),
                     &plan,
                     Summation::Tree(params),
                     KernelChoice::Best,

@@ -238,7 +238,7 @@ pub fn conclude<W, const D: usize>(
         ))?;
     }
     say(&format!(
-        "{}: {} of dt = {} to t = {}{} in {:.1} s wall{} ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}",
+        "{}: {} of dt = {} to t = {}{} in {:.1} s wall{} ({:.1} steps/s); energy E = {} (from {} at t = 0), {}; {} of {} particles on the boundary at the end.{}{}",
         name,
         counted(summary.steps, &format!("{} step", run.method.name())),
         if run.method.chooses_its_steps() {
@@ -260,6 +260,7 @@ pub fn conclude<W, const D: usize>(
         rises_in_words(&summary),
         summary.on_boundary,
         summary.n,
+        tree_in_words(&summary),
         written_note(&written)
     ))?;
     // An ensemble stopped after its first realisation is as interrupted as one stopped during it.
@@ -276,6 +277,19 @@ pub fn conclude<W, const D: usize>(
     }
     keep_serving(output, interrupted);
     Ok(interrupted)
+}
+
+/// " The tree code built its tree at 2 evaluations and refitted it at 78." where the paper's
+/// tree code evaluated the forces (nothing otherwise).
+fn tree_in_words(summary: &Summary) -> String {
+    if summary.tree_builds == 0 {
+        return String::new();
+    }
+    format!(
+        " The tree code built its tree at {} and refitted it at {}.",
+        counted(summary.tree_builds, "evaluation"),
+        summary.tree_refits
+    )
 }
 
 /// The ensemble's last logged step in one line.

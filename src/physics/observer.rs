@@ -81,6 +81,10 @@ pub struct Summary {
     pub located: Located,
     /// Whether E was watched for rises: not with noise, under which E fluctuates.
     pub energy_alarm: bool,
+    /// Evaluations by the paper's tree code in the plane that built its tree anew.
+    pub tree_builds: u64,
+    /// Evaluations by it that refitted the tree kept from the evaluation before.
+    pub tree_refits: u64,
 }
 
 /// Whoever wants to hear about a run: one report before the first step, one per step, one at

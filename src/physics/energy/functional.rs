@@ -8,7 +8,8 @@
 
 use crate::physics::interaction::{Field, Interaction};
 use crate::physics::pairs::kernel::KernelChoice;
-use crate::physics::pairs::{pair_sums, tree, PairPlan, Summation};
+use crate::physics::pairs::tree::{self, KeptTree};
+use crate::physics::pairs::{pair_sums, PairPlan, Summation};
 use crate::physics::vectors::{Forces, Positions, Vector};
 
 use super::alarm::{energy_rose_beyond, ENERGY_RISE_TOLERANCE};
@@ -159,10 +160,28 @@ impl<const D: usize> Energy<D> {
         force: &mut Forces<D>,
         with_energy: bool,
     ) -> Option<f64> {
+        self.evaluate_keeping(&mut KeptTree::default(), choice, t, pos, force, with_energy)
+    }
+
+    /// [`Energy::evaluate_with`] on the tree `kept` holds from earlier evaluations (the
+    /// paper's tree code in the plane refits it where it still holds the particles), which it
+    /// keeps for the next: an integrator's stages and steps share one.
+    pub fn evaluate_keeping(
+        &self,
+        kept: &mut KeptTree,
+        choice: KernelChoice,
+        t: f64,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
+        with_energy: bool,
+    ) -> Option<f64> {
         if with_energy {
-            Some(self.evaluate_full(choice, t, pos, force).energy)
+            Some(
+                self.evaluate_full_keeping(kept, choice, t, pos, force)
+                    .energy,
+            )
         } else {
-            self.pass(choice, t, pos, force, None);
+            self.pass(kept, choice, t, pos, force, None);
             None
         }
     }
@@ -175,10 +194,23 @@ impl<const D: usize> Energy<D> {
         pos: &Positions<D>,
         force: &mut Forces<D>,
     ) -> Evaluation {
+        self.evaluate_full_keeping(&mut KeptTree::default(), choice, t, pos, force)
+    }
+
+    /// [`Energy::evaluate_full`] on the tree `kept` holds, as [`Energy::evaluate_keeping`].
+    pub fn evaluate_full_keeping(
+        &self,
+        kept: &mut KeptTree,
+        choice: KernelChoice,
+        t: f64,
+        pos: &Positions<D>,
+        force: &mut Forces<D>,
+    ) -> Evaluation {
         let n = pos.len();
         let mut potential = vec![0.0; n];
         let mut nearest_inverse = vec![0.0; n];
         self.pass(
+            kept,
             choice,
             t,
             pos,
@@ -214,6 +246,7 @@ impl<const D: usize> Energy<D> {
     /// One parallel pass: forces always; per-target Σ c V and max 1/r when asked for.
     fn pass(
         &self,
+        kept: &mut KeptTree,
         choice: KernelChoice,
         t: f64,
         pos: &Positions<D>,
@@ -223,7 +256,14 @@ impl<const D: usize> Energy<D> {
         let n = pos.len();
         let scale = Energy::pair_prefactor(n);
         let plan = PairPlan::new(&self.interaction, n);
-        let sums = pair_sums(&plan, self.summation, choice, pos, per_target.is_some());
+        let sums = pair_sums(
+            kept,
+            &plan,
+            self.summation,
+            choice,
+            pos,
+            per_target.is_some(),
+        );
         // Uniform fields (drives) are one vector for every particle.
         let uniform = self
             .fields

@@ -23,6 +23,7 @@ use super::method::Method;
 use super::stochastic::{self, StepNoise};
 use crate::physics::energy::{Energy, Evaluation};
 use crate::physics::geometry::Walls;
+use crate::physics::pairs::tree::KeptTree;
 use crate::physics::pairs::KernelChoice;
 use crate::physics::vectors::{length, Forces, Positions};
 use rayon::prelude::*;
@@ -49,6 +50,9 @@ pub struct Integrator<const D: usize = 2> {
     noise_key: (u64, u64),
     /// Steps taken so far: the counter of the noise.
     steps_taken: u64,
+    /// The tree code's structure, shared by the stages and the steps while the particles stay
+    /// in its leaves.
+    kept: KeptTree,
 }
 
 /// What one step did.
@@ -94,6 +98,17 @@ impl Located {
     pub fn total(&self) -> u64 {
         self.attached + self.detached
     }
+}
+
+/// F(t, X) into `force` by the best kernel, on the tree the integrator keeps.
+fn forces_into<const D: usize>(
+    energy: &Energy<D>,
+    kept: &mut KeptTree,
+    t: f64,
+    pos: &Positions<D>,
+    force: &mut Forces<D>,
+) {
+    energy.evaluate_keeping(kept, KernelChoice::Best, t, pos, force, false);
 }
 
 fn axpy_into<const D: usize>(out: &mut Positions<D>, base: &Positions<D>, a: f64, k: &Forces<D>) {
@@ -164,6 +179,7 @@ impl<const D: usize> Integrator<D> {
             sigma: vec![0.0; n],
             noise_key: (0, 0),
             steps_taken: 0,
+            kept: KeptTree::default(),
         }
     }
 
@@ -194,9 +210,15 @@ impl<const D: usize> Integrator<D> {
                 return evaluation;
             }
         }
-        let evaluation = energy.evaluate_full(KernelChoice::Best, t, pos, &mut self.k1);
+        let evaluation =
+            energy.evaluate_full_keeping(&mut self.kept, KernelChoice::Best, t, pos, &mut self.k1);
         self.prepared = Some((t, evaluation));
         evaluation
+    }
+
+    /// The tree the stages and steps share, with how often it was built and refitted.
+    pub fn kept_tree(&self) -> &KeptTree {
+        &self.kept
     }
 
     /// The force F(X) found by the last [`Integrator::prepare`].
@@ -232,7 +254,7 @@ impl<const D: usize> Integrator<D> {
             Method::Penalty { k } => {
                 let half = (-0.5 * k * dt).exp();
                 if relax_all(domain, pos, half) > 0 {
-                    energy.evaluate_with(KernelChoice::Best, t, pos, &mut self.k1, false);
+                    forces_into(energy, &mut self.kept, t, pos, &mut self.k1);
                 }
                 self.rk4_into_stage(energy, t, pos, dt);
                 std::mem::swap(pos, &mut self.stage);
@@ -287,16 +309,23 @@ impl<const D: usize> Integrator<D> {
     /// One classical RK4 step from (t, `pos`) (with k1 = F(t, pos) already in place) into
     /// `stage`.
     fn rk4_into_stage(&mut self, energy: &Energy<D>, t: f64, pos: &Positions<D>, dt: f64) {
-        let best = KernelChoice::Best;
-        axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
-        energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k2, false);
-        axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k2);
-        energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k3, false);
-        axpy_into(&mut self.stage, pos, dt, &self.k3);
-        energy.evaluate_with(best, t + dt, &self.stage, &mut self.k4, false);
-        let (k1, k2, k3, k4) = (&self.k1, &self.k2, &self.k3, &self.k4);
+        let Integrator {
+            kept,
+            stage,
+            k1,
+            k2,
+            k3,
+            k4,
+            ..
+        } = self;
+        axpy_into(stage, pos, 0.5 * dt, k1);
+        forces_into(energy, kept, t + 0.5 * dt, stage, k2);
+        axpy_into(stage, pos, 0.5 * dt, k2);
+        forces_into(energy, kept, t + 0.5 * dt, stage, k3);
+        axpy_into(stage, pos, dt, k3);
+        forces_into(energy, kept, t + dt, stage, k4);
         let w = dt / 6.0;
-        self.stage.par_set(|i| {
+        stage.par_set(|i| {
             pos.get(i) + w * (k1.get(i) + 2.0 * k2.get(i) + 2.0 * k3.get(i) + k4.get(i))
         });
     }
@@ -323,16 +352,24 @@ impl<const D: usize> Integrator<D> {
         loop {
             let dt = self.next_dt.min(max_dt);
             let best = KernelChoice::Best;
-            axpy_into(&mut self.stage, pos, 0.5 * dt, &self.k1);
-            energy.evaluate_with(best, t + 0.5 * dt, &self.stage, &mut self.k2, false);
-            axpy_into(&mut self.stage, pos, 0.75 * dt, &self.k2);
-            energy.evaluate_with(best, t + 0.75 * dt, &self.stage, &mut self.k3, false);
-            let (k1, k2, k3) = (&self.k1, &self.k2, &self.k3);
+            let Integrator {
+                kept,
+                stage,
+                k1,
+                k2,
+                k3,
+                k4,
+                ..
+            } = &mut *self;
+            axpy_into(stage, pos, 0.5 * dt, k1);
+            forces_into(energy, kept, t + 0.5 * dt, stage, k2);
+            axpy_into(stage, pos, 0.75 * dt, k2);
+            forces_into(energy, kept, t + 0.75 * dt, stage, k3);
             candidate.par_set(|i| {
                 pos.get(i) + dt * (2.0 / 9.0 * k1.get(i) + k2.get(i) / 3.0 + 4.0 / 9.0 * k3.get(i))
             });
-            energy.evaluate_with(best, t + dt, &candidate, &mut self.k4, false);
-            let k4 = &self.k4;
+            forces_into(energy, kept, t + dt, &candidate, k4);
+            let (k1, k2, k3, k4) = (&*k1, &*k2, &*k3, &*k4);
             // Third minus second order solution: dt Σ (b_i − b*_i) k_i; and the projection's own
             // error, which the pair cannot see.
             let pair_error = (0..n)
@@ -355,7 +392,13 @@ impl<const D: usize> Integrator<D> {
                 continue;
             }
             let projected = project_all(domain, &mut candidate);
-            let evaluation = energy.evaluate_full(best, t + dt, &candidate, &mut candidate_force);
+            let evaluation = energy.evaluate_full_keeping(
+                &mut self.kept,
+                best,
+                t + dt,
+                &candidate,
+                &mut candidate_force,
+            );
             // The exact flow never raises E beyond the fields' work (Prop. 3.2): a step that
             // does is too long. A step already at round-off size is taken anyway, so that the
             // run cannot stall.

@@ -12,7 +12,7 @@ use super::kernel::{all_pairs_in_space, all_pairs_of, Kernel, KernelChoice};
 use super::plan::PairPlan;
 use super::summation::Summation;
 use super::sums::{PairSums, TargetSums};
-use super::tree;
+use super::tree::{self, KeptTree};
 use crate::physics::vectors::{same_type, Positions};
 use rayon::prelude::*;
 
@@ -24,8 +24,10 @@ const BLOCK: usize = 64;
 /// cell list; space has the direct sum written for any dimension ([`direct_sums`]), the paper's
 /// law each pair once where the CPU has AVX-512, and the interpolation treecode over an octree
 /// for every law (the cell list is planar, and the scene refuses it in space; here it falls
-/// back to the direct sum).
+/// back to the direct sum). The paper's tree code in the plane works on the tree `kept` holds
+/// and leaves it there for the next evaluation.
 pub fn pair_sums<const D: usize>(
+    kept: &mut KeptTree,
     plan: &PairPlan,
     summation: Summation,
     choice: KernelChoice,
@@ -38,7 +40,7 @@ pub fn pair_sums<const D: usize>(
         return PairSums::zeros(pos.len());
     }
     match pos.planar() {
-        Some(plane) => same_type(planar_sums(plan, summation, choice, plane, stats))
+        Some(plane) => same_type(planar_sums(kept, plan, summation, choice, plane, stats))
             .expect("with D = 2 the plane's sums are the caller's"),
         None => match summation {
             Summation::Tree(params) => {
@@ -61,6 +63,7 @@ pub fn pair_sums<const D: usize>(
 
 /// [`pair_sums`] in the plane, by the summation asked for.
 fn planar_sums(
+    kept: &mut KeptTree,
     plan: &PairPlan,
     summation: Summation,
     choice: KernelChoice,
@@ -69,7 +72,9 @@ fn planar_sums(
 ) -> PairSums {
     let kernel = choice.kernel();
     match summation {
-        Summation::Tree(params) if plan.is_paper() => tree::sums(pos, params, kernel, stats),
+        Summation::Tree(params) if plan.is_paper() => {
+            tree::sums_keeping(kept, pos, params, kernel, stats)
+        }
         Summation::Tree(params) => interpolation::sums(plan, pos, params, kernel, stats),
         Summation::Cells => cells::sums(plan, pos, kernel, stats),
         Summation::Direct => choice

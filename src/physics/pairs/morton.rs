@@ -24,6 +24,18 @@ fn spread_bits(v: u64) -> u64 {
     v
 }
 
+/// The even bits of v gathered into the low 32 bits: the inverse of [`spread_bits`], which
+/// gives a quadtree cell's column from its Morton code (and its row from the code shifted by
+/// one).
+pub fn compact_bits(v: u64) -> u64 {
+    let mut v = v & 0x5555_5555_5555_5555;
+    v = (v | (v >> 1)) & 0x3333_3333_3333_3333;
+    v = (v | (v >> 2)) & 0x0F0F_0F0F_0F0F_0F0F;
+    v = (v | (v >> 4)) & 0x00FF_00FF_00FF_00FF;
+    v = (v | (v >> 8)) & 0x0000_FFFF_0000_FFFF;
+    (v | (v >> 16)) & 0xFFFF_FFFF
+}
+
 /// Spreads the low 21 bits of v to every third bit of a u64.
 fn spread_bits_by_three(v: u64) -> u64 {
     let mut v = v & 0x1F_FFFF;
@@ -48,6 +60,11 @@ pub struct MortonOrder {
     pub y: Vec<f64>,
     /// The z coordinates in sorted order, in space; empty in the plane.
     pub z: Vec<f64>,
+    /// The least coordinate on each axis (zero beyond the dimension): the corner of the
+    /// square (cube) the codes quantise.
+    pub corner: [f64; 3],
+    /// The side of that square (cube): a cell of level L has side `side / 2^L`.
+    pub side: f64,
 }
 
 /// The points of the plane sorted along the Morton curve.
@@ -99,12 +116,18 @@ pub fn morton_sorted<const D: usize>(coordinates: [&[f64]; D]) -> MortonOrder {
             Vec::new()
         }
     };
+    let mut corner = [0.0; 3];
+    for (k, (low, _)) in bounds.iter().enumerate() {
+        corner[k] = *low;
+    }
     MortonOrder {
         x: sorted(0),
         y: sorted(1),
         z: sorted(2),
         codes,
         order,
+        corner,
+        side,
     }
 }
 
@@ -244,6 +267,10 @@ mod tests {
         assert_eq!(spread_bits(u32::MAX as u64), 0x5555_5555_5555_5555);
         assert_eq!(spread_bits_by_three(0b1011), 0b1_000_001_001);
         assert_eq!(spread_bits_by_three(0x1F_FFFF), 0x1249_2492_4924_9249);
+        for v in [0, 1, 0b1011, 0xDEAD_BEEF, u32::MAX as u64] {
+            assert_eq!(compact_bits(spread_bits(v)), v);
+            assert_eq!(compact_bits(spread_bits(v) << 1), 0);
+        }
     }
 
     #[test]

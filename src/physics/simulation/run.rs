@@ -290,6 +290,8 @@ pub fn run_until<W: Walls<D>, const D: usize>(
                 energy_rises,
                 located: located_in_run,
                 energy_alarm,
+                tree_builds: stepper.kept_tree().builds(),
+                tree_refits: stepper.kept_tree().refits(),
             };
             observer
                 .finish(&summary)

@@ -5,7 +5,9 @@
 use super::expansion::{
     apply, monomial_lanes, monomials, multipole_shift_terms, Lanes, LANES, TERMS,
 };
-use crate::physics::pairs::morton::{child_ranges, morton_order, MortonOrder, MAX_LEVEL};
+use crate::physics::pairs::morton::{
+    self, child_ranges, compact_bits, morton_order, MortonOrder, MAX_LEVEL,
+};
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
 
@@ -31,36 +33,130 @@ impl Node {
 }
 
 /// The quadtree over one set of positions.
+#[derive(Clone)]
 pub(super) struct Tree {
     /// Sorted position k is original particle `order[k]`.
     pub(super) order: Vec<usize>,
+    /// Original particle i is at sorted position `ranks[i]`.
+    pub(super) ranks: Vec<usize>,
     pub(super) x: Vec<f64>,
     pub(super) y: Vec<f64>,
     pub(super) nodes: Vec<Node>,
     pub(super) moments: Vec<[f64; TERMS]>,
     /// Leaves in Morton order: their ranges tile 0..n.
     pub(super) leaves: Vec<u32>,
+    /// Where each leaf's particles may move while the structure is kept (one per leaf, in the
+    /// order of `leaves`).
+    regions: Vec<Region>,
+}
+
+/// How far, in sides of its cell, a leaf's particles may leave the leaf's Morton cell before
+/// the structure is rebuilt. The expansions stay exact to their degree wherever the particles
+/// are, since every evaluation recomputes the nodes' centroids and radii; what drifting costs
+/// is that the leaves' radii grow, and with them the near field. A quarter of a side bounds a
+/// leaf's radius at 1.5 times its cell's half diagonal.
+pub const KEPT_MARGIN: f64 = 0.25;
+
+/// A leaf's Morton cell grown by [`KEPT_MARGIN`] of its side on every side.
+#[derive(Debug, Clone, Copy)]
+struct Region {
+    low: (f64, f64),
+    high: (f64, f64),
+}
+
+impl Region {
+    /// The cell at `level` holding the point of Morton code `code`, in the square of side
+    /// `side` from `corner`, grown by the margin.
+    fn of_cell(code: u64, level: u32, corner: (f64, f64), side: f64) -> Region {
+        let prefix = code >> (2 * (MAX_LEVEL - level));
+        let (column, row) = (
+            compact_bits(prefix) as f64,
+            compact_bits(prefix >> 1) as f64,
+        );
+        let width = side / (1u64 << level) as f64;
+        let edge = |corner: f64, index: f64, offset: f64| corner + (index + offset) * width;
+        Region {
+            low: (
+                edge(corner.0, column, -KEPT_MARGIN),
+                edge(corner.1, row, -KEPT_MARGIN),
+            ),
+            high: (
+                edge(corner.0, column, 1.0 + KEPT_MARGIN),
+                edge(corner.1, row, 1.0 + KEPT_MARGIN),
+            ),
+        }
+    }
+
+    /// Whether every point (x, y) lies in the region (a NaN never does).
+    fn holds(&self, x: &[f64], y: &[f64]) -> bool {
+        x.iter().zip(y).all(|(&a, &b)| {
+            (self.low.0..=self.high.0).contains(&a) && (self.low.1..=self.high.1).contains(&b)
+        })
+    }
 }
 
 impl Tree {
     pub(super) fn build(pos: &Positions, leaf_size: usize) -> Tree {
         let n = pos.len();
         let MortonOrder {
-            codes, order, x, y, ..
+            codes,
+            order,
+            x,
+            y,
+            corner,
+            side,
+            ..
         } = morton_order(&pos.x, &pos.y);
         let mut tree = Tree {
+            ranks: morton::ranks(&order),
             order,
             x,
             y,
             nodes: Vec::new(),
             moments: Vec::new(),
             leaves: Vec::new(),
+            regions: Vec::new(),
         };
         if n > 0 {
             tree.split(&codes, 0, n, 0, leaf_size.max(1));
+            tree.regions = tree
+                .leaves
+                .iter()
+                .map(|&id| {
+                    let node = &tree.nodes[id as usize];
+                    Region::of_cell(codes[node.start], node.level, (corner[0], corner[1]), side)
+                })
+                .collect();
             tree.compute_moments();
         }
         tree
+    }
+
+    /// The same structure at new positions of the same particles: their coordinates gathered
+    /// in the tree's order, and every node's centroid, radius and moments recomputed from
+    /// them, as [`Tree::build`] computes them. False, and the tree left to be rebuilt, when
+    /// the number of particles changed or a particle has left its leaf's region.
+    pub(super) fn refit(&mut self, pos: &Positions) -> bool {
+        if pos.len() != self.order.len() {
+            return false;
+        }
+        self.x
+            .par_iter_mut()
+            .zip(&mut self.y)
+            .zip(&self.order)
+            .for_each(|((x, y), &i)| (*x, *y) = (pos.x[i], pos.y[i]));
+        let inside = self
+            .leaves
+            .par_iter()
+            .zip(&self.regions)
+            .all(|(&id, region)| {
+                let node = &self.nodes[id as usize];
+                region.holds(&self.x[node.start..node.end], &self.y[node.start..node.end])
+            });
+        if inside {
+            self.compute_moments();
+        }
+        inside
     }
 
     /// Adds the node for sorted[start..end] at `level` and, below it, its children; returns its
@@ -325,6 +421,59 @@ mod tests {
                 largest.to_bits(),
                 "{found} against {largest}"
             );
+        }
+    }
+
+    #[test]
+    fn the_leaves_regions_are_their_disjoint_cells_grown_by_the_margin() {
+        let (x, y) = scattered(3000, 0.4, 2.0);
+        let mut pos = Positions::zeros(x.len());
+        let range = |v: &[f64]| {
+            v.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b))
+                - v.iter().fold(f64::INFINITY, |a, &b| a.min(b))
+        };
+        let square = range(&x).max(range(&y));
+        (pos.x, pos.y) = (x, y);
+        let tree = Tree::build(&pos, 16);
+        assert!(tree.leaves.len() > 100);
+        // The cells, shrunk back from the regions by the margin.
+        let cells: Vec<Region> = tree
+            .regions
+            .iter()
+            .map(|region| {
+                let width = (region.high.0 - region.low.0) / (1.0 + 2.0 * KEPT_MARGIN);
+                let inset = KEPT_MARGIN * width;
+                assert!(
+                    ((region.high.1 - region.low.1) / (1.0 + 2.0 * KEPT_MARGIN) - width).abs()
+                        < 1e-12,
+                    "a cell that is not square"
+                );
+                Region {
+                    low: (region.low.0 + inset, region.low.1 + inset),
+                    high: (region.high.0 - inset, region.high.1 - inset),
+                }
+            })
+            .collect();
+        for ((&id, cell), region) in tree.leaves.iter().zip(&cells).zip(&tree.regions) {
+            let node = tree.node(id);
+            let (xs, ys) = (&tree.x[node.start..node.end], &tree.y[node.start..node.end]);
+            assert!(cell.holds(xs, ys), "leaf {id} outside its cell");
+            let side = square / (1u64 << node.level) as f64;
+            assert!((cell.high.0 - cell.low.0 - side).abs() < 1e-12);
+            // Moved by less than the margin the particles stay, by more they leave.
+            let shifted = |by: f64| xs.iter().map(|v| v + by * side).collect::<Vec<_>>();
+            let nearest_edge = xs.iter().map(|v| cell.high.0 - v).fold(f64::MAX, f64::min);
+            assert!(region.holds(&shifted(0.9 * KEPT_MARGIN), ys));
+            assert!(!region.holds(&shifted(KEPT_MARGIN + nearest_edge / side + 1e-3), ys));
+        }
+        for (k, a) in cells.iter().enumerate() {
+            for b in &cells[k + 1..] {
+                let apart = a.high.0 <= b.low.0 + 1e-12
+                    || b.high.0 <= a.low.0 + 1e-12
+                    || a.high.1 <= b.low.1 + 1e-12
+                    || b.high.1 <= a.low.1 + 1e-12;
+                assert!(apart, "two leaves' cells overlap");
+            }
         }
     }
 

@@ -24,9 +24,9 @@ use super::build::Tree;
 use super::expansion::{apply, local_shift_terms, monomials, TERMS};
 use super::far::add_far_field;
 use super::far::{local_field, LeafExpansion};
+use super::kept::KeptTree;
 use super::params::TreeParams;
 use crate::physics::pairs::kernel::Kernel;
-use crate::physics::pairs::morton;
 use crate::physics::pairs::sums::{PairSums, TargetSums};
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
@@ -91,12 +91,30 @@ fn interact(tree: &Tree, pairs: &mut Pairs, theta2: f64, a: u32, b: u32) {
 /// without `with_potential` the potential and the nearest neighbour are left at zero, which
 /// saves a tenth of the near-field work.
 pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel, with_potential: bool) -> PairSums {
+    sums_keeping(
+        &mut KeptTree::default(),
+        pos,
+        params,
+        kernel,
+        with_potential,
+    )
+}
+
+/// [`sums`] on the tree `kept` holds, refitted to `pos` where it still fits them (and built
+/// there otherwise), which it then keeps for the next evaluation.
+pub fn sums_keeping(
+    kept: &mut KeptTree,
+    pos: &Positions,
+    params: TreeParams,
+    kernel: Kernel,
+    with_potential: bool,
+) -> PairSums {
     let n = pos.len();
-    let tree = Tree::build(pos, params.leaf_size);
-    let mut sorted = vec![TargetSums::default(); n];
     if n == 0 {
         return PairSums::default();
     }
+    let tree = kept.at(pos, params.leaf_size);
+    let mut sorted = vec![TargetSums::default(); n];
     let roots = tree.work_roots();
     // Split the locals and the sorted output into one disjoint piece per work root (each
     // subtree is a contiguous range of nodes and of particles).
@@ -119,13 +137,12 @@ pub fn sums(pos: &Positions, params: TreeParams, kernel: Kernel, with_potential:
     }
     let theta2 = params.theta * params.theta;
     pieces.par_iter_mut().for_each(|(piece, out)| {
-        evaluate_subtree(&tree, piece, theta2, kernel, with_potential, out);
+        evaluate_subtree(tree, piece, theta2, kernel, with_potential, out);
     });
     // Back to the particles' order: each particle reads its sums where the tree put it, so
     // that every thread writes its own stretch of each array.
-    let ranks = morton::ranks(&tree.order);
     let mut result = PairSums::zeros(n);
-    let forces = result.x.par_iter_mut().zip(&mut result.y).zip(&ranks);
+    let forces = result.x.par_iter_mut().zip(&mut result.y).zip(&tree.ranks);
     if with_potential {
         forces
             .zip(&mut result.potential)
