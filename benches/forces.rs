@@ -8,7 +8,7 @@ use confine::bench::{
 };
 use confine::physics::energy::{naive_energy_and_forces, Energy};
 use confine::physics::interaction::Interaction;
-use confine::physics::pairs::tree::{self, TreeParams};
+use confine::physics::pairs::tree::{self, KeptTree, TreeParams};
 use confine::physics::pairs::Kernel;
 use confine::physics::pairs::KernelChoice;
 use confine::physics::Positions;
@@ -78,6 +78,12 @@ fn tree_code(c: &mut Criterion) {
         group.throughput(Throughput::Elements(n as u64));
         group.bench_with_input(BenchmarkId::new("tree", n), &pos, |b, pos| {
             b.iter(|| black_box(tree::sums(pos, params, kernel, false)))
+        });
+        // An RK4 stage's evaluation: the tree the one before built, refitted.
+        let mut kept = KeptTree::default();
+        tree::sums_keeping(&mut kept, &pos, params, kernel, false);
+        group.bench_with_input(BenchmarkId::new("tree kept", n), &pos, |b, pos| {
+            b.iter(|| black_box(tree::sums_keeping(&mut kept, pos, params, kernel, false)))
         });
         if n <= 10_000 {
             // The naive loop at the same n, in particles per second, for the ratio.

@@ -270,6 +270,9 @@ pub struct TreeRow {
     pub rms_error: f64,
     /// Largest relative force error on a sampled target.
     pub max_error: f64,
+    /// Seconds per evaluation on the tree kept from the evaluation before (refitted at the same
+    /// positions, so to the same sums), for the tree codes that keep theirs.
+    pub kept_seconds: Option<f64>,
 }
 
 /// Largest n at which the tree table times the whole direct evaluation.
@@ -315,6 +318,12 @@ pub fn tree_code(
             let mut sums = PairSums::default();
             // Forces alone, as in three of the four RK4 stages; the error is that of the forces.
             let seconds = best_time(budget, || sums = tree::sums(&pos, params, kernel, false));
+            // An RK4 stage's evaluation: the tree the one before built, refitted.
+            let mut kept = tree::KeptTree::default();
+            tree::sums_keeping(&mut kept, &pos, params, kernel, false);
+            let kept_seconds = best_time(budget, || {
+                tree::sums_keeping(&mut kept, &pos, params, kernel, false);
+            });
             let max_error = targets
                 .iter()
                 .zip(&reference)
@@ -328,6 +337,7 @@ pub fn tree_code(
                 direct_seconds,
                 rms_error: tree::rms_force_error(&sums, &targets, &reference),
                 max_error,
+                kept_seconds: Some(kept_seconds),
             });
         }
     }
@@ -337,11 +347,14 @@ pub fn tree_code(
 /// The tree rows as a Markdown table.
 pub fn tree_table(rows: &[TreeRow]) -> String {
     let mut out = String::from(
-        "| n | θ | tree time per evaluation | particles/s | direct sum time | speed-up | rms force error | max rel. error |\n|---|---|---|---|---|---|---|---|\n",
+        "| n | θ | tree time per evaluation | particles/s | direct sum time | speed-up | rms force error | max rel. error | on the kept tree |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for row in rows {
+        let kept = row.kept_seconds.map_or("–".to_string(), |kept| {
+            format!("{:.2} ms ({:.2}×)", kept * 1e3, row.seconds / kept)
+        });
         out.push_str(&format!(
-            "| {} | {} | {:.2} ms | {:.2} M | {:.2} ms | {:.1}× | {:.1e} | {:.1e} |\n",
+            "| {} | {} | {:.2} ms | {:.2} M | {:.2} ms | {:.1}× | {:.1e} | {:.1e} | {kept} |\n",
             row.n,
             row.theta,
             row.seconds * 1e3,

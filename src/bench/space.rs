@@ -177,6 +177,7 @@ pub fn octree(sizes: &[usize], thetas: &[f64], budget: Duration) -> Vec<TreeRow>
                 direct_seconds,
                 rms_error: (error / norm).sqrt(),
                 max_error,
+                kept_seconds: None,
             });
         }
     }

@@ -211,6 +211,9 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
     for row in &tree {
         assert!(leading_number(&row[3]) > 0.0, "{row:?}");
         assert!(leading_number(&row[6]) < 1e-4, "rms force error {row:?}");
+        // An evaluation on the kept tree, timed with its ratio to one that builds it.
+        assert!(leading_number(&row[8]) > 0.0, "{row:?}");
+        assert!(row[8].ends_with("×)"), "{row:?}");
     }
     // The octree's table follows its title, one row per θ, as accurate as the quadtree's.
     let (_, after) = out
@@ -229,6 +232,8 @@ fn bench_at_tiny_sizes_prints_a_row_per_size_with_positive_rates() {
     for row in &octree {
         assert!(leading_number(&row[3]) > 0.0, "{row:?}");
         assert!(leading_number(&row[6]) < 1e-6, "rms force error {row:?}");
+        // The octree builds its tree at every evaluation.
+        assert_eq!(row[8], "–", "{row:?}");
     }
     assert!(!out.contains("| law |"), "skipped tables printed: {out}");
     // The scaling table: a row per n, each RK4 step (four evaluations and the rest) slower than
