@@ -73,6 +73,16 @@ fn interaction_lists<const D: usize>(
     (far, near)
 }
 
+/// The far proxies and near particles one batch gathers, kept from batch to batch so that their
+/// buffers are allocated once per piece of work instead of grown for every batch: the copying
+/// that growing took was a seventh of an evaluation in space.
+#[derive(Default)]
+struct Gathered {
+    far_points: [Vec<f64>; 3],
+    far_w: Vec<f64>,
+    near_points: [Vec<f64>; 3],
+}
+
 /// What one source species adds to the targets of one batch.
 #[allow(clippy::too_many_arguments)]
 fn add_species<const D: usize>(
@@ -84,6 +94,7 @@ fn add_species<const D: usize>(
     proxy_count: usize,
     kernel: Kernel,
     stats: bool,
+    gathered: &mut Gathered,
     out: &mut [Sums<D>],
 ) {
     let batch = targets.node(leaf);
@@ -96,8 +107,23 @@ fn add_species<const D: usize>(
             0.0
         };
     let (far, near) = interaction_lists((batch.centre, batch.radius), sources, theta2, proxy_count);
-    let mut far_points: [Vec<f64>; 3] = Default::default();
-    let mut far_w = Vec::new();
+    let Gathered {
+        far_points,
+        far_w,
+        near_points,
+    } = gathered;
+    let near_count: usize = near.iter().map(|&id| sources.node(id).len()).sum();
+    for (columns, count) in [
+        (&mut *far_points, far.len() * proxy_count),
+        (&mut *near_points, near_count),
+    ] {
+        for column in columns.iter_mut() {
+            column.clear();
+            column.reserve(count);
+        }
+    }
+    far_w.clear();
+    far_w.reserve(far.len() * proxy_count);
     for &id in &far {
         let proxies = sources.proxies[id as usize]
             .as_ref()
@@ -107,7 +133,6 @@ fn add_species<const D: usize>(
         }
         far_w.extend_from_slice(&proxies.weight);
     }
-    let mut near_points: [Vec<f64>; 3] = Default::default();
     for &id in &near {
         let node = sources.node(id);
         for (column, points) in near_points
@@ -128,7 +153,7 @@ fn add_species<const D: usize>(
             }
         })
     }
-    let (near_columns, far_columns) = (columns::<D>(&near_points), columns::<D>(&far_points));
+    let (near_columns, far_columns) = (columns::<D>(near_points), columns::<D>(far_points));
     let c = term.strength;
     for (k, o) in (batch.start..batch.end).zip(out.iter_mut()) {
         let target: [f64; 3] = std::array::from_fn(|axis| {
@@ -144,7 +169,7 @@ fn add_species<const D: usize>(
             ([0.0; 3], 0.0)
         } else {
             let (force, potential, _) =
-                kernel.law_sums_in::<D>(&term.terms, target, far_columns, Some(&far_w), stats);
+                kernel.law_sums_in::<D>(&term.terms, target, far_columns, Some(far_w), stats);
             (force, potential)
         };
         for axis in 0..D {
@@ -193,24 +218,27 @@ pub fn sums<const D: usize>(
             rest = tail;
         }
         debug_assert!(rest.is_empty());
-        batches.par_iter_mut().for_each(|(leaf, out)| {
-            for (b, sources) in trees.iter().enumerate() {
-                let term = plan.term(a, b);
-                if term.strength != 0.0 {
-                    add_species(
-                        targets,
-                        *leaf,
-                        sources,
-                        term,
-                        theta2,
-                        proxy_count,
-                        kernel,
-                        stats,
-                        out,
-                    );
+        batches
+            .par_iter_mut()
+            .for_each_init(Gathered::default, |gathered, (leaf, out)| {
+                for (b, sources) in trees.iter().enumerate() {
+                    let term = plan.term(a, b);
+                    if term.strength != 0.0 {
+                        add_species(
+                            targets,
+                            *leaf,
+                            sources,
+                            term,
+                            theta2,
+                            proxy_count,
+                            kernel,
+                            stats,
+                            gathered,
+                            out,
+                        );
+                    }
                 }
-            }
-        });
+            });
         write_back(
             &sorted,
             &morton::ranks(&targets.order),
