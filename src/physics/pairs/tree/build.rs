@@ -54,7 +54,7 @@ pub(super) struct Tree {
 /// the structure is rebuilt. The expansions stay exact to their degree wherever the particles
 /// are, since every evaluation recomputes the nodes' centroids and radii; what drifting costs
 /// is that the leaves' radii grow, and with them the near field. A quarter of a side bounds a
-/// leaf's radius at 1.5 times its cell's half diagonal.
+/// leaf's radius by 1.5 times its cell's diagonal, against one diagonal when it is built.
 pub const KEPT_MARGIN: f64 = 0.25;
 
 /// A leaf's Morton cell grown by [`KEPT_MARGIN`] of its side on every side.
