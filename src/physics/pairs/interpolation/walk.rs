@@ -74,8 +74,9 @@ fn interaction_lists<const D: usize>(
 }
 
 /// The far proxies and near particles one batch gathers, kept from batch to batch so that their
-/// buffers are allocated once per piece of work instead of grown for every batch: the copying
-/// that growing took was a seventh of an evaluation in space.
+/// buffers are allocated once per piece of work and sized before they are filled, instead of
+/// grown from empty for every batch: in space the copying was a seventh of an evaluation, a
+/// third of it in growing the buffers.
 #[derive(Default)]
 struct Gathered {
     far_points: [Vec<f64>; 3],
