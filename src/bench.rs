@@ -7,7 +7,7 @@ use crate::physics::pairs::{tree, Kernel, KernelChoice, PairSums};
 use crate::physics::vectors::{Positions, Vec2, Vector};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use roofline::{Count, Machine};
+use roofline::{Costs, Count, Machine};
 use std::time::{Duration, Instant};
 
 pub mod laws;
@@ -18,7 +18,7 @@ pub mod space;
 
 pub use laws::{
     benchmark_laws, energy_error, fast_summation, fast_summation_of, fast_table, law_kernels,
-    law_table, rms_pair_force_error, FastRow, LawRow, ENERGY_MEASURED_UP_TO,
+    law_rooflines, law_table, rms_pair_force_error, FastRow, LawRow, ENERGY_MEASURED_UP_TO,
 };
 pub use space::uniform_ball;
 
@@ -45,7 +45,7 @@ pub struct Roofline {
     /// The kernel's vector operations per block of 8 pairs.
     pub count: Count,
     /// The clock measured right after the kernel's timing, and what each class of operation
-    /// costs (the least measured over the run, once [`least_costs`] has run).
+    /// costs (the median measured over the run, once [`median_costs`] has run).
     pub machine: Machine,
 }
 
@@ -56,22 +56,32 @@ impl Roofline {
     }
 }
 
-/// Gives every row's roofline the least cost of each class of operation measured over the rows
-/// and in `before` (a measurement taken before them), each row keeping the clock measured
-/// right after its timing; returns `before` with those costs, for [`machine_line`]. What an
-/// operation costs on the pipes does not change within a run, but a timing that another
-/// process disturbed only adds to it: one disturbed measurement once doubled a row's cost and
-/// put that kernel at 162 % of its roofline. The clock does drift, so it stays each row's own.
-pub fn least_costs(rows: &mut [Row], before: Option<Machine>) -> Option<Machine> {
-    let least = rows
+/// Gives every roofline the median cost of each class of operation measured over them and in
+/// `before` (a measurement taken before them), each keeping the clock measured right after its
+/// kernel's timing; returns `before` with those costs, for [`machine_line`]. What an operation
+/// costs on the pipes does not change within a run, but a timing that another process disturbed
+/// moves it (see [`Costs::median`]): one disturbed measurement once doubled a row's cost and put
+/// that kernel at 162 % of its roofline. The clock does drift, so it stays each row's own.
+pub fn median_costs<'a>(
+    rooflines: impl IntoIterator<Item = &'a mut Roofline>,
+    before: Option<Machine>,
+) -> Option<Machine> {
+    let mut rooflines: Vec<&mut Roofline> = rooflines.into_iter().collect();
+    let measured: Vec<Costs> = rooflines
         .iter()
-        .filter_map(|row| row.roofline.map(|r| r.machine.costs))
+        .map(|r| r.machine.costs)
         .chain(before.map(|m| m.costs))
-        .reduce(|a, b| a.least(&b))?;
-    for roofline in rows.iter_mut().filter_map(|row| row.roofline.as_mut()) {
-        roofline.machine.costs = least;
+        .collect();
+    let median = Costs::median(&measured)?;
+    for roofline in &mut rooflines {
+        roofline.machine.costs = median;
     }
-    before.map(|m| Machine { costs: least, ..m })
+    before.map(|m| Machine { costs: median, ..m })
+}
+
+/// The rooflines of the kernel rows.
+pub fn row_rooflines(rows: &mut [Row]) -> impl Iterator<Item = &mut Roofline> {
+    rows.iter_mut().filter_map(|row| row.roofline.as_mut())
 }
 
 /// n points uniform in the unit disk.
@@ -104,7 +114,7 @@ fn best_time(budget: Duration, mut f: impl FnMut()) -> f64 {
 
 /// Measures every kernel this CPU has, and the naive loop, at each n; the AVX-512 kernels with
 /// their rooflines, the machine measured right after each kernel's timing, since this machine's
-/// clock drifts over a run (see [`least_costs`] for the costs).
+/// clock drifts over a run (see [`median_costs`] for the costs).
 pub fn direct_kernels(sizes: &[usize], budget: Duration) -> Vec<Row> {
     let energy = Energy::default();
     let mut rows = Vec::new();
@@ -227,17 +237,13 @@ pub fn table(rows: &[Row]) -> String {
 pub fn machine_line(machine: Option<Machine>) -> String {
     match machine {
         Some(m) => {
-            let c = m.costs;
-            let classes: Vec<String> = [
-                ("multiply", c.multiply),
-                ("add", c.add),
-                ("min/max", c.min_max),
-                ("compare", c.compare),
-                ("vrsqrt14pd", c.root),
-            ]
-            .iter()
-            .map(|(name, cost)| format!("{name} {:.2} and {:.2}", cost.on_multiplies, cost.on_adds))
-            .collect();
+            let classes: Vec<String> = roofline::CLASS_NAMES
+                .iter()
+                .zip(m.costs.per_class)
+                .map(|(name, cost)| {
+                    format!("{name} {:.2} and {:.2}", cost.on_multiplies, cost.on_adds)
+                })
+                .collect();
             format!(
                 "rooflines: {} threads; cycles per operation on the multiplies' and the adds' \
                  pipes, measured: {}; the clock timed on a chain of dependent FMAs with every \
@@ -371,7 +377,7 @@ pub fn tree_table(rows: &[TreeRow]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use roofline::{Cost, Costs, EACH_PAIR_ONCE_FORCES};
+    use roofline::{Cost, EACH_PAIR_ONCE_FORCES};
 
     fn machine(clock_hz: f64, multiply: f64) -> Machine {
         let on = |on_multiplies, on_adds| Cost {
@@ -381,11 +387,11 @@ mod tests {
         Machine {
             clock_hz,
             costs: Costs {
-                multiply: on(multiply, 0.0),
-                add: on(0.0, 1.0),
-                min_max: on(0.0, 1.0),
-                compare: on(1.0, 0.0),
-                root: on(1.0, 0.0),
+                per_class: std::array::from_fn(|k| match k {
+                    0 => on(multiply, 0.0),
+                    1 | 2 => on(0.0, 1.0),
+                    _ => on(1.0, 0.0),
+                }),
             },
             threads: 2,
         }
@@ -406,15 +412,20 @@ mod tests {
     }
 
     #[test]
-    fn every_row_takes_the_least_costs_of_the_run_and_keeps_its_own_clock() {
-        // The second row's measurement was disturbed: its multiplies read two cycles.
-        let mut rows = vec![row(machine(3.0e9, 1.0)), row(machine(3.3e9, 2.0))];
+    fn every_row_takes_the_median_costs_of_the_run_and_keeps_its_own_clock() {
+        // Two rows' measurements were disturbed: the second's class loop (its multiplies read
+        // two cycles) and the third's stream alone (half a cycle).
+        let mut rows = vec![
+            row(machine(3.0e9, 1.0)),
+            row(machine(3.3e9, 2.0)),
+            row(machine(3.2e9, 0.5)),
+        ];
         let disturbed = rows[1].roofline.unwrap().pairs_per_second();
-        let before = machine(3.1e9, 1.5);
-        let settled = least_costs(&mut rows, Some(before)).unwrap();
+        let before = machine(3.1e9, 1.0);
+        let settled = median_costs(row_rooflines(&mut rows), Some(before)).unwrap();
         assert_eq!(settled.clock_hz, 3.1e9);
         assert_eq!(settled.costs, machine(0.0, 1.0).costs);
-        for (row, clock) in rows.iter().zip([3.0e9, 3.3e9]) {
+        for (row, clock) in rows.iter().zip([3.0e9, 3.3e9, 3.2e9]) {
             let roofline = row.roofline.unwrap();
             assert_eq!(roofline.machine.clock_hz, clock);
             // 12 multiplies and the root at one cycle each: 13 cycles per block of 8 pairs,
@@ -424,6 +435,6 @@ mod tests {
         }
         assert!(rows[1].roofline.unwrap().pairs_per_second() > 1.5 * disturbed);
         // Rows without a roofline leave nothing to settle.
-        assert_eq!(least_costs(&mut [], None), None);
+        assert_eq!(median_costs(row_rooflines(&mut []), None), None);
     }
 }

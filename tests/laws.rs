@@ -939,9 +939,24 @@ fn bench_reports_every_law_and_every_fast_summation() {
         assert!(rows.len() >= 2, "{formula}: {rows:?}");
         for row in rows {
             assert!(number(&row[3]) > 0.0 && number(&row[5]) > 0.0, "{row:?}");
-            assert!(number(&row[7]) < 1e-12, "{formula}: force error {}", row[7]);
+            assert!(number(&row[8]) < 1e-12, "{formula}: force error {}", row[8]);
             if *law == COULOMB {
                 assert_eq!(row[4], "1.00", "{row:?}");
+            }
+            // The AVX-512 kernels of the counted laws have a roofline for the forces and one
+            // with the energy, which bounds their rates; the naive loop and the laws whose
+            // loops branch have none.
+            let counted = row[1].starts_with("AVX-512")
+                && confine::bench::roofline::law_counts(*law).is_some();
+            if counted {
+                let fractions: Vec<f64> = row[7]
+                    .split(", ")
+                    .map(|f| number(f.trim_end_matches(" %")))
+                    .collect();
+                assert_eq!(fractions.len(), 2, "{row:?}");
+                assert!(fractions.iter().all(|f| *f > 0.0 && *f <= 100.0), "{row:?}");
+            } else {
+                assert_eq!(row[7], "–", "{row:?}");
             }
         }
     }

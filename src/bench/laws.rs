@@ -1,7 +1,8 @@
 //! The laws' tables of `confine bench`: every interaction law's direct sum against the paper's,
 //! and the fast summation of every law against its direct sum.
 
-use super::{best_time, relative_error, sample_targets, uniform_disk};
+use super::roofline::{law_counts, Machine};
+use super::{best_time, relative_error, sample_targets, uniform_disk, Roofline};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::interaction::{Interaction, Law, COULOMB};
 use crate::physics::pairs::{
@@ -47,6 +48,15 @@ pub struct LawRow {
     pub of_paper_rate: (f64, f64),
     /// Largest force error relative to the largest force, against the naive loop.
     pub max_relative_error: f64,
+    /// The rooflines of the forces alone and with the energy, where the law's kernel is
+    /// counted ([`law_counts`]).
+    pub rooflines: Option<[Roofline; 2]>,
+}
+
+/// The rooflines of the law rows.
+pub fn law_rooflines(rows: &mut [LawRow]) -> impl Iterator<Item = &mut Roofline> {
+    rows.iter_mut()
+        .flat_map(|row| row.rooflines.iter_mut().flatten())
 }
 
 /// Measures the direct sum of every benchmark law at each n: the naive loop, the law kernel
@@ -77,24 +87,27 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
             let naive = best_time(budget, || {
                 reference = naive_energy_and_forces(&energy, &pos)
             });
-            let mut add = |method: &str, rates: (f64, f64), error: f64| {
-                let paper = rows
-                    .iter()
-                    .find(|r| r.n == n && r.method == method && r.law == COULOMB.formula())
-                    .map_or(rates, |r| r.pairs_per_second);
-                rows.push(LawRow {
-                    law: law.formula(),
-                    method: method.to_string(),
-                    n,
-                    pairs_per_second: rates,
-                    of_paper_rate: (rates.0 / paper.0, rates.1 / paper.1),
-                    max_relative_error: error,
-                });
-            };
+            let mut add =
+                |method: &str, rates: (f64, f64), error: f64, rooflines: Option<[Roofline; 2]>| {
+                    let paper = rows
+                        .iter()
+                        .find(|r| r.n == n && r.method == method && r.law == COULOMB.formula())
+                        .map_or(rates, |r| r.pairs_per_second);
+                    rows.push(LawRow {
+                        law: law.formula(),
+                        method: method.to_string(),
+                        n,
+                        pairs_per_second: rates,
+                        of_paper_rate: (rates.0 / paper.0, rates.1 / paper.1),
+                        max_relative_error: error,
+                        rooflines,
+                    });
+                };
             add(
                 "naive double loop (1 thread)",
                 (pairs / naive, pairs / naive),
                 0.0,
+                None,
             );
             for (name, choice) in &methods {
                 let mut force = Positions::zeros(n);
@@ -105,7 +118,21 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
                     energy.evaluate_with(*choice, 0.0, &pos, &mut force, true);
                 });
                 let error = relative_error(&reference.1, &force);
-                add(name, (pairs / forces_only, pairs / with_energy), error);
+                // The clock right after the timing, as for the kernels' table.
+                let counts = law_counts(law).filter(|_| kernel == Kernel::Avx512);
+                let rooflines = counts.zip(Machine::measure()).map(|(counts, machine)| {
+                    let [forces, energy] = match choice {
+                        KernelChoice::PerTarget(_) => counts.per_target,
+                        _ => counts.each_pair_once,
+                    };
+                    [forces, energy].map(|count| Roofline { count, machine })
+                });
+                add(
+                    name,
+                    (pairs / forces_only, pairs / with_energy),
+                    error,
+                    rooflines,
+                );
             }
         }
     }
@@ -115,11 +142,18 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
 /// The law rows as a Markdown table.
 pub fn law_table(rows: &[LawRow]) -> String {
     let mut out = String::from(
-        "| law | method | n | forces: pair interactions/s | of 1/\\|x\\| rate | forces + energy | of 1/\\|x\\| rate | max rel. force error |\n|---|---|---|---|---|---|---|---|\n",
+        "| law | method | n | forces: pair interactions/s | of 1/\\|x\\| rate | forces + energy | of 1/\\|x\\| rate | of roofline: forces, + energy | max rel. force error |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for row in rows {
+        let fraction = row.rooflines.map_or("–".to_string(), |[forces, energy]| {
+            format!(
+                "{:.0} %, {:.0} %",
+                100.0 * row.pairs_per_second.0 / forces.pairs_per_second(),
+                100.0 * row.pairs_per_second.1 / energy.pairs_per_second()
+            )
+        });
         out.push_str(&format!(
-            "| {} | {} | {} | {:.2} G | {:.2} | {:.2} G | {:.2} | {:.1e} |\n",
+            "| {} | {} | {} | {:.2} G | {:.2} | {:.2} G | {:.2} | {fraction} | {:.1e} |\n",
             row.law.replace('|', "\\|"),
             row.method,
             row.n,

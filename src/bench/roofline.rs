@@ -13,6 +13,8 @@
 //! core. This machine's virtual CPUs expose no cycle counters, so the clock is timed on a chain
 //! of dependent fused multiply-adds of known latency.
 
+use crate::physics::interaction::Law;
+use crate::physics::pairs::terms::LawTerms;
 use std::time::Instant;
 
 /// The cycles of one 512-bit fused multiply-add from its inputs to its result on the cores with
@@ -22,31 +24,63 @@ const FMA_LATENCY: f64 = 4.0;
 /// Tries of each timing, a fraction of a millisecond each.
 const TRIES: usize = 30;
 
+/// The classes of vector operations a roofline counts, in the order `scripts/count-kernel-ops`
+/// reports them: multiplies and fused multiply-adds, adds and subtractions, min and max,
+/// compares into a mask, reciprocal square roots (`vrsqrt14pd`), reciprocals (`vrcp14pd`), the
+/// table lookups of exp and log (`vpermi2pd`, `vpermt2pd`), `vscalefpd`, `vgetexppd`,
+/// `vgetmantpd`, integer shifts and blends (`vblendmpd`).
+pub const CLASS_NAMES: [&str; CLASSES] = [
+    "multiply",
+    "add",
+    "min/max",
+    "compare",
+    "root",
+    "reciprocal",
+    "permute",
+    "scale",
+    "exponent",
+    "mantissa",
+    "shift",
+    "blend",
+];
+
+/// How many classes of operation the rooflines tell apart.
+pub const CLASSES: usize = 12;
+
 /// A kernel's inner loop as `scripts/count-kernel-ops` counts it: its vector operations per block
-/// of 8 pairs by class, besides its one `vrsqrt14pd`.
+/// of 8 pairs, by class (in the order of [`CLASS_NAMES`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Count {
-    /// Multiplies and fused multiply-adds.
-    pub multiplies: f64,
-    /// Adds and subtractions.
-    pub adds: f64,
-    /// Min and max.
-    pub min_max: f64,
-    /// Compares into a mask.
-    pub compares: f64,
+    /// Operations of each class per block.
+    pub per_class: [f64; CLASSES],
     /// Ordered pairs each computed pair stands for: 2 when it is added to both particles.
     pub ordered_per_pair: f64,
 }
 
 impl Count {
-    /// Vector operations per block besides the `vrsqrt14pd`.
+    /// Vector operations per block.
     pub fn operations(&self) -> f64 {
-        self.multiplies + self.adds + self.min_max + self.compares
+        self.per_class.iter().sum()
     }
 }
 
-/// A count of `multiplies`, `adds`, `min_max` and `compares` for pairs computed once each
+/// A count of the classes in [`CLASS_NAMES`]' order, for pairs computed once each
 /// (`ordered_per_pair` 1) or added to both particles (2).
+const fn classes(per_class: [u32; CLASSES], ordered_per_pair: u32) -> Count {
+    let mut counted = [0.0; CLASSES];
+    let mut k = 0;
+    while k < CLASSES {
+        counted[k] = per_class[k] as f64;
+        k += 1;
+    }
+    Count {
+        per_class: counted,
+        ordered_per_pair: ordered_per_pair as f64,
+    }
+}
+
+/// A count of the paper's kernels: `multiplies`, `adds`, `min_max` and `compares`, and one
+/// reciprocal square root per block.
 const fn count(
     multiplies: u32,
     adds: u32,
@@ -54,13 +88,10 @@ const fn count(
     compares: u32,
     ordered_per_pair: u32,
 ) -> Count {
-    Count {
-        multiplies: multiplies as f64,
-        adds: adds as f64,
-        min_max: min_max as f64,
-        compares: compares as f64,
-        ordered_per_pair: ordered_per_pair as f64,
-    }
+    classes(
+        [multiplies, adds, min_max, compares, 1, 0, 0, 0, 0, 0, 0, 0],
+        ordered_per_pair,
+    )
 }
 
 /// The per-target kernel with the energy's sums, two Newton steps.
@@ -92,6 +123,98 @@ pub const SPACE_EACH_PAIR_ONCE: Count = count(14, 10, 1, 1, 2);
 /// The each-pair-once tile in space, forces only.
 pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = count(14, 9, 1, 0, 2);
 
+/// The counts of one law's kernels in the plane, each `[forces only, with the energy's sums]`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LawCounts {
+    /// The per-target kernel (`avx512_law_sums_in`).
+    pub per_target: [Count; 2],
+    /// The each-pair-once tile (`avx512_law_tile`).
+    pub each_pair_once: [Count; 2],
+}
+
+/// The per-target counts `forces` and `energy`, and the tile's, of a law's kernels.
+const fn law(
+    forces: [u32; CLASSES],
+    energy: [u32; CLASSES],
+    tile_forces: [u32; CLASSES],
+    tile_energy: [u32; CLASSES],
+) -> LawCounts {
+    LawCounts {
+        per_target: [classes(forces, 1), classes(energy, 1)],
+        each_pair_once: [classes(tile_forces, 2), classes(tile_energy, 2)],
+    }
+}
+
+/// The law kernels whose main loop takes one path, named by their terms as the kernels'
+/// instances name them (`scripts/count-kernel-ops`), with their counts. The main loop takes
+/// two blocks a turn; its masked tail, a few pairs per target, is not counted. Exact powers
+/// and the attractive–repulsive laws branch inside their loops (a power by a loop over its
+/// exponent, terms picked at run time), so no single count holds for them.
+pub const COUNTED_LAWS: [(&str, LawCounts); 4] = [
+    (
+        "RieszTerms<GeneralPower>",
+        law(
+            [35, 4, 0, 3, 0, 0, 3, 1, 1, 1, 1, 0],
+            [37, 5, 1, 3, 0, 0, 3, 1, 1, 1, 1, 1],
+            [36, 8, 0, 3, 0, 0, 3, 1, 1, 1, 1, 0],
+            [39, 9, 1, 3, 0, 0, 3, 1, 1, 1, 1, 1],
+        ),
+    ),
+    (
+        "LogTerms",
+        law(
+            [8, 2, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
+            [25, 3, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+            [9, 6, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
+            [27, 7, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+        ),
+    ),
+    (
+        "YukawaTerms",
+        law(
+            [31, 4, 0, 3, 1, 0, 1, 1, 0, 0, 0, 0],
+            [31, 5, 1, 3, 1, 0, 1, 1, 0, 0, 0, 1],
+            [32, 8, 0, 3, 1, 0, 1, 1, 0, 0, 0, 0],
+            [33, 9, 1, 3, 1, 0, 1, 1, 0, 0, 0, 1],
+        ),
+    ),
+    (
+        "GaussianTerms",
+        law(
+            [19, 4, 0, 2, 0, 0, 1, 1, 0, 0, 0, 0],
+            [20, 5, 1, 3, 0, 0, 1, 1, 0, 0, 0, 1],
+            [20, 8, 0, 2, 0, 0, 1, 1, 0, 0, 0, 0],
+            [22, 9, 1, 3, 0, 0, 1, 1, 0, 0, 0, 1],
+        ),
+    ),
+];
+
+/// The counts of `law`'s kernels in the plane: the paper's law by its own kernels (whose
+/// per-target kernel always takes the energy's sums), a law of [`COUNTED_LAWS`] by its entry,
+/// and none for the laws whose loops branch.
+pub fn law_counts(law: Law) -> Option<LawCounts> {
+    let terms = LawTerms::new(law);
+    if terms.is_coulomb() {
+        return Some(LawCounts {
+            per_target: [PER_TARGET, PER_TARGET],
+            each_pair_once: [EACH_PAIR_ONCE_FORCES, EACH_PAIR_ONCE],
+        });
+    }
+    let name = match terms {
+        LawTerms::Riesz(_) => "RieszTerms<GeneralPower>",
+        LawTerms::Log(_) => "LogTerms",
+        LawTerms::Yukawa(_) => "YukawaTerms",
+        LawTerms::Gaussian(_) => "GaussianTerms",
+        LawTerms::RieszExact(_) | LawTerms::AttractRepelExact(_) | LawTerms::AttractRepel(_) => {
+            return None
+        }
+    };
+    COUNTED_LAWS
+        .iter()
+        .find(|(counted, _)| *counted == name)
+        .map(|(_, counts)| *counts)
+}
+
 /// What one operation of a class costs: the cycles it adds to a stream of multiplies that fills
 /// the pipes multiplies go to, and to a stream of adds that fills theirs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -102,43 +225,40 @@ pub struct Cost {
     pub on_adds: f64,
 }
 
-/// The measured cost of each class of operation.
+/// The measured cost of each class of operation, in the order of [`CLASS_NAMES`]; each class
+/// is measured on one instruction that stands for it (`vmulpd` for multiplies and fused
+/// multiply-adds, the same units on every core with AVX-512; `vaddpd`, `vmaxpd`, `vcmppd`,
+/// `vrsqrt14pd`, `vrcp14pd`, `vpermt2pd`, `vscalefpd`, `vgetexppd`, `vgetmantpd`, `vpsrlq`,
+/// `vblendmpd`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Costs {
-    /// `vmulpd`, standing for every multiply and fused multiply-add (the same units on every
-    /// core with AVX-512).
-    pub multiply: Cost,
-    /// `vaddpd`, standing for adds and subtractions.
-    pub add: Cost,
-    /// `vmaxpd`, standing for min and max.
-    pub min_max: Cost,
-    /// `vcmppd` into a mask register.
-    pub compare: Cost,
-    /// `vrsqrt14pd`.
-    pub root: Cost,
-}
-
-impl Cost {
-    /// The lesser of two measurements on each pipe.
-    fn least(&self, other: &Cost) -> Cost {
-        Cost {
-            on_multiplies: self.on_multiplies.min(other.on_multiplies),
-            on_adds: self.on_adds.min(other.on_adds),
-        }
-    }
+    /// What an operation of each class costs.
+    pub per_class: [Cost; CLASSES],
 }
 
 impl Costs {
-    /// The lesser of two measurements of each class on each pipe: a disturbed timing only adds
-    /// to a cost.
-    pub fn least(&self, other: &Costs) -> Costs {
-        Costs {
-            multiply: self.multiply.least(&other.multiply),
-            add: self.add.least(&other.add),
-            min_max: self.min_max.least(&other.min_max),
-            compare: self.compare.least(&other.compare),
-            root: self.root.least(&other.root),
+    /// The median of each class's cost on each pipe over `measured`, `None` for none. A timing
+    /// that another process disturbed adds to a cost when it falls on the class's loop and takes
+    /// from it when it falls on the stream the class is measured against, so neither the least
+    /// nor the largest measurement is the cost; with twelve classes measured after every row,
+    /// the least of a run once put the reciprocal square root at 0.60 cycles of the multiplies'
+    /// pipes, against 0.95 in every quiet measurement.
+    pub fn median(measured: &[Costs]) -> Option<Costs> {
+        if measured.is_empty() {
+            return None;
         }
+        let median = |pipe: &dyn Fn(&Costs) -> f64| {
+            let mut values: Vec<f64> = measured.iter().map(pipe).collect();
+            values.sort_by(f64::total_cmp);
+            let m = values.len();
+            (values[(m - 1) / 2] + values[m / 2]) / 2.0
+        };
+        Some(Costs {
+            per_class: std::array::from_fn(|k| Cost {
+                on_multiplies: median(&|c| c.per_class[k].on_multiplies),
+                on_adds: median(&|c| c.per_class[k].on_adds),
+            }),
+        })
     }
 }
 
@@ -164,8 +284,7 @@ impl Machine {
                 unsafe { x86::measure() }
             });
             let threads = measured.len();
-            // A disturbed timing only adds to a cost, so each is the least any thread measured.
-            let costs = measured.iter().map(|m| m.1).reduce(|a, b| a.least(&b))?;
+            let costs = Costs::median(&measured.iter().map(|m| m.1).collect::<Vec<_>>())?;
             return Some(Machine {
                 clock_hz: measured.iter().map(|m| m.0).sum::<f64>() / threads as f64,
                 costs,
@@ -177,13 +296,13 @@ impl Machine {
 
     /// The cycles a block of `count` takes at least: the busier pipes' share.
     pub fn cycles_per_block(&self, count: Count) -> f64 {
-        let c = &self.costs;
         let on = |pipes: fn(&Cost) -> f64| {
-            count.multiplies * pipes(&c.multiply)
-                + count.adds * pipes(&c.add)
-                + count.min_max * pipes(&c.min_max)
-                + count.compares * pipes(&c.compare)
-                + pipes(&c.root)
+            count
+                .per_class
+                .iter()
+                .zip(&self.costs.per_class)
+                .map(|(operations, cost)| operations * pipes(cost))
+                .sum::<f64>()
         };
         on(|c| c.on_multiplies).max(on(|c| c.on_adds))
     }
@@ -213,129 +332,7 @@ fn best_per_iteration(iterations: u64, loops: &[&dyn Fn(u64)]) -> Vec<f64> {
 }
 
 #[cfg(target_arch = "x86_64")]
-mod x86 {
-    use super::{best_per_iteration, Cost, Costs, FMA_LATENCY};
-    use std::arch::asm;
-
-    const ITERATIONS: u64 = 20_000;
-
-    /// Operations of each kind per loop of the cost measurements.
-    const PER_LOOP: f64 = 12.0;
-
-    /// The clock: each loop is 50 steps of one fused multiply-add that depends on the step
-    /// before and one multiply that does not, so a step takes one FMA latency on any core
-    /// (two operations in four cycles fill no core's pipes) while the 512-bit units stay busy.
-    ///
-    /// # Safety
-    /// The CPU must support AVX-512F.
-    #[target_feature(enable = "avx512f")]
-    unsafe fn clock_loop(n: u64) {
-        // SAFETY: AVX-512F, as the caller ensures; the loop touches only named registers.
-        unsafe {
-            asm!(
-                "vxorpd zmm0, zmm0, zmm0",
-                "vxorpd zmm6, zmm6, zmm6",
-                "2:",
-                ".rept 50",
-                "vfmadd231pd zmm0, zmm6, zmm6",
-                "vmulpd zmm1, zmm6, zmm6",
-                ".endr",
-                "dec {n}",
-                "jnz 2b",
-                n = inout(reg) n => _,
-                out("zmm0") _, out("zmm1") _, out("zmm6") _,
-                options(nostack, nomem),
-            );
-        }
-    }
-
-    /// A loop of `PER_LOOP` copies of the operations given (one, or two interleaved), each
-    /// writing its own register from the constant zmm14 and zmm15, so that nothing waits on
-    /// anything but the pipes. (`.rept` takes a literal: 12 is `PER_LOOP`.)
-    macro_rules! stream {
-        ($name:ident: $($op:literal),+) => {
-            /// # Safety
-            /// The CPU must support AVX-512F.
-            #[target_feature(enable = "avx512f")]
-            unsafe fn $name(n: u64) {
-                // SAFETY: AVX-512F, as the caller ensures; the loop touches only named
-                // registers.
-                unsafe {
-                    asm!(
-                        "vxorpd zmm14, zmm14, zmm14",
-                        "vxorpd zmm15, zmm15, zmm15",
-                        "2:",
-                        ".rept 12",
-                        $($op,)+
-                        ".endr",
-                        "dec {n}",
-                        "jnz 2b",
-                        n = inout(reg) n => _,
-                        out("zmm0") _, out("zmm8") _, out("zmm14") _, out("zmm15") _,
-                        out("k1") _,
-                        options(nostack, nomem),
-                    );
-                }
-            }
-        };
-    }
-
-    stream!(multiplies: "vmulpd zmm0, zmm15, zmm15");
-    stream!(adds: "vaddpd zmm0, zmm15, zmm14");
-    stream!(multiply_multiplies: "vmulpd zmm8, zmm15, zmm15", "vmulpd zmm0, zmm15, zmm15");
-    stream!(multiply_adds: "vmulpd zmm8, zmm15, zmm15", "vaddpd zmm0, zmm15, zmm14");
-    stream!(add_multiplies: "vaddpd zmm8, zmm15, zmm14", "vmulpd zmm0, zmm15, zmm15");
-    stream!(add_adds: "vaddpd zmm8, zmm15, zmm14", "vaddpd zmm0, zmm15, zmm14");
-    stream!(max_multiplies: "vmaxpd zmm8, zmm15, zmm14", "vmulpd zmm0, zmm15, zmm15");
-    stream!(max_adds: "vmaxpd zmm8, zmm15, zmm14", "vaddpd zmm0, zmm15, zmm14");
-    stream!(compare_multiplies: "vcmppd k1, zmm15, zmm14, 14", "vmulpd zmm0, zmm15, zmm15");
-    stream!(compare_adds: "vcmppd k1, zmm15, zmm14, 14", "vaddpd zmm0, zmm15, zmm14");
-    stream!(root_multiplies: "vrsqrt14pd zmm8, zmm15", "vmulpd zmm0, zmm15, zmm15");
-    stream!(root_adds: "vrsqrt14pd zmm8, zmm15", "vaddpd zmm0, zmm15, zmm14");
-
-    /// The clock, Hz, and the cost of each class: the cycles `PER_LOOP` of its operations add
-    /// to a loop of as many multiplies and to one of as many adds (a small negative difference
-    /// of two timings is noise, and read as zero).
-    ///
-    /// # Safety
-    /// The CPU must support AVX-512F.
-    pub unsafe fn measure() -> (f64, Costs) {
-        // SAFETY (every loop): AVX-512F, as the caller ensures.
-        let t = best_per_iteration(
-            ITERATIONS,
-            &[
-                &|n| unsafe { clock_loop(n) },
-                &|n| unsafe { multiplies(n) },
-                &|n| unsafe { adds(n) },
-                &|n| unsafe { multiply_multiplies(n) },
-                &|n| unsafe { multiply_adds(n) },
-                &|n| unsafe { add_multiplies(n) },
-                &|n| unsafe { add_adds(n) },
-                &|n| unsafe { max_multiplies(n) },
-                &|n| unsafe { max_adds(n) },
-                &|n| unsafe { compare_multiplies(n) },
-                &|n| unsafe { compare_adds(n) },
-                &|n| unsafe { root_multiplies(n) },
-                &|n| unsafe { root_adds(n) },
-            ],
-        );
-        let clock = 50.0 * FMA_LATENCY / t[0];
-        let cost = |k: usize| Cost {
-            on_multiplies: ((t[k] - t[1]) * clock / PER_LOOP).max(0.0),
-            on_adds: ((t[k + 1] - t[2]) * clock / PER_LOOP).max(0.0),
-        };
-        (
-            clock,
-            Costs {
-                multiply: cost(3),
-                add: cost(5),
-                min_max: cost(7),
-                compare: cost(9),
-                root: cost(11),
-            },
-        )
-    }
-}
+mod x86;
 
 #[cfg(test)]
 mod tests {
@@ -344,23 +341,19 @@ mod tests {
     /// Two ports that take any operation, two per cycle (Intel's), with a reciprocal square
     /// root of 3 port slots.
     fn shared_ports() -> Costs {
-        let half = Cost {
+        let mut per_class = [Cost {
             on_multiplies: 0.5,
             on_adds: 0.5,
+        }; CLASSES];
+        per_class[4] = Cost {
+            on_multiplies: 1.5,
+            on_adds: 1.5,
         };
-        Costs {
-            multiply: half,
-            add: half,
-            min_max: half,
-            compare: half,
-            root: Cost {
-                on_multiplies: 1.5,
-                on_adds: 1.5,
-            },
-        }
+        Costs { per_class }
     }
 
-    /// One pipe pair for multiplies, roots and compares, one for adds and min/max (Zen 4's).
+    /// One pipe pair for multiplies, roots, compares and the rest, one for adds, min/max and
+    /// blends (Zen 4's, roughly).
     fn split_pipes() -> Costs {
         let (multiply, add) = (
             Cost {
@@ -372,13 +365,11 @@ mod tests {
                 on_adds: 1.0,
             },
         );
-        Costs {
-            multiply,
-            add,
-            min_max: add,
-            compare: multiply,
-            root: multiply,
+        let mut per_class = [multiply; CLASSES];
+        for k in [1, 2, 11] {
+            per_class[k] = add;
         }
+        Costs { per_class }
     }
 
     #[test]
@@ -401,7 +392,25 @@ mod tests {
         // pipes that had room.
         assert_eq!(split.cycles_per_block(EACH_PAIR_ONCE), 14.0);
         assert!(shared.roofline(EACH_PAIR_ONCE) < shared.roofline(EACH_PAIR_ONCE_FORCES));
-        assert_eq!(EACH_PAIR_ONCE_FORCES.operations(), 19.0);
+        assert_eq!(EACH_PAIR_ONCE_FORCES.operations(), 20.0);
+        // A law's count takes every class it holds: the Gaussian tile's 20 multiplies, 2
+        // compares, a permute and a scaling on the multiplies' pipes against 8 adds.
+        let gaussian = law_counts(Law::Gaussian {
+            strength: 1.0,
+            width: 0.05,
+        })
+        .unwrap();
+        assert_eq!(split.cycles_per_block(gaussian.each_pair_once[0]), 24.0);
+        assert_eq!(
+            law_counts(crate::physics::interaction::COULOMB)
+                .unwrap()
+                .each_pair_once,
+            [EACH_PAIR_ONCE_FORCES, EACH_PAIR_ONCE]
+        );
+        // Exact powers and attractive–repulsive laws branch: no count.
+        assert_eq!(law_counts(Law::Riesz { s: 2.0 }), None);
+        assert_eq!(law_counts(Law::AttractRepel { a: 1.5, b: 0.5 }), None);
+        assert!(law_counts(Law::Riesz { s: 0.5 }).is_some());
     }
 
     #[test]
@@ -414,15 +423,25 @@ mod tests {
         // A 512-bit multiply or add: between a quarter of a cycle and two on its own pipes,
         // as on every core with AVX-512 documented so far.
         assert!(
-            (0.25..2.0).contains(&c.multiply.on_multiplies),
+            (0.25..2.0).contains(&c.per_class[0].on_multiplies),
             "{machine:?}"
         );
-        assert!((0.25..2.0).contains(&c.add.on_adds), "{machine:?}");
-        // Every class takes some pipe.
-        for cost in [c.multiply, c.add, c.min_max, c.compare, c.root] {
+        assert!((0.25..2.0).contains(&c.per_class[1].on_adds), "{machine:?}");
+        // The paper's classes each take some pipe. A class that either pipe pair takes (blends
+        // on Zen 4) adds nothing to a stream that fills only one of them, so the others may
+        // read zero; none costs more than a few cycles.
+        for (k, cost) in c.per_class.iter().enumerate() {
+            if k < 5 {
+                assert!(
+                    cost.on_multiplies.max(cost.on_adds) > 0.2,
+                    "{} {cost:?} in {machine:?}",
+                    CLASS_NAMES[k]
+                );
+            }
             assert!(
-                cost.on_multiplies.max(cost.on_adds) > 0.2,
-                "{cost:?} in {machine:?}"
+                cost.on_multiplies.max(cost.on_adds) < 4.0,
+                "{} {cost:?} in {machine:?}",
+                CLASS_NAMES[k]
             );
         }
     }

@@ -28,7 +28,7 @@ pub fn run(request: &BenchRequest) -> Result<()> {
         ));
         let before = bench::roofline::Machine::measure();
         let mut rows = bench::direct_kernels(&request.sizes, request.budget);
-        let machine = bench::least_costs(&mut rows, before);
+        let machine = bench::median_costs(bench::row_rooflines(&mut rows), before);
         say(&bench::machine_line(machine))?;
         say(bench::table(&rows).trim_end())?;
     }
@@ -49,8 +49,11 @@ pub fn run(request: &BenchRequest) -> Result<()> {
         say(bench::tree_table(&rows).trim_end())?;
     }
     if !request.law_sizes.is_empty() {
-        let rows = bench::law_kernels(&request.law_sizes, request.budget);
+        let before = bench::roofline::Machine::measure();
+        let mut rows = bench::law_kernels(&request.law_sizes, request.budget);
+        let machine = bench::median_costs(bench::law_rooflines(&mut rows), before);
         say("")?;
+        say(&bench::machine_line(machine))?;
         say(bench::law_table(&rows).trim_end())?;
     }
     if !request.fast_sizes.is_empty() {

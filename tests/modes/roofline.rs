@@ -4,15 +4,15 @@
 //! roofline.
 
 use confine::bench::roofline::{
-    Count, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS, NEAR_FIELD_PAIRS_FORCES,
-    PER_TARGET, SPACE_EACH_PAIR_ONCE, SPACE_EACH_PAIR_ONCE_FORCES, SPACE_PER_TARGET,
-    SPACE_PER_TARGET_FORCES,
+    Count, CLASSES, COUNTED_LAWS, EACH_PAIR_ONCE, EACH_PAIR_ONCE_FORCES, NEAR_FIELD_PAIRS,
+    NEAR_FIELD_PAIRS_FORCES, PER_TARGET, SPACE_EACH_PAIR_ONCE, SPACE_EACH_PAIR_ONCE_FORCES,
+    SPACE_PER_TARGET, SPACE_PER_TARGET_FORCES,
 };
 use std::process::Command;
 
-/// The operations per block by class (multiply, add, min/max, compare, other) that the script
+/// The operations per block by class (the rooflines' classes, then "other") that the script
 /// reports for the loops of `kernel` with `sums`.
-fn counted(report: &str, kernel: &str, sums: &str) -> Vec<[f64; 5]> {
+fn counted(report: &str, kernel: &str, sums: &str) -> Vec<[f64; CLASSES + 1]> {
     report
         .lines()
         .filter(|l| l.starts_with(kernel) && l.contains(sums))
@@ -29,14 +29,8 @@ fn counted(report: &str, kernel: &str, sums: &str) -> Vec<[f64; 5]> {
 }
 
 /// A count as the script reports it, with no operation outside the counted classes.
-fn classes(count: &Count) -> [f64; 5] {
-    [
-        count.multiplies,
-        count.adds,
-        count.min_max,
-        count.compares,
-        0.0,
-    ]
+fn classes(count: &Count) -> [f64; CLASSES + 1] {
+    std::array::from_fn(|k| count.per_class.get(k).copied().unwrap_or(0.0))
 }
 
 #[test]
@@ -57,11 +51,11 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
     // Every loop of `kernels` with `sums` must take one of `counts`, and with `every_count`
     // each of them must be found; otherwise at least the first.
     let check = |kernels: &[&str], sums: &str, counts: &[Count], every_count: bool| {
-        let found: Vec<[f64; 5]> = kernels
+        let found: Vec<[f64; CLASSES + 1]> = kernels
             .iter()
             .flat_map(|k| counted(&report, k, sums))
             .collect();
-        let wanted: Vec<[f64; 5]> = counts.iter().map(classes).collect();
+        let wanted: Vec<[f64; CLASSES + 1]> = counts.iter().map(classes).collect();
         assert!(
             !found.is_empty(),
             "no {kernels:?} {sums} loop in:\n{report}"
@@ -138,5 +132,44 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         "forces only",
         &[SPACE_PER_TARGET_FORCES],
         false,
+    );
+    // The counted laws: the main loop (two blocks a turn) of each instance in the plane, per
+    // target without weights and each pair once, forces only and with the energy's sums.
+    for (terms, counts) in COUNTED_LAWS {
+        for (k, (stats, sums)) in [("false", "forces only"), ("true", "with energy")]
+            .into_iter()
+            .enumerate()
+        {
+            for (kernel, count) in [
+                (
+                    format!("avx512_law_sums_in<{terms}, 2, {stats}, false>"),
+                    counts.per_target[k],
+                ),
+                (
+                    format!("avx512_law_tile<{terms}, {stats}>"),
+                    counts.each_pair_once[k],
+                ),
+            ] {
+                let main: Vec<[f64; CLASSES + 1]> = report
+                    .lines()
+                    .filter(|l| l.starts_with(&format!("{kernel} {sums} blocks per iteration 2:")))
+                    .flat_map(|l| counted(l, &kernel, sums))
+                    .collect();
+                assert!(!main.is_empty(), "no main loop of {kernel} in:\n{report}");
+                assert!(
+                    main.iter().all(|m| *m == classes(&count)),
+                    "{kernel} {sums}: counted {main:?}, the roofline takes {:?}",
+                    classes(&count)
+                );
+            }
+        }
+    }
+    // The laws that branch are reported as such, not counted.
+    assert!(
+        report
+            .lines()
+            .any(|l| l.starts_with("avx512_law_tile<RieszTerms<ExactPower>")
+                && l.ends_with("branching: uncounted")),
+        "{report}"
     );
 }
