@@ -28,7 +28,7 @@ const TRIES: usize = 30;
 /// reports them: multiplies and fused multiply-adds, adds and subtractions, min and max,
 /// compares into a mask, reciprocal square roots (`vrsqrt14pd`), reciprocals (`vrcp14pd`), the
 /// table lookups of exp and log (`vpermi2pd`, `vpermt2pd`), `vscalefpd`, `vgetexppd`,
-/// `vgetmantpd`, integer shifts and blends (`vblendmpd`).
+/// `vgetmantpd`, integer shifts and blends (`vblendmpd`, and masked moves between registers).
 pub const CLASS_NAMES: [&str; CLASSES] = [
     "multiply",
     "add",
@@ -154,10 +154,10 @@ pub const COUNTED_LAWS: [(&str, LawCounts); 4] = [
     (
         "RieszTerms<GeneralPower>",
         law(
-            [35, 4, 0, 3, 0, 0, 3, 1, 1, 1, 1, 0],
-            [37, 5, 1, 3, 0, 0, 3, 1, 1, 1, 1, 1],
-            [36, 8, 0, 3, 0, 0, 3, 1, 1, 1, 1, 0],
-            [39, 9, 1, 3, 0, 0, 3, 1, 1, 1, 1, 1],
+            [35, 4, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
+            [37, 5, 1, 3, 0, 0, 3, 1, 1, 1, 1, 4],
+            [36, 8, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
+            [39, 9, 1, 3, 0, 0, 3, 1, 1, 1, 1, 3],
         ),
     ),
     (
@@ -172,19 +172,19 @@ pub const COUNTED_LAWS: [(&str, LawCounts); 4] = [
     (
         "YukawaTerms",
         law(
-            [31, 4, 0, 3, 1, 0, 1, 1, 0, 0, 0, 0],
-            [31, 5, 1, 3, 1, 0, 1, 1, 0, 0, 0, 1],
-            [32, 8, 0, 3, 1, 0, 1, 1, 0, 0, 0, 0],
-            [33, 9, 1, 3, 1, 0, 1, 1, 0, 0, 0, 1],
+            [31, 4, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
+            [31, 5, 1, 3, 1, 0, 1, 1, 0, 0, 0, 4],
+            [32, 8, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
+            [33, 9, 1, 3, 1, 0, 1, 1, 0, 0, 0, 3],
         ),
     ),
     (
         "GaussianTerms",
         law(
-            [19, 4, 0, 2, 0, 0, 1, 1, 0, 0, 0, 0],
-            [20, 5, 1, 3, 0, 0, 1, 1, 0, 0, 0, 1],
-            [20, 8, 0, 2, 0, 0, 1, 1, 0, 0, 0, 0],
-            [22, 9, 1, 3, 0, 0, 1, 1, 0, 0, 0, 1],
+            [19, 4, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
+            [20, 5, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
+            [20, 8, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
+            [22, 9, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
         ),
     ),
 ];
@@ -394,7 +394,8 @@ mod tests {
         assert!(shared.roofline(EACH_PAIR_ONCE) < shared.roofline(EACH_PAIR_ONCE_FORCES));
         assert_eq!(EACH_PAIR_ONCE_FORCES.operations(), 20.0);
         // A law's count takes every class it holds: the Gaussian tile's 20 multiplies, 2
-        // compares, a permute and a scaling on the multiplies' pipes against 8 adds.
+        // compares, a permute and a scaling on the multiplies' pipes against 8 adds and 2
+        // blends.
         let gaussian = law_counts(Law::Gaussian {
             strength: 1.0,
             width: 0.05,
