@@ -60,7 +60,8 @@ macro_rules! stream {
                     "jnz 2b",
                     n = inout(reg) n => _,
                     out("zmm0") _, out("zmm1") _, out("zmm2") _, out("zmm3") _,
-                    out("zmm4") _, out("zmm8") _, out("zmm14") _, out("zmm15") _,
+                    out("zmm4") _, out("zmm5") _, out("zmm6") _, out("zmm7") _,
+                    out("zmm8") _, out("zmm9") _, out("zmm14") _, out("zmm15") _,
                     out("k1") _,
                     options(nostack, nomem),
                 );
@@ -86,14 +87,19 @@ class!(max_multiplies, max_adds: "vmaxpd zmm8, zmm15, zmm14");
 class!(compare_multiplies, compare_adds: "vcmppd k1, zmm15, zmm14, 14");
 class!(root_multiplies, root_adds: "vrsqrt14pd zmm8, zmm15");
 class!(reciprocal_multiplies, reciprocal_adds: "vrcp14pd zmm8, zmm15");
-// vpermt2pd overwrites its first table, so four registers take turns, each one's next
-// permute three permutes later: latency does not enter.
+// vpermt2pd overwrites its first table, so eight registers take turns: with four, each one's
+// next permute came before the last one's result and its latency showed (0.55–0.58 cycles a
+// permute on each side, against 0.35–0.49 with eight or twelve).
 class!(
     permute_multiplies, permute_adds:
     "vpermt2pd zmm1, zmm14, zmm15",
     "vpermt2pd zmm2, zmm14, zmm15",
     "vpermt2pd zmm3, zmm14, zmm15",
-    "vpermt2pd zmm4, zmm14, zmm15"
+    "vpermt2pd zmm4, zmm14, zmm15",
+    "vpermt2pd zmm5, zmm14, zmm15",
+    "vpermt2pd zmm6, zmm14, zmm15",
+    "vpermt2pd zmm7, zmm14, zmm15",
+    "vpermt2pd zmm9, zmm14, zmm15"
 );
 class!(scale_multiplies, scale_adds: "vscalefpd zmm8, zmm15, zmm14");
 class!(exponent_multiplies, exponent_adds: "vgetexppd zmm8, zmm15");
@@ -102,8 +108,8 @@ class!(shift_multiplies, shift_adds: "vpsrlq zmm8, zmm15, 48");
 class!(blend_multiplies, blend_adds: "vblendmpd zmm8 {{k1}}, zmm15, zmm14");
 
 /// The copies of its operation in each turn of a class's loops, by class; the permutes
-/// take four.
-const COPIES: [f64; CLASSES] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 4.0, 1.0, 1.0, 1.0, 1.0, 1.0];
+/// take eight.
+const COPIES: [f64; CLASSES] = [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 8.0, 1.0, 1.0, 1.0, 1.0, 1.0];
 
 /// The clock, Hz, and the cost of each class: the cycles its operations add to a loop of as
 /// many multiplies and to one of as many adds (a small negative difference of two timings is
