@@ -118,9 +118,11 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
                     energy.evaluate_with(*choice, 0.0, &pos, &mut force, true);
                 });
                 let error = relative_error(&reference.1, &force);
-                // The clock right after the timing, as for the kernels' table.
+                // The clock right after the timing, as for the kernels' table, and only for a
+                // counted law.
                 let counts = law_counts(law).filter(|_| kernel == Kernel::Avx512);
-                let rooflines = counts.zip(Machine::measure()).map(|(counts, machine)| {
+                let measured = counts.and_then(|counts| Some((counts, Machine::measure()?)));
+                let rooflines = measured.map(|(counts, machine)| {
                     let [forces, energy] = match choice {
                         KernelChoice::PerTarget(_) => counts.per_target,
                         _ => counts.each_pair_once,
