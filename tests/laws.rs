@@ -936,17 +936,21 @@ fn bench_reports_every_law_and_every_fast_summation() {
     for law in &laws {
         let formula = law.formula().replace('|', "\\|");
         let rows: Vec<_> = law_rows.iter().filter(|r| r[0] == formula).collect();
-        assert!(rows.len() >= 2, "{formula}: {rows:?}");
+        // In the plane the naive loop, per target and (on AVX-512) each pair once; in space
+        // the naive loop and per target.
+        let in_space = rows.iter().filter(|r| r[1].starts_with("space: ")).count();
+        assert!(rows.len() - in_space >= 2, "{formula}: {rows:?}");
+        assert_eq!(in_space, 2, "{formula}: {rows:?}");
         for row in rows {
             assert!(number(&row[3]) > 0.0 && number(&row[5]) > 0.0, "{row:?}");
             assert!(number(&row[8]) < 1e-12, "{formula}: force error {}", row[8]);
             if *law == COULOMB {
                 assert_eq!(row[4], "1.00", "{row:?}");
             }
-            // The AVX-512 kernels of the counted laws have a roofline for the forces and one
-            // with the energy, which bounds their rates; the naive loop and the laws whose
+            // The AVX-512 kernels of the counted laws, in the plane and in space, have a
+            // roofline for the forces and one with the energy, which bounds their rates; the naive loop and the laws whose
             // loops branch have none.
-            let counted = row[1].starts_with("AVX-512")
+            let counted = row[1].trim_start_matches("space: ").starts_with("AVX-512")
                 && confine::bench::roofline::law_counts(*law).is_some();
             if counted {
                 let fractions: Vec<f64> = row[7]

@@ -2,7 +2,7 @@
 //! and the fast summation of every law against its direct sum.
 
 use super::roofline::{law_counts, Machine};
-use super::{best_time, relative_error, sample_targets, uniform_disk, Roofline};
+use super::{best_time, relative_error, sample_targets, uniform_ball, uniform_disk, Roofline};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::interaction::{Interaction, Law, COULOMB};
 use crate::physics::pairs::{
@@ -59,86 +59,104 @@ pub fn law_rooflines(rows: &mut [LawRow]) -> impl Iterator<Item = &mut Roofline>
         .flat_map(|row| row.rooflines.iter_mut().flatten())
 }
 
-/// Measures the direct sum of every benchmark law at each n: the naive loop, the law kernel
-/// target by target, and each pair once where the CPU has it; forces alone and with the
-/// energy; each against the paper's law by the same method in the same run.
+/// Measures the direct sum of every benchmark law at each n, in the plane (a uniform disk) and
+/// in space (a uniform ball): the naive loop, the law kernel target by target, and in the plane
+/// each pair once where the CPU has it; forces alone and with the energy; each against the
+/// paper's law by the same method in the same run.
 pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
-    let mut rows: Vec<LawRow> = Vec::new();
     let kernel = Kernel::best();
-    let mut methods = vec![(
-        format!("{}, per target", kernel.name()),
-        KernelChoice::PerTarget(kernel),
-    )];
+    let per_target = |prefix: &str| {
+        (
+            format!("{prefix}{}, per target", kernel.name()),
+            KernelChoice::PerTarget(kernel),
+        )
+    };
+    let mut plane = vec![per_target("")];
     if all_pairs(kernel, &[0.0, 1.0], &[0.0, 0.0], false).is_some() {
-        methods.push((
+        plane.push((
             format!("{}, each pair once", kernel.name()),
             KernelChoice::Use(kernel),
         ));
     }
+    let space = [per_target("space: ")];
+    let mut rows: Vec<LawRow> = Vec::new();
     for &n in sizes {
-        let pos = uniform_disk(n, 1);
-        let pairs = n as f64 * (n as f64 - 1.0);
-        for law in benchmark_laws() {
-            let energy = Energy {
-                interaction: Interaction::single(law),
-                ..Default::default()
-            };
-            let mut reference = (0.0, Vec::new());
-            let naive = best_time(budget, || {
-                reference = naive_energy_and_forces(&energy, &pos)
-            });
-            let mut add =
-                |method: &str, rates: (f64, f64), error: f64, rooflines: Option<[Roofline; 2]>| {
-                    let paper = rows
-                        .iter()
-                        .find(|r| r.n == n && r.method == method && r.law == COULOMB.formula())
-                        .map_or(rates, |r| r.pairs_per_second);
-                    rows.push(LawRow {
-                        law: law.formula(),
-                        method: method.to_string(),
-                        n,
-                        pairs_per_second: rates,
-                        of_paper_rate: (rates.0 / paper.0, rates.1 / paper.1),
-                        max_relative_error: error,
-                        rooflines,
-                    });
-                };
-            add(
-                "naive double loop (1 thread)",
-                (pairs / naive, pairs / naive),
-                0.0,
-                None,
-            );
-            for (name, choice) in &methods {
-                let mut force = Positions::zeros(n);
-                let forces_only = best_time(budget / 2, || {
-                    energy.evaluate_with(*choice, 0.0, &pos, &mut force, false);
-                });
-                let with_energy = best_time(budget / 2, || {
-                    energy.evaluate_with(*choice, 0.0, &pos, &mut force, true);
-                });
-                let error = relative_error(&reference.1, &force);
-                // The clock right after the timing, as for the kernels' table, and only for a
-                // counted law.
-                let counts = law_counts(law).filter(|_| kernel == Kernel::Avx512);
-                let measured = counts.and_then(|counts| Some((counts, Machine::measure()?)));
-                let rooflines = measured.map(|(counts, machine)| {
-                    let [forces, energy] = match choice {
-                        KernelChoice::PerTarget(_) => counts.per_target,
-                        _ => counts.each_pair_once,
-                    };
-                    [forces, energy].map(|count| Roofline { count, machine })
-                });
-                add(
-                    name,
-                    (pairs / forces_only, pairs / with_energy),
-                    error,
-                    rooflines,
-                );
-            }
-        }
+        law_rows(&mut rows, &uniform_disk(n, 1), "", &plane, budget);
+        law_rows(&mut rows, &uniform_ball(n, 1), "space: ", &space, budget);
     }
     rows
+}
+
+/// Adds to `rows` every benchmark law's rows at the positions `pos`, in D dimensions: the naive
+/// loop and each of `methods`, their names after `prefix`.
+fn law_rows<const D: usize>(
+    rows: &mut Vec<LawRow>,
+    pos: &Positions<D>,
+    prefix: &str,
+    methods: &[(String, KernelChoice)],
+    budget: Duration,
+) {
+    let n = pos.len();
+    let pairs = n as f64 * (n as f64 - 1.0);
+    let kernel = Kernel::best();
+    for law in benchmark_laws() {
+        let energy = Energy::<D> {
+            interaction: Interaction::single(law),
+            ..Default::default()
+        };
+        let mut reference = (0.0, Vec::new());
+        let naive = best_time(budget, || reference = naive_energy_and_forces(&energy, pos));
+        let mut add =
+            |method: &str, rates: (f64, f64), error: f64, rooflines: Option<[Roofline; 2]>| {
+                let paper = rows
+                    .iter()
+                    .find(|r| r.n == n && r.method == method && r.law == COULOMB.formula())
+                    .map_or(rates, |r| r.pairs_per_second);
+                rows.push(LawRow {
+                    law: law.formula(),
+                    method: method.to_string(),
+                    n,
+                    pairs_per_second: rates,
+                    of_paper_rate: (rates.0 / paper.0, rates.1 / paper.1),
+                    max_relative_error: error,
+                    rooflines,
+                });
+            };
+        add(
+            &format!("{prefix}naive double loop (1 thread)"),
+            (pairs / naive, pairs / naive),
+            0.0,
+            None,
+        );
+        for (name, choice) in methods {
+            let mut force = Positions::<D>::zeros(n);
+            let forces_only = best_time(budget / 2, || {
+                energy.evaluate_with(*choice, 0.0, pos, &mut force, false);
+            });
+            let with_energy = best_time(budget / 2, || {
+                energy.evaluate_with(*choice, 0.0, pos, &mut force, true);
+            });
+            let error = relative_error(&reference.1, &force);
+            // The clock right after the timing, as for the kernels' table, and only for a
+            // counted law.
+            let counts = law_counts(law).filter(|_| kernel == Kernel::Avx512);
+            let measured = counts.and_then(|counts| Some((counts, Machine::measure()?)));
+            let rooflines = measured.map(|(counts, machine)| {
+                let [forces, energy] = match choice {
+                    _ if D == 3 => counts.in_space,
+                    KernelChoice::PerTarget(_) => counts.per_target,
+                    _ => counts.each_pair_once,
+                };
+                [forces, energy].map(|count| Roofline { count, machine })
+            });
+            add(
+                name,
+                (pairs / forces_only, pairs / with_energy),
+                error,
+                rooflines,
+            );
+        }
+    }
 }
 
 /// The law rows as a Markdown table.

@@ -123,25 +123,29 @@ pub const SPACE_EACH_PAIR_ONCE: Count = count(14, 10, 1, 1, 2);
 /// The each-pair-once tile in space, forces only.
 pub const SPACE_EACH_PAIR_ONCE_FORCES: Count = count(14, 9, 1, 0, 2);
 
-/// The counts of one law's kernels in the plane, each `[forces only, with the energy's sums]`.
+/// The counts of one law's kernels, each `[forces only, with the energy's sums]`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LawCounts {
-    /// The per-target kernel (`avx512_law_sums_in`).
+    /// The per-target kernel in the plane (`avx512_law_sums_in` with D = 2).
     pub per_target: [Count; 2],
-    /// The each-pair-once tile (`avx512_law_tile`).
+    /// The each-pair-once tile in the plane (`avx512_law_tile`).
     pub each_pair_once: [Count; 2],
+    /// The per-target kernel in space (`avx512_law_sums_in` with D = 3), the one kernel of the
+    /// laws other than Coulomb's there.
+    pub in_space: [Count; 2],
 }
 
-/// The per-target counts `forces` and `energy`, and the tile's, of a law's kernels.
+/// A law's counts, each `[forces only, with the energy's sums]`: per target and each pair once
+/// in the plane, per target in space.
 const fn law(
-    forces: [u32; CLASSES],
-    energy: [u32; CLASSES],
-    tile_forces: [u32; CLASSES],
-    tile_energy: [u32; CLASSES],
+    per_target: [[u32; CLASSES]; 2],
+    each_pair_once: [[u32; CLASSES]; 2],
+    in_space: [[u32; CLASSES]; 2],
 ) -> LawCounts {
     LawCounts {
-        per_target: [classes(forces, 1), classes(energy, 1)],
-        each_pair_once: [classes(tile_forces, 2), classes(tile_energy, 2)],
+        per_target: [classes(per_target[0], 1), classes(per_target[1], 1)],
+        each_pair_once: [classes(each_pair_once[0], 2), classes(each_pair_once[1], 2)],
+        in_space: [classes(in_space[0], 1), classes(in_space[1], 1)],
     }
 }
 
@@ -154,42 +158,74 @@ pub const COUNTED_LAWS: [(&str, LawCounts); 4] = [
     (
         "RieszTerms<GeneralPower>",
         law(
-            [35, 4, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
-            [37, 5, 1, 3, 0, 0, 3, 1, 1, 1, 1, 4],
-            [36, 8, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
-            [39, 9, 1, 3, 0, 0, 3, 1, 1, 1, 1, 3],
+            [
+                [35, 4, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
+                [37, 5, 1, 3, 0, 0, 3, 1, 1, 1, 1, 4],
+            ],
+            [
+                [36, 8, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
+                [39, 9, 1, 3, 0, 0, 3, 1, 1, 1, 1, 3],
+            ],
+            [
+                [37, 5, 0, 3, 0, 0, 3, 1, 1, 1, 1, 2],
+                [39, 6, 1, 3, 0, 0, 3, 1, 1, 1, 1, 4],
+            ],
         ),
     ),
     (
         "LogTerms",
         law(
-            [8, 2, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
-            [25, 3, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
-            [9, 6, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
-            [27, 7, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+            [
+                [8, 2, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
+                [25, 3, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+            ],
+            [
+                [9, 6, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
+                [27, 7, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+            ],
+            [
+                [10, 3, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0],
+                [27, 4, 1, 1, 0, 1, 2, 0, 1, 1, 1, 1],
+            ],
         ),
     ),
     (
         "YukawaTerms",
         law(
-            [31, 4, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
-            [31, 5, 1, 3, 1, 0, 1, 1, 0, 0, 0, 4],
-            [32, 8, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
-            [33, 9, 1, 3, 1, 0, 1, 1, 0, 0, 0, 3],
+            [
+                [31, 4, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
+                [31, 5, 1, 3, 1, 0, 1, 1, 0, 0, 0, 4],
+            ],
+            [
+                [32, 8, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
+                [33, 9, 1, 3, 1, 0, 1, 1, 0, 0, 0, 3],
+            ],
+            [
+                [33, 5, 0, 3, 1, 0, 1, 1, 0, 0, 0, 2],
+                [33, 6, 1, 3, 1, 0, 1, 1, 0, 0, 0, 4],
+            ],
         ),
     ),
     (
         "GaussianTerms",
         law(
-            [19, 4, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
-            [20, 5, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
-            [20, 8, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
-            [22, 9, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
+            [
+                [19, 4, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
+                [20, 5, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
+            ],
+            [
+                [20, 8, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
+                [22, 9, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
+            ],
+            [
+                [21, 5, 0, 2, 0, 0, 1, 1, 0, 0, 0, 2],
+                [22, 6, 1, 3, 0, 0, 1, 1, 0, 0, 0, 3],
+            ],
         ),
     ),
 ];
 
-/// The counts of `law`'s kernels in the plane: the paper's law by its own kernels (whose
+/// The counts of `law`'s kernels: the paper's law by its own kernels (whose
 /// per-target kernel always takes the energy's sums), a law of [`COUNTED_LAWS`] by its entry,
 /// and none for the laws whose loops branch.
 pub fn law_counts(law: Law) -> Option<LawCounts> {
@@ -198,6 +234,7 @@ pub fn law_counts(law: Law) -> Option<LawCounts> {
         return Some(LawCounts {
             per_target: [PER_TARGET, PER_TARGET],
             each_pair_once: [EACH_PAIR_ONCE_FORCES, EACH_PAIR_ONCE],
+            in_space: [SPACE_PER_TARGET_FORCES, SPACE_PER_TARGET],
         });
     }
     let name = match terms {

@@ -194,7 +194,8 @@ pub enum Command {
         #[arg(long, default_value_t = tree::DEFAULT_LEAF_SIZE)]
         leaf_size: usize,
         /// Particle counts for the table of every interaction law's direct sum against the
-        /// paper's 1/|x|; empty skips it.
+        /// paper's 1/|x|, in the plane (uniform disk) and in space (uniform ball); empty skips
+        /// it.
         #[arg(long, value_delimiter = ',', num_args = 0.., default_value = "3000")]
         law_sizes: Vec<usize>,
         /// Particle counts for the fast summation of every long-range law (uniform disk);

@@ -133,8 +133,9 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         &[SPACE_PER_TARGET_FORCES],
         false,
     );
-    // The counted laws: the main loop (two blocks a turn) of each instance in the plane, per
-    // target without weights and each pair once, forces only and with the energy's sums.
+    // The counted laws: the main loop (two blocks a turn) of each instance, per target without
+    // weights in the plane and in space and each pair once in the plane, forces only and with
+    // the energy's sums.
     for (terms, counts) in COUNTED_LAWS {
         for (k, (stats, sums)) in [("false", "forces only"), ("true", "with energy")]
             .into_iter()
@@ -148,6 +149,10 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
                 (
                     format!("avx512_law_tile<{terms}, {stats}>"),
                     counts.each_pair_once[k],
+                ),
+                (
+                    format!("avx512_law_sums_in<{terms}, 3, {stats}, false>"),
+                    counts.in_space[k],
                 ),
             ] {
                 let main: Vec<[f64; CLASSES + 1]> = report
