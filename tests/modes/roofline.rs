@@ -178,3 +178,39 @@ fn the_rooflines_count_the_operations_the_kernels_issue() {
         "{report}"
     );
 }
+
+/// `--loop PREFIX` prints the one loop whose report line starts with PREFIX, as instructions a
+/// scheduling model reads (no addresses, no closing branch): the paper's forces-only tile, four
+/// targets by two blocks a turn, holds its eight `vrsqrt14pd`; a prefix no loop has is refused.
+#[test]
+fn count_kernel_ops_prints_the_loop_a_report_line_names() {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/scripts/count-kernel-ops");
+    let run = |prefix: &str| {
+        Command::new(script)
+            .args(["--loop", prefix, env!("CARGO_BIN_EXE_confine")])
+            .output()
+            .expect("scripts/count-kernel-ops runs (python3 and objdump)")
+    };
+    let output = run("avx512_tile  forces only blocks per iteration 8");
+    let listing = String::from_utf8_lossy(&output.stdout);
+    assert!(output.status.success(), "{listing}");
+    let roots = listing
+        .lines()
+        .filter(|l| l.starts_with("vrsqrt14pd"))
+        .count();
+    assert_eq!(roots, 8, "{listing}");
+    // No address ("4a3f0:"), no jump and no symbol in angle brackets: objdump's decoration.
+    assert!(
+        listing
+            .lines()
+            .all(|l| !l.contains(':') && !l.starts_with('j') && !l.contains('<')),
+        "{listing}"
+    );
+    let missing = run("no such kernel");
+    assert!(!missing.status.success());
+    assert!(
+        String::from_utf8_lossy(&missing.stderr).contains("no loop's report starts with"),
+        "{}",
+        String::from_utf8_lossy(&missing.stderr)
+    );
+}
