@@ -78,7 +78,16 @@ pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
             KernelChoice::Use(kernel),
         ));
     }
-    let space = [per_target("space: ")];
+    // Without AVX-512 every law in space, Coulomb's too, runs on the portable kernel: named as
+    // the kernels' table names it.
+    let space = [if kernel == Kernel::Avx512 {
+        per_target("space: ")
+    } else {
+        (
+            "space: the laws' terms in lanes, per target".to_string(),
+            KernelChoice::PerTarget(kernel),
+        )
+    }];
     let mut rows: Vec<LawRow> = Vec::new();
     for &n in sizes {
         law_rows(&mut rows, &uniform_disk(n, 1), "", &plane, budget);

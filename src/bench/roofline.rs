@@ -225,9 +225,9 @@ pub const COUNTED_LAWS: [(&str, LawCounts); 4] = [
     ),
 ];
 
-/// The counts of `law`'s kernels: the paper's law by its own kernels (whose
-/// per-target kernel always takes the energy's sums), a law of [`COUNTED_LAWS`] by its entry,
-/// and none for the laws whose loops branch.
+/// The counts of `law`'s kernels: the paper's law by its own kernels (whose per-target kernel
+/// in the plane always takes the energy's sums), a law of [`COUNTED_LAWS`] by its entry, and
+/// none for the laws whose loops branch.
 pub fn law_counts(law: Law) -> Option<LawCounts> {
     let terms = LawTerms::new(law);
     if terms.is_coulomb() {
