@@ -948,8 +948,8 @@ fn bench_reports_every_law_and_every_fast_summation() {
                 assert_eq!(row[4], "1.00", "{row:?}");
             }
             // The AVX-512 kernels of the counted laws, in the plane and in space, have a
-            // roofline for the forces and one with the energy, which bounds their rates; the naive loop and the laws whose
-            // loops branch have none.
+            // roofline for the forces and one with the energy, which bounds their rates; the
+            // naive loop and the laws whose loops branch have none.
             let counted = row[1].trim_start_matches("space: ").starts_with("AVX-512")
                 && confine::bench::roofline::law_counts(*law).is_some();
             if counted {
