@@ -2,7 +2,9 @@
 //! and the fast summation of every law against its direct sum.
 
 use super::roofline::{law_counts, Machine};
-use super::{best_time, relative_error, sample_targets, uniform_ball, uniform_disk, Roofline};
+use super::{
+    best_time, relative_error, sample_targets, space, uniform_ball, uniform_disk, Roofline,
+};
 use crate::physics::energy::{naive_energy_and_forces, Energy};
 use crate::physics::interaction::{Interaction, Law, COULOMB};
 use crate::physics::pairs::{
@@ -65,29 +67,20 @@ pub fn law_rooflines(rows: &mut [LawRow]) -> impl Iterator<Item = &mut Roofline>
 /// paper's law by the same method in the same run.
 pub fn law_kernels(sizes: &[usize], budget: Duration) -> Vec<LawRow> {
     let kernel = Kernel::best();
-    let per_target = |prefix: &str| {
-        (
-            format!("{prefix}{}, per target", kernel.name()),
-            KernelChoice::PerTarget(kernel),
-        )
-    };
-    let mut plane = vec![per_target("")];
+    let mut plane = vec![(
+        format!("{}, per target", kernel.name()),
+        KernelChoice::PerTarget(kernel),
+    )];
     if all_pairs(kernel, &[0.0, 1.0], &[0.0, 0.0], false).is_some() {
         plane.push((
             format!("{}, each pair once", kernel.name()),
             KernelChoice::Use(kernel),
         ));
     }
-    // Without AVX-512 every law in space, Coulomb's too, runs on the portable kernel: named as
-    // the kernels' table names it.
-    let space = [if kernel == Kernel::Avx512 {
-        per_target("space: ")
-    } else {
-        (
-            "space: the laws' terms in lanes, per target".to_string(),
-            KernelChoice::PerTarget(kernel),
-        )
-    }];
+    let space = [(
+        space::per_target_method(kernel),
+        KernelChoice::PerTarget(kernel),
+    )];
     let mut rows: Vec<LawRow> = Vec::new();
     for &n in sizes {
         law_rows(&mut rows, &uniform_disk(n, 1), "", &plane, budget);

@@ -33,6 +33,16 @@ pub fn uniform_ball(n: usize, seed: u64) -> Positions<3> {
     Positions::new(&points)
 }
 
+/// The name of the direct sum in space target by target with `kernel`: without AVX-512 every
+/// law, Coulomb's too, runs on the portable kernel there.
+pub(super) fn per_target_method(kernel: Kernel) -> String {
+    if kernel == Kernel::Avx512 {
+        format!("space: {}, per target", kernel.name())
+    } else {
+        "space: the laws' terms in lanes, per target".to_string()
+    }
+}
+
 /// The pair sums in space at n points of the unit ball: the naive loop, and the direct sum
 /// target by target and, on AVX-512, each pair once, with the energy's sums (the logged stage)
 /// and forces only (the other three RK4 stages), each with its error against the naive loop
@@ -57,11 +67,7 @@ pub(super) fn rows(n: usize, budget: Duration) -> Vec<Row> {
     let avx512 = kernel == Kernel::Avx512;
     // (name, kernel choice, counts with and without the energy)
     let mut methods = vec![(
-        if avx512 {
-            format!("space: {}, per target", kernel.name())
-        } else {
-            "space: the laws' terms in lanes, per target".to_string()
-        },
+        per_target_method(kernel),
         KernelChoice::PerTarget(kernel),
         [
             roofline::SPACE_PER_TARGET,
