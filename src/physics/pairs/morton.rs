@@ -149,17 +149,18 @@ struct Share {
     starts: Vec<usize>,
 }
 
-/// Every (code, index) pair of `codes` (each below 2^`bits`), ascending. The points are dealt
+/// Every (code, index) pair of `codes` (each below 2^`bits`, `bits` ≤ 64), ascending. The points are dealt
 /// into buckets by their codes' leading bits (their cell of a coarse level) by a counting sort
 /// of each thread's share of the indices, the shares are joined bucket by bucket, and each
 /// bucket is sorted on its own, all in parallel: one pass over the points where a comparison
 /// sort takes about log₂ n. The pairs are distinct, so the result is the one order however the
 /// work is split.
-fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
+pub(crate) fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
     let n = codes.len();
     let bucket_bits = (n / POINTS_PER_BUCKET).max(1).ilog2().min(MOST_BUCKET_BITS);
     let buckets = 1usize << bucket_bits;
-    let bucket = |code: u64| (code >> (bits - bucket_bits)) as usize;
+    // With one bucket the shift is the codes' whole width, which `>>` does not allow.
+    let bucket = |code: u64| code.checked_shr(bits - bucket_bits).unwrap_or(0) as usize;
     let share = n.div_ceil(rayon::current_num_threads()).max(1);
     let shares: Vec<Share> = (0..n.div_ceil(share))
         .into_par_iter()
@@ -288,6 +289,14 @@ mod tests {
             let mut expected: Vec<(u64, usize)> = codes.iter().copied().zip(0..).collect();
             expected.sort_unstable();
             assert_eq!(sort_by_code(&codes, 62), expected, "n = {n}");
+            // Codes of the whole width, as hashes are, with one bucket and with many.
+            let wide: Vec<u64> = codes
+                .iter()
+                .map(|c| c.wrapping_mul(0x9e37_79b9_7f4a_7c15))
+                .collect();
+            let mut expected: Vec<(u64, usize)> = wide.iter().copied().zip(0..).collect();
+            expected.sort_unstable();
+            assert_eq!(sort_by_code(&wide, 64), expected, "n = {n}, 64 bits");
         }
     }
 

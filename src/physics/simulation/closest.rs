@@ -1,81 +1,107 @@
 //! The closest particles of a state: a pair on one point, and a particle's nearest partner.
 
+use crate::physics::pairs::sort_by_code;
 use crate::physics::vectors::Positions;
 use rayon::prelude::*;
-use std::collections::HashMap;
-use std::hash::{BuildHasher, BuildHasherDefault, Hasher};
-
-/// A hasher for the bit patterns of coordinates, which need no protection against chosen
-/// collisions: the check runs every step (on one thread below `PARALLEL_FROM` particles), where
-/// the standard SipHash cost about 2 % of a run at n = 3000. Each word is mixed in by a multiply
-/// with an odd constant (Fibonacci hashing) and a rotation.
-#[derive(Default)]
-struct BitsHasher(u64);
-
-impl Hasher for BitsHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for chunk in bytes.chunks(8) {
-            let mut word = [0u8; 8];
-            word[..chunk.len()].copy_from_slice(chunk);
-            self.write_u64(u64::from_le_bytes(word));
-        }
-    }
-
-    fn write_u64(&mut self, word: u64) {
-        self.0 = (self.0.rotate_left(26) ^ word).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0 ^ (self.0 >> 29)
-    }
-}
 
 /// A pair of particles at exactly the same position, if any: the first particle whose position
 /// an earlier one holds, and that earlier one. The pair kernels skip r = 0 (the target itself),
-/// so such a pair would silently act as one particle; this O(n) check finds it.
+/// so such a pair would silently act as one particle; this check, run after every step, finds
+/// it in one pass over the particles: by a table of the points seen, or from many particles on,
+/// on every thread, by sorting their hashes.
 pub(super) fn coincident_pair<const D: usize>(pos: &Positions<D>) -> Option<(usize, usize)> {
-    let n = pos.len();
-    let key = |i: usize| -> [u64; D] { std::array::from_fn(|k| pos.component(k)[i].to_bits()) };
-    if n < PARALLEL_FROM {
-        return first_repeat((0..n).map(|i| (i, key(i))), n);
+    if pos.len() < PARALLEL_FROM {
+        first_repeat_in_table(pos, mix)
+    } else {
+        first_repeat_sorted(pos, mix)
     }
-    // Equal positions have equal hashes, so the particles split by their hash into parts that
-    // the threads check apart; the first repeat over all parts is the one a single pass finds.
-    let build = BuildHasherDefault::<BitsHasher>::default();
-    let part_of: Vec<u8> = (0..n)
-        .into_par_iter()
-        .map(|i| ((build.hash_one(key(i)) >> 32) % PARTS) as u8)
-        .collect();
-    (0..PARTS as u8)
-        .into_par_iter()
-        .filter_map(|part| {
-            let members = (0..n).filter(|&i| part_of[i] == part);
-            first_repeat(members.map(|i| (i, key(i))), n / PARTS as usize)
-        })
-        .min_by_key(|&(_, i)| i)
 }
 
-/// From this many particles the check runs on every thread: below, a single pass takes less
-/// than the threads' start.
-const PARALLEL_FROM: usize = 50_000;
+/// From this many particles the check runs on every thread. Below, the single pass takes less
+/// than the threads' start and the sort: 7.3 µs against 100 µs at n = 3000, 0.85 ms against
+/// 1.8 ms at n = 10⁵ (two threads); at n = 10⁶, 25–30 ms against 23–28 ms.
+const PARALLEL_FROM: usize = 500_000;
 
-/// The parts of the parallel check, a few per thread so that they balance.
-const PARTS: u64 = 8;
+/// The bits of particle `i`'s coordinates, with −0.0 read as 0.0: the same point, at which the
+/// pair kernels find r = 0 as well.
+fn key<const D: usize>(pos: &Positions<D>, i: usize) -> [u64; D] {
+    std::array::from_fn(|k| (pos.component(k)[i] + 0.0).to_bits())
+}
 
-/// The first (earlier, later) pair of equal keys among `keyed`, taken in increasing index.
-fn first_repeat<K: std::hash::Hash + Eq>(
-    keyed: impl Iterator<Item = (usize, K)>,
-    capacity: usize,
+/// A hash of a key, which needs no protection against chosen collisions: each word is mixed in
+/// by a rotation and a multiply with an odd constant (Fibonacci hashing), and the high bits,
+/// which the multiplies mix best, are folded into the low ones.
+fn mix<const D: usize>(key: [u64; D]) -> u64 {
+    let folded = key.iter().fold(0u64, |h, &word| {
+        (h.rotate_left(26) ^ word).wrapping_mul(0x9e37_79b9_7f4a_7c15)
+    });
+    folded ^ (folded >> 29)
+}
+
+/// The first (earlier, later) pair of particles on one point, in increasing index of the later,
+/// with the points hashed by `hash`, in one pass on one thread: each particle looks for its
+/// point in an open-addressing table of the first particle on each point seen so far, and
+/// enters it there if it is new. With twice as many slots as particles a look-up probes about
+/// 1.5 slots, and the table (4 bytes a slot) stays in the cache for the n this serves.
+fn first_repeat_in_table<const D: usize>(
+    pos: &Positions<D>,
+    hash: impl Fn([u64; D]) -> u64,
 ) -> Option<(usize, usize)> {
-    let mut seen =
-        HashMap::with_capacity_and_hasher(capacity, BuildHasherDefault::<BitsHasher>::default());
-    for (i, key) in keyed {
-        if let Some(&j) = seen.get(&key) {
-            return Some((j, i));
+    let n = pos.len();
+    let slots = (2 * n).next_power_of_two().max(2);
+    let mask = slots - 1;
+    // 1 + the index of the first particle on a point; 0 marks an empty slot.
+    let mut table = vec![0u32; slots];
+    for later in 0..n {
+        let point = key(pos, later);
+        let mut slot = hash(point) as usize & mask;
+        loop {
+            match table[slot] {
+                0 => {
+                    // n < PARALLEL_FROM, far below 2³², when the run loop calls this.
+                    table[slot] = (later + 1) as u32;
+                    break;
+                }
+                held => {
+                    let earlier = held as usize - 1;
+                    if key(pos, earlier) == point {
+                        return Some((earlier, later));
+                    }
+                    slot = (slot + 1) & mask;
+                }
+            }
         }
-        seen.insert(key, i);
     }
     None
+}
+
+/// [`first_repeat_in_table`]'s answer on every thread. Equal points have equal hashes, so after sorting the
+/// (hash, index) pairs every point's copies lie in one run of equal hashes, in increasing index;
+/// a run's first repeat is found by comparing its members' keys, and the first repeat overall
+/// is the one with the least later index among the runs'. The sort and the runs split among the
+/// threads, and the answer is the same for any thread count.
+fn first_repeat_sorted<const D: usize>(
+    pos: &Positions<D>,
+    hash: impl Fn([u64; D]) -> u64 + Sync,
+) -> Option<(usize, usize)> {
+    let hashes: Vec<u64> = (0..pos.len())
+        .into_par_iter()
+        .map(|i| hash(key(pos, i)))
+        .collect();
+    let sorted = sort_by_code(&hashes, u64::BITS);
+    sorted
+        .par_chunk_by(|a, b| a.0 == b.0)
+        .filter(|run| run.len() > 1)
+        .filter_map(|run| {
+            run.iter().enumerate().find_map(|(at, &(_, later))| {
+                let point = key(pos, later);
+                run[..at]
+                    .iter()
+                    .find(|&&(_, earlier)| key(pos, earlier) == point)
+                    .map(|&(_, earlier)| (earlier, later))
+            })
+        })
+        .min_by_key(|&(_, later)| later)
 }
 
 /// The particle nearest to particle `i`.
@@ -106,20 +132,86 @@ mod tests {
         Positions::new(&points)
     }
 
+    /// The first repeat by its definition: the least later index whose point an earlier one
+    /// holds, with the first of those earlier ones.
+    fn first_repeat_by_definition(pos: &Positions) -> Option<(usize, usize)> {
+        (0..pos.len()).find_map(|later| {
+            (0..later)
+                .find(|&earlier| pos.get(earlier) == pos.get(later))
+                .map(|earlier| (earlier, later))
+        })
+    }
+
     #[test]
-    fn the_parallel_check_finds_the_first_repeat_a_single_pass_finds() {
-        let n = 3 * PARALLEL_FROM;
+    fn the_check_finds_the_first_repeat_in_index_order() {
+        let n = PARALLEL_FROM + 50_000;
         assert_eq!(coincident_pair(&points_with(n, &[])), None);
         // Two copies: the later one's index decides which pair is first, not the earlier's.
-        let pos = points_with(n, &[(100_000, 140_000), (7, 120_000), (5, 149_999)]);
+        let pos = points_with(n, &[(100_000, 140_000), (7, 120_000), (5, n - 1)]);
         assert_eq!(coincident_pair(&pos), Some((7, 120_000)));
-        let serial = first_repeat(
-            (0..n).map(|i| (i, [pos.x[i].to_bits(), pos.y[i].to_bits()])),
-            n,
+        let one_thread = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        assert_eq!(
+            one_thread.install(|| coincident_pair(&pos)),
+            Some((7, 120_000))
         );
-        assert_eq!(serial, Some((7, 120_000)));
-        // Below the threshold the single pass answers alike.
         let small = points_with(1000, &[(3, 900), (10, 500)]);
         assert_eq!(coincident_pair(&small), Some((10, 500)));
+        assert_eq!(first_repeat_by_definition(&small), Some((10, 500)));
+        // Three on one point: the second names the first.
+        let triple = points_with(1000, &[(40, 300), (40, 200)]);
+        assert_eq!(coincident_pair(&triple), Some((40, 200)));
+    }
+
+    #[test]
+    fn points_whose_hashes_collide_are_told_apart_by_their_coordinates() {
+        // Every point hashed alike: one run (one probe sequence) holds them all, and only the
+        // coordinates decide.
+        let pos = points_with(500, &[(17, 450), (2, 460), (450, 470)]);
+        let all_alike = |_: [u64; 2]| 0;
+        let four_values = |key: [u64; 2]| mix(key) % 4;
+        type Hash<'a> = &'a (dyn Fn([u64; 2]) -> u64 + Sync);
+        type Pass = fn(&Positions, Hash) -> Option<(usize, usize)>;
+        let passes: [Pass; 2] = [
+            |pos, hash| first_repeat_in_table(pos, hash),
+            |pos, hash| first_repeat_sorted(pos, hash),
+        ];
+        for first_repeat in passes {
+            assert_eq!(first_repeat(&pos, &all_alike), Some((17, 450)));
+            assert_eq!(first_repeat(&points_with(500, &[]), &all_alike), None);
+            assert_eq!(first_repeat(&pos, &four_values), Some((17, 450)));
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn both_passes_agree_with_the_definition(
+            n in 2usize..400,
+            copies in proptest::collection::vec((0usize..400, 0usize..400), 0..6),
+        ) {
+            let copies: Vec<(usize, usize)> =
+                copies.into_iter().map(|(from, to)| (from % n, to % n)).collect();
+            let pos = points_with(n, &copies);
+            let expected = first_repeat_by_definition(&pos);
+            let three_values = |key: [u64; 2]| mix(key) % 3;
+            proptest::prop_assert_eq!(first_repeat_in_table(&pos, mix), expected);
+            proptest::prop_assert_eq!(first_repeat_sorted(&pos, mix), expected);
+            proptest::prop_assert_eq!(first_repeat_in_table(&pos, three_values), expected);
+            proptest::prop_assert_eq!(first_repeat_sorted(&pos, three_values), expected);
+        }
+    }
+
+    #[test]
+    fn minus_zero_and_zero_are_one_point() {
+        let mut points = [
+            Vec2::new(0.5, 0.0),
+            Vec2::new(0.25, 0.5),
+            Vec2::new(0.5, -0.0),
+        ];
+        assert_eq!(coincident_pair(&Positions::new(&points)), Some((0, 2)));
+        points[2] = Vec2::new(0.5, f64::MIN_POSITIVE);
+        assert_eq!(coincident_pair(&Positions::new(&points)), None);
     }
 }
