@@ -149,12 +149,12 @@ struct Share {
     starts: Vec<usize>,
 }
 
-/// Every (code, index) pair of `codes` (each below 2^`bits`, `bits` ≤ 64), ascending. The points are dealt
-/// into buckets by their codes' leading bits (their cell of a coarse level) by a counting sort
-/// of each thread's share of the indices, the shares are joined bucket by bucket, and each
-/// bucket is sorted on its own, all in parallel: one pass over the points where a comparison
-/// sort takes about log₂ n. The pairs are distinct, so the result is the one order however the
-/// work is split.
+/// Every (code, index) pair of `codes` (each below 2^`bits`, `bits` ≤ 64), ascending. The
+/// points are dealt into buckets by their codes' leading bits (their cell of a coarse level) by
+/// a counting sort of each thread's share of the indices, the shares are joined bucket by
+/// bucket, and each bucket is sorted on its own, all in parallel: one pass over the points where
+/// a comparison sort takes about log₂ n. The pairs are distinct, so the result is the one order
+/// however the work is split.
 pub(crate) fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
     let n = codes.len();
     let bucket_bits = (n / POINTS_PER_BUCKET).max(1).ilog2().min(MOST_BUCKET_BITS);

@@ -41,8 +41,9 @@ fn mix<const D: usize>(key: [u64; D]) -> u64 {
 /// The first (earlier, later) pair of particles on one point, in increasing index of the later,
 /// with the points hashed by `hash`, in one pass on one thread: each particle looks for its
 /// point in an open-addressing table of the first particle on each point seen so far, and
-/// enters it there if it is new. With twice as many slots as particles a look-up probes about
-/// 1.5 slots, and the table (4 bytes a slot) stays in the cache for the n this serves.
+/// enters it there if it is new. With at least twice as many slots as particles, at most half
+/// of them are taken, so a look-up probes a few neighbouring slots, and the table (4 bytes a
+/// slot, 4 MiB at the most particles it serves) stays in the cache.
 fn first_repeat_in_table<const D: usize>(
     pos: &Positions<D>,
     hash: impl Fn([u64; D]) -> u64,
@@ -75,11 +76,11 @@ fn first_repeat_in_table<const D: usize>(
     None
 }
 
-/// [`first_repeat_in_table`]'s answer on every thread. Equal points have equal hashes, so after sorting the
-/// (hash, index) pairs every point's copies lie in one run of equal hashes, in increasing index;
-/// a run's first repeat is found by comparing its members' keys, and the first repeat overall
-/// is the one with the least later index among the runs'. The sort and the runs split among the
-/// threads, and the answer is the same for any thread count.
+/// [`first_repeat_in_table`]'s answer on every thread. Equal points have equal hashes, so after
+/// sorting the (hash, index) pairs every point's copies lie in one run of equal hashes, in
+/// increasing index; a run's first repeat is found by comparing its members' keys, and the
+/// first repeat overall is the one with the least later index among the runs'. The sort and the
+/// runs split among the threads, and the answer is the same for any thread count.
 fn first_repeat_sorted<const D: usize>(
     pos: &Positions<D>,
     hash: impl Fn([u64; D]) -> u64 + Sync,
