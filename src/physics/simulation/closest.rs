@@ -19,7 +19,7 @@ pub(super) fn coincident_pair<const D: usize>(pos: &Positions<D>) -> Option<(usi
 
 /// From this many particles the check runs on every thread. Below, the single pass takes less
 /// than the threads' start and the sort: 7.3 µs against 100 µs at n = 3000, 0.85 ms against
-/// 1.8 ms at n = 10⁵ (two threads); at n = 10⁶, 25–30 ms against 23–28 ms.
+/// 1.8 ms at n = 10⁵ (two threads); at n = 10⁶, 25–31 ms against 19–33 ms.
 const PARALLEL_FROM: usize = 500_000;
 
 /// The bits of particle `i`'s coordinates, with −0.0 read as 0.0: the same point, at which the
