@@ -19,8 +19,7 @@ pub use evaluate::{pair_sums, target_sums};
 pub use kernel::{
     all_pairs, all_pairs_in_space, all_pairs_of, release_accumulators, Kernel, KernelChoice,
 };
-pub use morton::morton_sorted;
-pub(crate) use morton::sort_by_code;
+pub use morton::{morton_sorted, sort_by_code};
 pub use plan::{PairPlan, PlannedTerm};
 pub use summation::{ForcesChoice, Summation, AUTO_TREE_FROM};
 pub use sums::{PairSums, TargetSums};

@@ -155,7 +155,7 @@ struct Share {
 /// bucket, and each bucket is sorted on its own, all in parallel: one pass over the points where
 /// a comparison sort takes about log₂ n. The pairs are distinct, so the result is the one order
 /// however the work is split.
-pub(crate) fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
+pub fn sort_by_code(codes: &[u64], bits: u32) -> Vec<(u64, usize)> {
     let n = codes.len();
     let bucket_bits = (n / POINTS_PER_BUCKET).max(1).ilog2().min(MOST_BUCKET_BITS);
     let buckets = 1usize << bucket_bits;
